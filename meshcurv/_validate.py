@@ -39,9 +39,7 @@ def check_vertices(vertices) -> np.ndarray:
     if V.dtype.kind == "c":
         raise TypeError("vertices are complex; pass real (n, 3) float coordinates")
     if V.dtype.kind not in "fiu":
-        raise TypeError(
-            f"vertices must be real numbers (float or int); got dtype {V.dtype}"
-        )
+        raise TypeError(f"vertices must be real numbers (float or int); got dtype {V.dtype}")
     if V.ndim != 2 or V.shape[1] != 3:
         raise ValueError(f"vertices must have shape (n, 3); got {V.shape}")
     if V.shape[0] == 0:

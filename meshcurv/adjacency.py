@@ -134,7 +134,7 @@ def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
 
 @parallel_kernel
 def vertex_edge_flags(vv_indptr, vv_face_count):
-    """Per vertex: lies on a boundary edge (1 face)? on a non-manifold edge (3+ faces)?"""
+    """Flag each vertex on a boundary edge (1 face) and on a non-manifold edge (3+ faces)."""
     n = vv_indptr.shape[0] - 1
     on_boundary = np.zeros(n, np.bool_)
     on_nonmanifold = np.zeros(n, np.bool_)
@@ -337,12 +337,17 @@ def build_adjacency(faces, n_vertices: int) -> MeshAdjacency:
     if n_vertices <= 0:
         raise ValueError(f"n_vertices must be positive; got {n_vertices}")
     F = check_faces(faces, n_vertices)
+    return adjacency_from_checked_faces(F if F is not faces else F.copy(), n_vertices)
+
+
+def adjacency_from_checked_faces(F: np.ndarray, n_vertices: int) -> MeshAdjacency:
+    """Build the adjacency of faces already validated as C-contiguous int64 (kept, not copied)."""
     vf_indptr, vf_indices, vf_corner = vertex_face_csr(F, n_vertices)
     vv_indptr, vv_indices, vv_face_count = one_ring_csr(F, vf_indptr, vf_indices, vf_corner)
     is_boundary, on_nonmanifold = vertex_edge_flags(vv_indptr, vv_face_count)
     return MeshAdjacency(
         n_vertices=n_vertices,
-        faces=F if F is not faces else F.copy(),
+        faces=F,
         vf_indptr=vf_indptr,
         vf_indices=vf_indices,
         vf_corner=vf_corner,

@@ -1,0 +1,70 @@
+r"""Gaussian curvature by the angle defect over the mixed area.
+
+.. math::
+
+    \Theta_v = \sum_{f \ni v} \theta_f(v), \qquad
+    \delta_v = \begin{cases} 2\pi - \Theta_v & \text{interior vertex} \\
+                              \pi - \Theta_v & \text{boundary vertex} \end{cases},
+    \qquad K_v = \frac{\delta_v}{A_{\text{mixed}}(v)}.
+
+The angle defect ``delta_v`` is the *integrated* Gaussian curvature around ``v``; on a closed mesh
+``sum(delta) = 2 pi chi`` exactly (discrete Gauss-Bonnet). On a boundary vertex ``pi - sum`` is the
+rule of the seed implementation: it measures the geodesic turning of the boundary, not the
+Gaussian curvature of the surface, so boundary values of ``K`` are not estimates of K (they are
+flagged ``BOUNDARY``). Degenerate faces add no angle. Where the mixed area is 0, K is NaN.
+
+References
+----------
+M. Meyer, M. Desbrun, P. Schröder, A. H. Barr, "Discrete Differential-Geometry Operators for
+Triangulated 2-Manifolds", 2003, section 3.4. doi:10.1007/978-3-662-05105-4_2
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import parallel_kernel, prange
+
+
+@parallel_kernel
+def angle_sum_kernel(angles, degenerate, vf_indptr, vf_indices, vf_corner):
+    """Sum of the corner angles at every vertex, ``Theta_v`` (degenerate faces skipped).
+
+    Returns
+    -------
+    angle_sum : (n,) float64
+    """
+    n = vf_indptr.shape[0] - 1
+    angle_sum = np.zeros(n)
+    for v in prange(n):
+        total = 0.0
+        for p in range(vf_indptr[v], vf_indptr[v + 1]):
+            f = vf_indices[p]
+            if not degenerate[f]:
+                total += angles[f, vf_corner[p]]
+        angle_sum[v] = total
+    return angle_sum
+
+
+@parallel_kernel
+def gaussian_curvature_kernel(angle_sum, is_boundary, mixed_area):
+    """Angle defect ``delta_v`` and Gaussian curvature ``K_v = delta_v / A_v`` (NaN if ``A_v = 0``).
+
+    Returns
+    -------
+    angle_defect : (n,) float64
+    gaussian : (n,) float64
+    """
+    n = angle_sum.shape[0]
+    angle_defect = np.empty(n)
+    gaussian = np.empty(n)
+    for v in prange(n):
+        full_angle = math.pi if is_boundary[v] else 2.0 * math.pi
+        angle_defect[v] = full_angle - angle_sum[v]
+        if mixed_area[v] > 0.0:
+            gaussian[v] = angle_defect[v] / mixed_area[v]
+        else:
+            gaussian[v] = np.nan
+    return angle_defect, gaussian

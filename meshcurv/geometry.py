@@ -1,0 +1,132 @@
+r"""Face geometry: unit normals, areas, corner angles and corner cotangents of every triangle.
+
+One cross product per face gives everything: for the face ``(p0, p1, p2)``
+
+.. math::
+
+    \mathbf{c} = (p_1 - p_0) \times (p_2 - p_0), \qquad 2A = \lVert \mathbf{c} \rVert,
+    \qquad \mathbf{n} = \mathbf{c} / 2A,
+
+and at every corner, with ``u`` and ``w`` the two edge vectors leaving it,
+``|u x w| = 2A``, so
+
+.. math::
+
+    \theta = \operatorname{atan2}(2A,\; u \cdot w), \qquad
+    \cot\theta = \frac{u \cdot w}{2A}.
+
+``atan2`` stays accurate for angles near 0 and pi, where ``acos`` of a cosine loses half the digits.
+
+Degenerate faces
+----------------
+A face is *degenerate* when ``2A <= DEGENERATE_FACE_RTOL * (longest edge)^2`` (collinear vertices,
+a zero-length edge, a repeated vertex index). The test is relative, so scaling the mesh never
+changes it. A degenerate face gets normal 0, area 0 and cotangents 0, and every per-vertex stage
+skips it: it contributes no angle, no area, no normal and no cotangent weight. Its corner angles
+are still reported as computed (0 or pi for collinear vertices).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import parallel_kernel, prange
+
+#: A face is degenerate when twice its area is at most this fraction of its longest edge squared
+#: (for a sliver this is about the sine of its smallest angle).
+DEGENERATE_FACE_RTOL = 1e-12
+
+
+@parallel_kernel
+def face_geometry_kernel(V, F):
+    """Per-face unit normal, area, corner angles and corner cotangents.
+
+    Parameters
+    ----------
+    V : (n, 3) float64
+        Vertex positions.
+    F : (m, 3) int64
+        Triangles; corner ``c`` of face ``f`` is vertex ``F[f, c]``.
+
+    Returns
+    -------
+    normals : (m, 3) float64
+        ``c / |c|`` with ``c = (p1 - p0) x (p2 - p0)``; 0 for degenerate faces.
+    areas : (m,) float64
+        ``|c| / 2``; 0 for degenerate faces.
+    angles : (m, 3) float64
+        Interior angle at each corner, ``atan2(|c|, u . w)``.
+    cots : (m, 3) float64
+        Cotangent at each corner, ``u . w / |c|``; 0 for degenerate faces.
+    degenerate : (m,) bool
+        ``|c| <= DEGENERATE_FACE_RTOL * (longest edge)^2``.
+    """
+    m = F.shape[0]
+    normals = np.zeros((m, 3))
+    areas = np.zeros(m)
+    angles = np.zeros((m, 3))
+    cots = np.zeros((m, 3))
+    degenerate = np.zeros(m, np.bool_)
+    for f in prange(m):
+        i0, i1, i2 = F[f, 0], F[f, 1], F[f, 2]
+        # a = p1 - p0, b = p2 - p0, d = p2 - p1
+        ax, ay, az = V[i1, 0] - V[i0, 0], V[i1, 1] - V[i0, 1], V[i1, 2] - V[i0, 2]
+        bx, by, bz = V[i2, 0] - V[i0, 0], V[i2, 1] - V[i0, 1], V[i2, 2] - V[i0, 2]
+        dx, dy, dz = bx - ax, by - ay, bz - az
+        cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+        twice_area = math.sqrt(cx * cx + cy * cy + cz * cz)
+        aa = ax * ax + ay * ay + az * az
+        bb = bx * bx + by * by + bz * bz
+        dd = dx * dx + dy * dy + dz * dz
+        ab = ax * bx + ay * by + az * bz
+        # corner dot products: at p0 (p1-p0).(p2-p0); at p1 (p2-p1).(p0-p1); at p2 (p0-p2).(p1-p2)
+        dot0 = ab
+        dot1 = aa - ab
+        dot2 = bb - ab
+        angles[f, 0] = math.atan2(twice_area, dot0)
+        angles[f, 1] = math.atan2(twice_area, dot1)
+        angles[f, 2] = math.atan2(twice_area, dot2)
+        longest_sq = max(aa, bb, dd)
+        if twice_area <= DEGENERATE_FACE_RTOL * longest_sq:
+            degenerate[f] = True
+            continue
+        normals[f, 0] = cx / twice_area
+        normals[f, 1] = cy / twice_area
+        normals[f, 2] = cz / twice_area
+        areas[f] = 0.5 * twice_area
+        cots[f, 0] = dot0 / twice_area
+        cots[f, 1] = dot1 / twice_area
+        cots[f, 2] = dot2 / twice_area
+    return normals, areas, angles, cots, degenerate
+
+
+@parallel_kernel
+def mean_edge_length_kernel(V, vv_indptr, vv_indices):
+    """Mean length of the mesh edges (every edge is seen twice in the one-ring lists)."""
+    n = vv_indptr.shape[0] - 1
+    per_vertex = np.zeros(n)
+    for v in prange(n):
+        total = 0.0
+        for p in range(vv_indptr[v], vv_indptr[v + 1]):
+            w = vv_indices[p]
+            dx = V[w, 0] - V[v, 0]
+            dy = V[w, 1] - V[v, 1]
+            dz = V[w, 2] - V[v, 2]
+            total += math.sqrt(dx * dx + dy * dy + dz * dz)
+        per_vertex[v] = total
+    count = vv_indptr[n]
+    return per_vertex.sum() / count if count > 0 else 0.0
+
+
+@parallel_kernel
+def touches_degenerate_face(degenerate, vf_indptr, vf_indices):
+    """Flag each vertex that has at least one degenerate incident face."""
+    n = vf_indptr.shape[0] - 1
+    out = np.zeros(n, np.bool_)
+    for v in prange(n):
+        for p in range(vf_indptr[v], vf_indptr[v + 1]):
+            if degenerate[vf_indices[p]]:
+                out[v] = True
+    return out

@@ -1,0 +1,102 @@
+r"""Mean curvature by the cotangent Laplace-Beltrami operator.
+
+.. math::
+
+    \Delta p_i = \sum_{j \in N(i)} w_{ij}\,(p_j - p_i), \qquad
+    w_{ij} = \tfrac12 (\cot\alpha_{ij} + \cot\beta_{ij}),
+
+where ``alpha_ij`` and ``beta_ij`` are the angles opposite the edge ``ij`` in its two faces (one on
+a boundary edge; every face on a non-manifold edge). The Laplacian of the embedding is twice the
+mean-curvature normal, so
+
+.. math::
+
+    \mathbf{H}_i = -\frac{\Delta p_i}{2 A_{\text{mixed}}(i)}, \qquad
+    H_i = \langle \mathbf{H}_i, \mathbf{n}_i \rangle.
+
+With faces wound counter-clockwise seen from outside, a sphere of radius ``r`` has ``H = +1/r``
+(``Delta p`` points inwards, the normal outwards). Reversing the winding flips ``n`` and so ``H``.
+
+The weights are not found by searching the faces of each edge: every face adds its share
+directly. For vertex ``i`` at corner ``c`` of face ``f`` with the next corners ``j``, ``k``, the
+cotangent at ``k`` is opposite edge ``ij`` and the cotangent at ``j`` opposite edge ``ik``, so
+
+.. math::
+
+    \Delta p_i = \sum_{f \ni i}
+        \tfrac12\left(\cot_k (p_j - p_i) + \cot_j (p_k - p_i)\right).
+
+Degenerate faces (cotangents 0) add nothing. Where the mixed area is 0, ``Hn`` and ``H`` are NaN.
+
+References
+----------
+U. Pinkall, K. Polthier, "Computing discrete minimal surfaces and their conjugates", Experimental
+Mathematics 2(1), 1993. doi:10.1080/10586458.1993.10504266 -- M. Meyer, M. Desbrun, P. Schröder,
+A. H. Barr, "Discrete Differential-Geometry Operators for Triangulated 2-Manifolds", 2003,
+section 3.5. doi:10.1007/978-3-662-05105-4_2
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._jit import parallel_kernel, prange
+
+
+@parallel_kernel
+def cotangent_laplacian_kernel(V, F, cots, degenerate, vf_indptr, vf_indices, vf_corner):
+    """The cotangent Laplacian of the positions, ``Delta p_i`` for every vertex.
+
+    Returns
+    -------
+    laplacian : (n, 3) float64
+    """
+    n = vf_indptr.shape[0] - 1
+    laplacian = np.zeros((n, 3))
+    for i in prange(n):
+        lx = 0.0
+        ly = 0.0
+        lz = 0.0
+        for p in range(vf_indptr[i], vf_indptr[i + 1]):
+            f = vf_indices[p]
+            if degenerate[f]:
+                continue
+            c = vf_corner[p]
+            j = F[f, (c + 1) % 3]
+            k = F[f, (c + 2) % 3]
+            cot_weight_ij = 0.5 * cots[f, (c + 2) % 3]  # angle at k, opposite edge ij
+            cot_weight_ik = 0.5 * cots[f, (c + 1) % 3]  # angle at j, opposite edge ik
+            lx += cot_weight_ij * (V[j, 0] - V[i, 0]) + cot_weight_ik * (V[k, 0] - V[i, 0])
+            ly += cot_weight_ij * (V[j, 1] - V[i, 1]) + cot_weight_ik * (V[k, 1] - V[i, 1])
+            lz += cot_weight_ij * (V[j, 2] - V[i, 2]) + cot_weight_ik * (V[k, 2] - V[i, 2])
+        laplacian[i, 0] = lx
+        laplacian[i, 1] = ly
+        laplacian[i, 2] = lz
+    return laplacian
+
+
+@parallel_kernel
+def mean_curvature_kernel(laplacian, normals, mixed_area):
+    """Mean-curvature normal ``Hn = -Delta p / (2 A)`` and scalar ``H = <Hn, n>``.
+
+    Returns
+    -------
+    mean_normal : (n, 3) float64
+        NaN where the mixed area is 0.
+    mean : (n,) float64
+        NaN where the mixed area is 0 or the normal is undefined.
+    """
+    n = laplacian.shape[0]
+    mean_normal = np.empty((n, 3))
+    mean = np.empty(n)
+    for i in prange(n):
+        if mixed_area[i] > 0.0:
+            scale = -0.5 / mixed_area[i]
+        else:
+            scale = np.nan
+        h = 0.0
+        for d in range(3):
+            mean_normal[i, d] = scale * laplacian[i, d]
+            h += mean_normal[i, d] * normals[i, d]
+        mean[i] = h
+    return mean_normal, mean

@@ -1,0 +1,111 @@
+r"""Vertex normals and the local tangent frame (t1, t2, n) at each vertex.
+
+The vertex normal is a weighted average of the unit normals of the incident faces,
+
+.. math::
+
+    \mathbf{n}_v = \frac{\sum_{f \ni v} w_f\, \mathbf{n}_f}
+                         {\lVert \sum_{f \ni v} w_f\, \mathbf{n}_f \rVert},
+
+with ``w_f`` the corner angle of ``f`` at ``v`` (``"angle"``, the default: Thürmer and Wüthrich
+1998, the weighting the seed article asks for), the face area (``"area"``) or 1 (``"uniform"``).
+Degenerate faces are skipped. Where the sum vanishes (an isolated vertex, all faces degenerate,
+or normals that cancel) the normal is NaN and the vertex is flagged ``NORMAL_UNDEFINED``.
+
+References
+----------
+G. Thürmer, C. A. Wüthrich, "Computing vertex normals from polygonal facets", Journal of Graphics
+Tools 3(1), 1998. doi:10.1080/10867651.1998.10487487
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import kernel, parallel_kernel, prange
+
+#: Codes for the ``weighting`` argument of :func:`vertex_normals_kernel`.
+WEIGHTINGS = {"angle": 0, "area": 1, "uniform": 2}
+
+
+@parallel_kernel
+def vertex_normals_kernel(
+    face_normals, areas, angles, degenerate, vf_indptr, vf_indices, vf_corner, weighting
+):
+    """Weighted average of incident face normals, normalised (NaN where it vanishes).
+
+    Parameters
+    ----------
+    face_normals : (m, 3) float64
+    areas : (m,) float64
+    angles : (m, 3) float64
+        Corner angles.
+    degenerate : (m,) bool
+    vf_indptr, vf_indices, vf_corner : CSR vertex -> faces (see ``adjacency.vertex_face_csr``).
+    weighting : int
+        0 angle, 1 area, 2 uniform (see :data:`WEIGHTINGS`).
+
+    Returns
+    -------
+    normals : (n, 3) float64
+    """
+    n = vf_indptr.shape[0] - 1
+    normals = np.empty((n, 3))
+    for v in prange(n):
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        for p in range(vf_indptr[v], vf_indptr[v + 1]):
+            f = vf_indices[p]
+            if degenerate[f]:
+                continue
+            if weighting == 0:
+                w = angles[f, vf_corner[p]]
+            elif weighting == 1:
+                w = areas[f]
+            else:
+                w = 1.0
+            sx += w * face_normals[f, 0]
+            sy += w * face_normals[f, 1]
+            sz += w * face_normals[f, 2]
+        length = math.sqrt(sx * sx + sy * sy + sz * sz)
+        if length > 0.0:
+            normals[v, 0] = sx / length
+            normals[v, 1] = sy / length
+            normals[v, 2] = sz / length
+        else:
+            normals[v, 0] = np.nan
+            normals[v, 1] = np.nan
+            normals[v, 2] = np.nan
+    return normals
+
+
+@kernel
+def tangent_frame(nx, ny, nz):
+    """An orthonormal tangent basis ``t1, t2`` with ``(t1, t2, n)`` right-handed.
+
+    ``t1 = normalize(n x e_a)`` where ``e_a`` is the coordinate axis least aligned with ``n``
+    (smallest ``|n_a|``, ties to the lower index), so the cross product never nearly vanishes;
+    ``t2 = n x t1``.
+
+    Returns
+    -------
+    (t1x, t1y, t1z, t2x, t2y, t2z) : six floats
+    """
+    ax, ay, az = abs(nx), abs(ny), abs(nz)
+    if ax <= ay and ax <= az:  # e_x: n x e_x = (0, nz, -ny)
+        t1x, t1y, t1z = 0.0, nz, -ny
+    elif ay <= az:  # e_y: n x e_y = (-nz, 0, nx)
+        t1x, t1y, t1z = -nz, 0.0, nx
+    else:  # e_z: n x e_z = (ny, -nx, 0)
+        t1x, t1y, t1z = ny, -nx, 0.0
+    length = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
+    t1x /= length
+    t1y /= length
+    t1z /= length
+    t2x = ny * t1z - nz * t1y
+    t2y = nz * t1x - nx * t1z
+    t2z = nx * t1y - ny * t1x
+    return t1x, t1y, t1z, t2x, t2y, t2z
