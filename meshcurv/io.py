@@ -414,7 +414,9 @@ def read_mesh(path: str | os.PathLike, *, weld_stl: bool = True) -> tuple[np.nda
     if path.stat().st_size == 0:
         raise ValueError(f"{path} is empty (0 bytes)")
     try:
-        mesh = meshio.read(path, file_format=fmt)
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)  # meshio's binary-STL size probe
+            mesh = meshio.read(path, file_format=fmt)
     except Exception as exc:  # meshio's parsers raise many types on malformed input
         detail = str(exc) or type(exc).__name__
         raise ValueError(f"could not read {path} as {fmt}: {detail}") from exc
@@ -550,7 +552,12 @@ def atomic_path(path: str | os.PathLike):
         raise FileNotFoundError(
             f"cannot write {path}: the folder {parent} does not exist (create it first)"
         )
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=parent)
+    if path.is_dir():
+        raise IsADirectoryError(f"cannot write {path}: it is a folder; name a file")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=parent)
+    except OSError as exc:
+        raise type(exc)(exc.errno, f"cannot write {path}: {exc.strerror}") from None
     os.close(fd)
     try:
         yield Path(tmp)

@@ -1,0 +1,7 @@
+"""``python -m meshcurv``: the command line; without arguments it runs the demo."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
