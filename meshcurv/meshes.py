@@ -390,9 +390,14 @@ def _sphere_fields(V: np.ndarray, center: np.ndarray, radius: float) -> dict:
     k = np.full(n, 1.0 / radius)
     t1, t2 = _tangent_frame(_normalize_rows(V - center))
     return dict(
-        gaussian=k * k, mean=k.copy(), k1=k, k2=k.copy(), dir1=t1, dir2=t2,
+        gaussian=k * k,
+        mean=k.copy(),
+        k1=k,
+        k2=k.copy(),
+        dir1=t1,
+        dir2=t2,
         interior=np.ones(n, dtype=bool),
-    )  # fmt: skip
+    )
 
 
 def icosphere(subdivisions: int = 5, radius: float = 1.0) -> ExampleMesh:
@@ -574,10 +579,15 @@ def torus(
         dir2=dir2,
         interior=np.ones(V.shape[0], dtype=bool),
         params=dict(
-            n_major=n_major, n_minor=n_minor, major_radius=R, minor_radius=r,
-            diagonal=diagonal, jitter=jitter, seed=seed,
+            n_major=n_major,
+            n_minor=n_minor,
+            major_radius=R,
+            minor_radius=r,
+            diagonal=diagonal,
+            jitter=jitter,
+            seed=seed,
         ),
-    )  # fmt: skip
+    )
 
 
 def cylinder(
@@ -634,10 +644,8 @@ def cylinder(
         dir1=np.stack([-sp, cp, np.zeros(n)], axis=1),
         dir2=np.tile([0.0, 0.0, 1.0], (n, 1)),
         interior=(j > 0) & (j < n_along - 1),
-        params=dict(
-            n_around=n_around, n_along=n_along, radius=r, length=L, diagonal=diagonal
-        ),
-    )  # fmt: skip
+        params=dict(n_around=n_around, n_along=n_along, radius=r, length=L, diagonal=diagonal),
+    )
 
 
 # ---------------------------------------------------------------------------------------------
