@@ -260,7 +260,7 @@ class _Mesh:
 
 def compute_curvatures(
     vertices,
-    faces,
+    faces=None,
     *,
     principal: bool = True,
     normal_weighting: str = "angle",
@@ -276,11 +276,13 @@ def compute_curvatures(
 
     Parameters
     ----------
-    vertices : (n, 3) array_like of float
-        Vertex positions.
+    vertices : (n, 3) array_like of float, or a mesh object
+        Vertex positions. With ``faces`` and ``adjacency`` both None, a mesh object of another
+        library instead (trimesh, meshio, pyvista PolyData, ...; see
+        :func:`meshcurv.io.mesh_arrays`), read without importing that library.
     faces : (m, 3) array_like of int
         Triangles, counter-clockwise seen from outside for outward normals and ``H > 0`` on a
-        sphere. May be None when ``adjacency`` is given.
+        sphere. May be None when ``adjacency`` is given or ``vertices`` is a mesh object.
     principal : bool, default True
         Also compute ``k1, k2, dir1, dir2`` (the most expensive stage). With False those fields
         are None.
@@ -315,6 +317,10 @@ def compute_curvatures(
     >>> round(float(c.mean.mean()), 2), round(float(c.gaussian.mean()), 2)
     (0.5, 0.25)
     """
+    if faces is None and adjacency is None:
+        from .io import mesh_arrays
+
+        vertices, faces = mesh_arrays(vertices)
     mesh = _Mesh(vertices, faces, adjacency, normal_weighting)
     angle_defect, gaussian = mesh.gaussian
     mean_normal, mean = mesh.mean

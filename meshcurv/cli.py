@@ -458,15 +458,11 @@ def _cmd_render(args, reporter: _Reporter) -> int:
 
 
 def _demo_mesh(name: str):
-    try:
-        from . import meshes
-    except ImportError:
-        raise MissingDependencyError(
-            "the demo needs meshcurv.meshes, which this installation lacks"
-        ) from None
+    from . import meshes
+
     if name == "torus":
-        return meshes.torus()
-    return meshes.icosphere()
+        return meshes.torus(n_major=96, n_minor=48, major_radius=3.0, minor_radius=1.0)
+    return meshes.icosphere(subdivisions=4, radius=1.0)
 
 
 def _cmd_demo(args, reporter: _Reporter) -> int:
@@ -480,7 +476,7 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
     t0 = time.perf_counter()
     c = compute_curvatures(V, F)
     say(f"done in {time.perf_counter() - t0:.2f} s\n")
-    interior = ~c.is_boundary
+    interior = np.asarray(getattr(mesh, "interior", ~c.is_boundary), dtype=bool)
     say(f"  {'quantity':<10}{'analytic range':>24}{'max |error|':>14}{'rms error':>12}{'rel.':>9}")
     for name in ("gaussian", "mean", "k1", "k2"):
         exact = getattr(mesh, name, None)

@@ -44,11 +44,12 @@ leaves a truncated file under the final name.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import tempfile
 import warnings
 from collections.abc import Iterable, Mapping
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -306,6 +307,11 @@ def mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
         if its faces cannot be used (no triangles, a non-triangulated PolyData, bad indices).
     """
     name = type(mesh).__name__
+    if isinstance(mesh, np.ndarray | list | tuple):
+        raise TypeError(
+            f"got a {name} of vertices but no faces: pass both, compute_curvatures(vertices, "
+            "faces), or a mesh object with vertices/faces, points/cells or points/faces"
+        )
     if hasattr(mesh, "vertices") and hasattr(mesh, "faces"):
         V, F = np.asarray(mesh.vertices), np.asarray(mesh.faces)
     elif hasattr(mesh, "vertices") and hasattr(mesh, "triangles"):
@@ -413,13 +419,24 @@ def read_mesh(path: str | os.PathLike, *, weld_stl: bool = True) -> tuple[np.nda
     meshio = _require_meshio(f"reading {path.name}")
     if path.stat().st_size == 0:
         raise ValueError(f"{path} is empty (0 bytes)")
+    # meshio.read prints a ReadError and calls sys.exit(1) on a file it cannot parse; its other
+    # parsers raise all sorts of exceptions on malformed input. Turn both into one ValueError.
+    chatter = io.StringIO()
     try:
-        with warnings.catch_warnings(), np.errstate(all="ignore"):
+        with (
+            warnings.catch_warnings(),
+            np.errstate(all="ignore"),
+            contextlib.redirect_stdout(chatter),
+            contextlib.redirect_stderr(chatter),
+        ):
             warnings.simplefilter("ignore", RuntimeWarning)  # meshio's binary-STL size probe
             mesh = meshio.read(path, file_format=fmt)
-    except Exception as exc:  # meshio's parsers raise many types on malformed input
-        detail = str(exc) or type(exc).__name__
-        raise ValueError(f"could not read {path} as {fmt}: {detail}") from exc
+    except (Exception, SystemExit) as exc:
+        lines = [ln.strip() for ln in chatter.getvalue().splitlines() if ln.strip()]
+        detail = (lines[0] if lines and isinstance(exc, SystemExit) else str(exc)) or type(
+            exc
+        ).__name__
+        raise ValueError(f"could not read {path} as {fmt}: {detail}") from None
     V = _points3(mesh.points, str(path))
     F = cells_to_triangles(mesh.cells, str(path))
     if fmt == "stl" and not weld_stl:
@@ -534,7 +551,7 @@ def _check_fields(fields: Mapping[str, np.ndarray], n: int) -> None:
             raise TypeError(f"field {name!r} has dtype {arr.dtype}; use numbers or booleans")
 
 
-@contextmanager
+@contextlib.contextmanager
 def atomic_path(path: str | os.PathLike):
     """Yield a temporary path beside ``path``; rename it to ``path`` if the block succeeds.
 
