@@ -197,13 +197,18 @@ def _output_paths(inputs: list[Path], output: str | None, fmt: str | None) -> li
     else:
         folder = None
     stems = [p.stem for p in inputs]
-    paths = []
+    paths: list[Path] = []
+    used: set[Path] = set()
     for p in inputs:
-        clash = stems.count(p.stem) > 1
-        name = (p.name.replace(".", "_") if clash else p.stem) + ext
-        target = (folder if folder is not None else p.parent) / name
-        if folder is None or target.resolve() == p.resolve():
-            target = target.with_name(Path(name).stem + ".curvatures" + ext)
+        base = p.stem if stems.count(p.stem) == 1 else p.name.replace(".", "_")
+        if folder is None:  # beside the input, never over it
+            base, where = p.stem + ".curvatures", p.parent
+        else:
+            where = folder
+        target, k = where / (base + ext), 2
+        while target.resolve() in used or target.resolve() == p.resolve():
+            target, k = where / f"{base}_{k}{ext}", k + 1
+        used.add(target.resolve())
         paths.append(target)
     return paths
 

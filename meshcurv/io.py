@@ -403,16 +403,22 @@ def read_mesh(path: str | os.PathLike, *, weld_stl: bool = True) -> tuple[np.nda
     fmt = input_format(path)
     if fmt == "npz":
         try:
-            with np.load(path, allow_pickle=False) as data:
-                missing = {"vertices", "faces"} - set(data.files)
-                if missing:
-                    raise ValueError(
-                        f"{path} lacks the array(s) {sorted(missing)}; an input .npz needs "
-                        f"'vertices' (n, 3) and 'faces' (m, 3) (found: {sorted(data.files)})"
-                    )
-                V, F = data["vertices"], data["faces"]
-        except (OSError, EOFError) as exc:
-            raise ValueError(f"could not read {path} as .npz: {exc}") from None
+            data = np.load(path, allow_pickle=False)
+        except (OSError, EOFError, ValueError) as exc:
+            raise ValueError(
+                f"could not read {path} as .npz: not a NumPy archive ({type(exc).__name__})"
+            ) from None
+        if not isinstance(data, np.lib.npyio.NpzFile):
+            raise ValueError(f"{path} holds a single array; an input .npz needs 'vertices' "
+                             "and 'faces' (np.savez(path, vertices=V, faces=F))")  # fmt: skip
+        with data:
+            missing = {"vertices", "faces"} - set(data.files)
+            if missing:
+                raise ValueError(
+                    f"{path} lacks the array(s) {sorted(missing)}; an input .npz needs "
+                    f"'vertices' (n, 3) and 'faces' (m, 3) (found: {sorted(data.files)})"
+                )
+            V, F = data["vertices"], data["faces"]
         if V.ndim == 2 and V.shape[0] == 0:
             raise ValueError(f"{path} is empty: it has no vertices")
         return check_mesh(V, F)
