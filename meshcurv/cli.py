@@ -657,6 +657,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     func: Callable = args.func
     try:
         return int(func(args, reporter))
+    except BrokenPipeError:  # e.g. meshcurv info part.stl | head
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except USER_ERRORS as exc:
         reporter.close()
         reporter.error(exc, args.verbose)

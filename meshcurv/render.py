@@ -204,9 +204,10 @@ def render_field(
     centre = 0.5 * (V.min(axis=0) + V.max(axis=0))
 
     fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+    small = int(np.clip(width / 150, 7, 10))  # text size (points) that fits the picture width
     FigureCanvasAgg(fig)
     grid = fig.add_gridspec(
-        3, len(views), height_ratios=[4.0, 0.1, 1.2], hspace=0.3, wspace=0.05,
+        3, len(views), height_ratios=[4.0, 0.1, 1.3], hspace=0.6, wspace=0.05,
         left=0.06, right=0.97, top=0.93, bottom=0.07,
     )  # fmt: skip
     # thicker same-colour outlines close most of the gaps that a face sample leaves
@@ -233,7 +234,7 @@ def render_field(
         ax.set_aspect("equal")
         ax.margins(0.03)
         ax.set_axis_off()
-        ax.set_title(f"{name} view", fontsize=10)
+        ax.set_title(f"{name} view", fontsize=small + 1)
 
     from matplotlib.cm import ScalarMappable
 
@@ -244,7 +245,7 @@ def render_field(
     n_low = int(np.count_nonzero(values[finite] < lo))
     n_high = int(np.count_nonzero(values[finite] > hi))
     bar.set_label(
-        f"{label}   ({limit_text}; {n_low} below, {n_high} above)", fontsize=9, labelpad=2
+        f"{label}   ({limit_text}; {n_low} below, {n_high} above)", fontsize=small, labelpad=2
     )
 
     hax = fig.add_subplot(grid[2, :])
@@ -261,17 +262,18 @@ def render_field(
             hax.axvline(0.0, color="0.1", lw=0.8)
         q = np.percentile(fin, [0, 50, 100])
         hax.set_title(
-            f"histogram of {fin.size} finite vertex values (outermost bins include everything "
-            f"beyond them): min {q[0]:.3g}, median {q[1]:.3g}, max {q[2]:.3g}",
-            fontsize=9,
+            f"{fin.size} finite values: min {q[0]:.3g}, median {q[1]:.3g}, max {q[2]:.3g} "
+            "(end bins hold all beyond)",
+            fontsize=small,
         )
     else:
         hax.text(0.5, 0.5, "no finite values", ha="center", va="center", transform=hax.transAxes)
-    hax.set_ylabel("vertices", fontsize=9)
-    hax.tick_params(labelsize=8)
+    hax.set_ylabel("vertices", fontsize=small)
+    hax.tick_params(labelsize=small - 1)
+    cax.tick_params(labelsize=small - 1)
 
     heading = title or f"{label} on {V.shape[0]} vertices, {m} faces"
-    fig.suptitle(heading, fontsize=12)
+    fig.suptitle(heading, fontsize=small + 3)
     n_nan = int(np.count_nonzero(~finite))
     notes = []
     if sampled:
@@ -282,10 +284,11 @@ def render_field(
     if n_nan:
         notes.append(f"{n_nan} vertices without a value (NaN) drawn grey")
     if notes:
-        fig.text(0.01, 0.005, "; ".join(notes), fontsize=9, color="firebrick", va="bottom")
+        fig.text(0.01, 0.005, "; ".join(notes), fontsize=small, color="firebrick", va="bottom")
 
     path = Path(path)
     suffix = path.suffix.lstrip(".").lower() or "png"
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=suffix, dpi=dpi)
+        extra = {"pil_kwargs": {"optimize": True}} if suffix == "png" else {}
+        fig.savefig(tmp, format=suffix, dpi=dpi, **extra)
     return path

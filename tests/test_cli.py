@@ -68,10 +68,9 @@ def _one_error_line(err: str) -> str:
 
 
 def test_compute_default_output_and_quantities(npz, capsys):
+    pytest.importorskip("meshio")
     assert main(["compute", str(npz), "-q", "mean,gaussian", "k1"]) == 0
     out = npz.with_name("torus.curvatures.ply")
-    if "meshio" not in sys.modules:
-        pytest.skip("meshio not installed")
     assert out.exists()
     assert "fields: mean gaussian k1" in capsys.readouterr().out
 
