@@ -21,6 +21,15 @@ def _as_array(value, name: str) -> np.ndarray:
         ) from None
 
 
+def _kernel_ready(A: np.ndarray, dtype) -> np.ndarray:
+    """C-contiguous, native-endian, writable ``dtype`` array (one Numba specialisation per kernel).
+
+    Read-only arrays are copied: Numba compiles a separate specialisation for them.
+    """
+    A = np.ascontiguousarray(A, dtype=dtype)
+    return A if A.flags.writeable else A.copy()
+
+
 def check_vertices(vertices) -> np.ndarray:
     """Return ``vertices`` as a C-contiguous ``(n, 3)`` float64 array, or raise.
 
@@ -44,7 +53,7 @@ def check_vertices(vertices) -> np.ndarray:
         raise ValueError(f"vertices must have shape (n, 3); got {V.shape}")
     if V.shape[0] == 0:
         raise ValueError("vertices is empty: a mesh needs at least 3 vertices")
-    V = np.ascontiguousarray(V, dtype=np.float64)
+    V = _kernel_ready(V, np.float64)
     finite = np.isfinite(V).all(axis=1)
     if not finite.all():
         bad = np.flatnonzero(~finite)
@@ -87,7 +96,7 @@ def check_faces(faces, n_vertices: int) -> np.ndarray:
             )
     elif F.dtype.kind == "u" and F.dtype.itemsize == 8 and F.size and F.max() > 2**62:
         raise ValueError(f"faces has an index {F.max()} that is out of range")
-    F = np.ascontiguousarray(F, dtype=np.int64)
+    F = _kernel_ready(F, np.int64)
     lo, hi = int(F.min()), int(F.max())
     if lo < 0:
         where = np.argwhere(F < 0)[0]

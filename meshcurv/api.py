@@ -167,7 +167,14 @@ class Curvatures:
 class _Mesh:
     """Validated arrays plus each pipeline stage, computed once on first use."""
 
-    def __init__(self, vertices, faces, adjacency: MeshAdjacency | None, weighting: str):
+    def __init__(
+        self,
+        vertices,
+        faces,
+        adjacency: MeshAdjacency | None,
+        weighting: str,
+        fit_weighting: str = "max",
+    ):
         self.V = check_vertices(vertices)
         if adjacency is None:
             self.F = check_faces(faces, self.V.shape[0])
@@ -194,11 +201,14 @@ class _Mesh:
                     )
             self.adj = adjacency
             self.F = adjacency.faces
-        if weighting not in WEIGHTINGS:
-            raise ValueError(
-                f"normal_weighting must be one of {sorted(WEIGHTINGS)}; got {weighting!r}"
-            )
+        for name, value in (
+            ("normal_weighting", weighting),
+            ("fit_normal_weighting", fit_weighting),
+        ):
+            if value not in WEIGHTINGS:
+                raise ValueError(f"{name} must be one of {sorted(WEIGHTINGS)}; got {value!r}")
         self.weighting = weighting
+        self.fit_weighting = fit_weighting
 
     @cached_property
     def geometry(self) -> FaceGeometry:
@@ -208,12 +218,28 @@ class _Mesh:
         adj = self.adj
         return adj.vf_indptr, adj.vf_indices, adj.vf_corner
 
-    @cached_property
-    def normals(self) -> np.ndarray:
+    def _normals(self, weighting: str) -> np.ndarray:
         g = self.geometry
         return vertex_normals_kernel(
-            g.normals, g.areas, g.angles, g.degenerate, *self._vf(), WEIGHTINGS[self.weighting]
+            self.V,
+            self.F,
+            g.normals,
+            g.areas,
+            g.angles,
+            g.degenerate,
+            *self._vf(),
+            WEIGHTINGS[weighting],
         )
+
+    @cached_property
+    def normals(self) -> np.ndarray:
+        return self._normals(self.weighting)
+
+    @cached_property
+    def fit_normals(self) -> np.ndarray:
+        if self.fit_weighting == self.weighting:
+            return self.normals
+        return self._normals(self.fit_weighting)
 
     @cached_property
     def mixed_area(self) -> np.ndarray:
@@ -241,7 +267,12 @@ class _Mesh:
     def principal(self, frame_angle: float = 0.0):
         adj = self.adj
         return principal_curvature_kernel(
-            self.V, self.normals, adj.vv_indptr, adj.vv_indices, float(frame_angle)
+            self.V,
+            self.normals,
+            self.fit_normals,
+            adj.vv_indptr,
+            adj.vv_indices,
+            float(frame_angle),
         )
 
     def flags(self) -> np.ndarray:
@@ -264,6 +295,7 @@ def compute_curvatures(
     *,
     principal: bool = True,
     normal_weighting: str = "angle",
+    fit_normal_weighting: str = "max",
     adjacency: MeshAdjacency | None = None,
     flat_tolerance: float = _shape.DEFAULT_FLAT_TOLERANCE,
 ) -> Curvatures:
@@ -284,8 +316,12 @@ def compute_curvatures(
     principal : bool, default True
         Also compute ``k1, k2, dir1, dir2`` (the most expensive stage). With False those fields
         are None.
-    normal_weighting : {"angle", "area", "uniform"}, default "angle"
-        Weights of the face normals in the vertex normal.
+    normal_weighting : {"angle", "area", "uniform", "max"}, default "angle"
+        Weights of the face normals in the vertex normals (``normals``, the sign of ``H``, the
+        tangent frames of the fit).
+    fit_normal_weighting : {"max", "angle", "area", "uniform"}, default "max"
+        The normal field whose differences the principal-curvature fit uses (Max's weights are
+        exact on spheres; see :mod:`meshcurv.principal`).
     adjacency : MeshAdjacency, optional
         Connectivity from :func:`meshcurv.build_adjacency`, reused instead of rebuilt.
     flat_tolerance : float, default 0.01
@@ -315,7 +351,7 @@ def compute_curvatures(
     >>> round(float(c.mean.mean()), 2), round(float(c.gaussian.mean()), 2)
     (0.5, 0.25)
     """
-    mesh = _Mesh(vertices, faces, adjacency, normal_weighting)
+    mesh = _Mesh(vertices, faces, adjacency, normal_weighting, fit_normal_weighting)
     angle_defect, gaussian = mesh.gaussian
     mean_normal, mean = mesh.mean
     flags = mesh.flags()
@@ -363,7 +399,7 @@ def face_geometry(vertices, faces) -> FaceGeometry:
 def vertex_normals(
     vertices, faces, *, weighting: str = "angle", adjacency: MeshAdjacency | None = None
 ) -> np.ndarray:
-    """Unit vertex normals, ``(n, 3)``, weighted by angle, area or uniformly (:mod:`.normals`).
+    """Unit vertex normals, ``(n, 3)``, weighted by angle, area, uniformly or by Max's weights.
 
     NaN rows where the normal is undefined (isolated vertex, only degenerate faces).
     """
@@ -423,6 +459,7 @@ def principal_curvatures(
     faces,
     *,
     weighting: str = "angle",
+    fit_weighting: str = "max",
     adjacency: MeshAdjacency | None = None,
     frame_angle: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -431,7 +468,8 @@ def principal_curvatures(
     ``frame_angle`` rotates the tangent frame used by the fit; results do not depend on it
     beyond rounding (it exists so that this can be tested).
     """
-    k1, k2, dir1, dir2, _ = _Mesh(vertices, faces, adjacency, weighting).principal(frame_angle)
+    mesh = _Mesh(vertices, faces, adjacency, weighting, fit_weighting)
+    k1, k2, dir1, dir2, _ = mesh.principal(frame_angle)
     return k1, k2, dir1, dir2
 
 

@@ -8,14 +8,18 @@ The vertex normal is a weighted average of the unit normals of the incident face
                          {\lVert \sum_{f \ni v} w_f\, \mathbf{n}_f \rVert},
 
 with ``w_f`` the corner angle of ``f`` at ``v`` (``"angle"``, the default: Thürmer and Wüthrich
-1998, the weighting the seed article asks for), the face area (``"area"``) or 1 (``"uniform"``).
+1998, the weighting the seed article asks for), the face area (``"area"``), 1 (``"uniform"``), or
+``sin(theta) / (|u| |w|)`` with ``u, w`` the two edges of ``f`` leaving ``v`` (``"max"``: Max 1999;
+exact for any mesh whose vertices lie on a sphere, which is why the principal fit uses it).
 Degenerate faces are skipped. Where the sum vanishes (an isolated vertex, all faces degenerate,
 or normals that cancel) the normal is NaN and the vertex is flagged ``NORMAL_UNDEFINED``.
 
 References
 ----------
 G. Thürmer, C. A. Wüthrich, "Computing vertex normals from polygonal facets", Journal of Graphics
-Tools 3(1), 1998. doi:10.1080/10867651.1998.10487487
+Tools 3(1), 1998. doi:10.1080/10867651.1998.10487487 --
+N. Max, "Weights for computing vertex normals from facet normals", Journal of Graphics Tools 4(2),
+1999. doi:10.1080/10867651.1999.10487501
 """
 
 from __future__ import annotations
@@ -27,17 +31,19 @@ import numpy as np
 from ._jit import kernel, parallel_kernel, prange
 
 #: Codes for the ``weighting`` argument of :func:`vertex_normals_kernel`.
-WEIGHTINGS = {"angle": 0, "area": 1, "uniform": 2}
+WEIGHTINGS = {"angle": 0, "area": 1, "uniform": 2, "max": 3}
 
 
 @parallel_kernel
 def vertex_normals_kernel(
-    face_normals, areas, angles, degenerate, vf_indptr, vf_indices, vf_corner, weighting
+    V, F, face_normals, areas, angles, degenerate, vf_indptr, vf_indices, vf_corner, weighting
 ):
     """Weighted average of incident face normals, normalised (NaN where it vanishes).
 
     Parameters
     ----------
+    V : (n, 3) float64
+    F : (m, 3) int64
     face_normals : (m, 3) float64
     areas : (m,) float64
     angles : (m, 3) float64
@@ -45,7 +51,7 @@ def vertex_normals_kernel(
     degenerate : (m,) bool
     vf_indptr, vf_indices, vf_corner : CSR vertex -> faces (see ``adjacency.vertex_face_csr``).
     weighting : int
-        0 angle, 1 area, 2 uniform (see :data:`WEIGHTINGS`).
+        0 angle, 1 area, 2 uniform, 3 max (see :data:`WEIGHTINGS`).
 
     Returns
     -------
@@ -65,8 +71,18 @@ def vertex_normals_kernel(
                 w = angles[f, vf_corner[p]]
             elif weighting == 1:
                 w = areas[f]
-            else:
+            elif weighting == 2:
                 w = 1.0
+            else:  # Max: sin(theta) / (|u| |w|) = 2 area / (|u|^2 |w|^2)
+                c = vf_corner[p]
+                j = F[f, (c + 1) % 3]
+                k = F[f, (c + 2) % 3]
+                uu = 0.0
+                ww = 0.0
+                for d in range(3):
+                    uu += (V[j, d] - V[v, d]) ** 2
+                    ww += (V[k, d] - V[v, d]) ** 2
+                w = 2.0 * areas[f] / (uu * ww)
             sx += w * face_normals[f, 0]
             sy += w * face_normals[f, 1]
             sz += w * face_normals[f, 2]

@@ -2,12 +2,21 @@ r"""Principal curvatures and directions by a least-squares fit of the shape oper
 
 At vertex ``i`` with unit normal ``n`` and tangent frame ``(t1, t2)`` (see
 :func:`meshcurv.normals.tangent_frame`), every one-ring neighbour ``j`` gives a sample of how the
-normal changes along the surface:
+normal field ``m`` changes along the surface:
 
 .. math::
 
     u = (p_j - p_i)\cdot t_1,\quad v = (p_j - p_i)\cdot t_2,\qquad
-    b_1 = (n_j - n_i)\cdot t_1,\quad b_2 = (n_j - n_i)\cdot t_2 .
+    b_1 = (m_j - m_i)\cdot t_1,\quad b_2 = (m_j - m_i)\cdot t_2 .
+
+The frame comes from the vertex normals ``n`` the result reports (angle-weighted by default),
+so the directions are tangent to them. The fitted field ``m`` is by default the Max-weighted
+normal field (:mod:`meshcurv.normals`): its error, not the fit, limits the accuracy, and Max's
+weights are exact on a sphere (``m_j - m_i = (p_j - p_i) / r``), where the angle-weighted field
+leaves errors of a few percent at irregular vertices. Measured RMS error of ``k1, k2`` relative
+to the curvature scale, angle vs Max field: icosphere (10k vertices) 0.7% vs 1e-14; regular torus
+(120 x 60) 0.17% vs 0.15%; jittered torus 5.3% vs 3.5%; but ellipsoid (3, 2, 1) with its
+stretched triangles 1.1% vs 2.0% for ``k1`` (``fit_normal_weighting`` selects the field).
 
 The shape operator ``S = [[s11, s12], [s12, s22]]`` is the symmetric 2x2 map with
 ``Delta n ~ S Delta p``; each neighbour gives two equations in ``x = (s11, s12, s22)``:
@@ -89,14 +98,16 @@ def symmetric_eigen_2x2(s11, s12, s22):
 
 
 @parallel_kernel
-def principal_curvature_kernel(V, normals, vv_indptr, vv_indices, frame_angle):
+def principal_curvature_kernel(V, normals, fit_normals, vv_indptr, vv_indices, frame_angle):
     """Normal-difference least-squares fit of the shape operator at every vertex.
 
     Parameters
     ----------
     V : (n, 3) float64
     normals : (n, 3) float64
-        Unit vertex normals (NaN rows for undefined normals).
+        Unit vertex normals that define the tangent frames (NaN rows for undefined normals).
+    fit_normals : (n, 3) float64
+        Unit normal field whose differences are fitted (may be ``normals`` itself).
     vv_indptr, vv_indices : CSR vertex -> one-ring neighbours.
     frame_angle : float
         Rotate the tangent frame ``(t1, t2)`` by this angle (radians) about ``n`` before fitting;
@@ -120,7 +131,8 @@ def principal_curvature_kernel(V, normals, vv_indptr, vv_indices, frame_angle):
     sin_f = math.sin(frame_angle)
     for i in prange(n_vertices):
         nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
-        if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
+        mx, my, mz = fit_normals[i, 0], fit_normals[i, 1], fit_normals[i, 2]
+        if not (math.isfinite(nx + ny + nz) and math.isfinite(mx + my + mz)):
             k1[i] = np.nan
             k2[i] = np.nan
             dir1[i, :] = np.nan
@@ -144,10 +156,10 @@ def principal_curvature_kernel(V, normals, vv_indptr, vv_indices, frame_angle):
         usable = 0
         for p in range(vv_indptr[i], vv_indptr[i + 1]):
             j = vv_indices[p]
-            dnx = normals[j, 0] - nx
-            dny = normals[j, 1] - ny
-            dnz = normals[j, 2] - nz
-            if not (math.isfinite(dnx) and math.isfinite(dny) and math.isfinite(dnz)):
+            dnx = fit_normals[j, 0] - mx
+            dny = fit_normals[j, 1] - my
+            dnz = fit_normals[j, 2] - mz
+            if not math.isfinite(dnx + dny + dnz):
                 continue
             dpx = V[j, 0] - V[i, 0]
             dpy = V[j, 1] - V[i, 1]

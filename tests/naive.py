@@ -111,11 +111,11 @@ def one_rings(F, n: int) -> list[list[int]]:
 
 
 def vertex_normals(V, F, weighting: str = "angle", faces: dict | None = None) -> np.ndarray:
-    """Unit vertex normals: normalized sum of face normals weighted by angle, area or 1.
+    """Unit vertex normals: normalized sum of face normals weighted by angle, area, 1 or Max.
 
     NaN rows where the weighted sum is the zero vector or the vertex has no non-degenerate face.
     """
-    if weighting not in ("angle", "area", "uniform"):
+    if weighting not in ("angle", "area", "uniform", "max"):
         raise ValueError(f"unknown weighting {weighting!r}")
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)
@@ -130,6 +130,10 @@ def vertex_normals(V, F, weighting: str = "angle", faces: dict | None = None) ->
                 weight = fq["corner_angles"][f, c]
             elif weighting == "area":
                 weight = fq["face_areas"][f]
+            elif weighting == "max":  # Max 1999: sin(angle) / (|u| |w|)
+                u = V[int(F[f, (c + 1) % 3])] - V[v]
+                w = V[int(F[f, (c + 2) % 3])] - V[v]
+                weight = 2.0 * fq["face_areas"][f] / (np.dot(u, u) * np.dot(w, w))
             else:
                 weight = 1.0
             sums[v] = sums[v] + weight * fq["face_normals"][f]
@@ -221,7 +225,7 @@ def tangent_frame(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return t1, np.cross(n, t1)
 
 
-def principal_fit(V, F, normals: np.ndarray) -> dict:
+def principal_fit(V, F, normals: np.ndarray, fit_normals: np.ndarray | None = None) -> dict:
     """Principal curvatures by a least-squares fit of the shape operator to normal differences.
 
     At vertex ``i`` with unit normal ``n`` and frame ``(t1, t2)`` (:func:`tangent_frame`), each
@@ -230,8 +234,11 @@ def principal_fit(V, F, normals: np.ndarray) -> dict:
     ``u, v = d.t1, d.t2`` and ``b1, b2 = dn.t1, dn.t2`` (``dn = S dp``). ``numpy.linalg.lstsq``
     solves for ``(s11, s12, s22)``; ``numpy.linalg.eigh`` of ``S`` gives ``k1 >= k2`` and the
     directions ``x t1 + y t2``. With fewer than two usable neighbours (or a non-finite normal at
-    ``i``): ``k1 = k2 = NaN`` and ``dir1, dir2 = t1, t2``.
+    ``i``): ``k1 = k2 = NaN`` and ``dir1, dir2 = t1, t2``. ``fit_normals`` (default: ``normals``)
+    is the normal field whose differences ``dn`` are fitted; ``normals`` gives the frame.
     """
+    if fit_normals is None:
+        fit_normals = normals
     V = np.asarray(V, dtype=np.float64)
     n_vert = len(V)
     rings = one_rings(F, n_vert)
@@ -243,16 +250,16 @@ def principal_fit(V, F, normals: np.ndarray) -> dict:
     T2 = np.full((n_vert, 3), np.nan)
     for i in range(n_vert):
         n = normals[i]
-        if not np.all(np.isfinite(n)):
+        if not (np.all(np.isfinite(n)) and np.all(np.isfinite(fit_normals[i]))):
             continue
         t1, t2 = tangent_frame(n)
         T1[i], T2[i] = t1, t2
         rows, rhs = [], []
         for j in rings[i]:
-            if not np.all(np.isfinite(normals[j])):
+            if not np.all(np.isfinite(fit_normals[j])):
                 continue
             d = V[j] - V[i]
-            dn = normals[j] - n
+            dn = fit_normals[j] - fit_normals[i]
             u, v = float(np.dot(d, t1)), float(np.dot(d, t2))
             rows.append([u, v, 0.0])
             rhs.append(float(np.dot(dn, t1)))
@@ -272,16 +279,18 @@ def principal_fit(V, F, normals: np.ndarray) -> dict:
     return dict(k1=k1, k2=k2, dir1=dir1, dir2=dir2, t1=T1, t2=T2)
 
 
-def naive_curvatures(V, F, weighting: str = "angle") -> dict:
+def naive_curvatures(V, F, weighting: str = "angle", fit_weighting: str = "max") -> dict:
     """All reference quantities of a mesh.
 
     Parameters
     ----------
     V : (n, 3) array_like of float
     F : (m, 3) array_like of int
-    weighting : {"angle", "area", "uniform"}
-        Face-normal weighting of ``normals``, which the principal fit uses. The mean curvature
-        ``mean = mean_normal . n`` always uses the angle-weighted normal ``n``.
+    weighting : {"angle", "area", "uniform", "max"}
+        Face-normal weighting of ``normals``: they give ``mean = mean_normal . n`` and the fit's
+        tangent frame.
+    fit_weighting : {"angle", "area", "uniform", "max"}
+        Weighting of the normal field whose differences the principal fit uses.
 
     Returns
     -------
@@ -315,10 +324,12 @@ def naive_curvatures(V, F, weighting: str = "angle") -> dict:
         if area[v] != 0.0:
             gaussian[v] = defect[v] / area[v]
             mean_normal[v] = -lap[v] / (2.0 * area[v])
-            mean[v] = float(np.dot(mean_normal[v], angle_normals[v]))
+            mean[v] = float(np.dot(mean_normal[v], normals[v]))
     out["gaussian"] = gaussian
     out["laplacian"] = lap
     out["mean_normal"] = mean_normal
     out["mean"] = mean
-    out.update(principal_fit(V, F, normals))
+    fit_normals = vertex_normals(V, F, fit_weighting, fq)
+    out["fit_normals"] = fit_normals
+    out.update(principal_fit(V, F, normals, fit_normals))
     return out

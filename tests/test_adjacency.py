@@ -1,0 +1,87 @@
+import numpy as np
+import pytest
+
+import meshcurv
+from meshcurv import meshes
+from meshcurv.adjacency import build_adjacency
+
+import naive  # noqa: I001  (tests/ is on sys.path)
+
+
+def test_small_fan_by_hand():
+    # two triangles sharing edge 0-2, plus an isolated vertex 4
+    adj = build_adjacency([[0, 1, 2], [0, 2, 3]], 5)
+    rows = [adj.vv_indices[adj.vv_indptr[v] : adj.vv_indptr[v + 1]].tolist() for v in range(5)]
+    assert rows == [[1, 2, 3], [0, 2], [0, 1, 3], [0, 2], []]
+    faces_of = [adj.vf_indices[adj.vf_indptr[v] : adj.vf_indptr[v + 1]].tolist() for v in range(5)]
+    assert faces_of == [[0, 1], [0], [0, 1], [1], []]
+    assert adj.is_boundary.tolist() == [True, True, True, True, False]
+    assert adj.is_isolated.tolist() == [False, False, False, False, True]
+    assert adj.edges.tolist() == [[0, 1], [0, 2], [0, 3], [1, 2], [2, 3]]
+    assert adj.edge_face_count.tolist() == [1, 2, 1, 1, 1]
+    assert adj.edge_faces[1].tolist() == [0, 1]
+    # face_edges[f, c] is the edge opposite corner c
+    assert adj.face_edges.tolist() == [[3, 1, 0], [4, 2, 1]]
+
+
+def test_corner_table_names_the_vertex():
+    m = meshes.torus(12, 8)
+    adj = build_adjacency(m.faces, m.n_vertices)
+    v = np.repeat(np.arange(m.n_vertices), np.diff(adj.vf_indptr))
+    assert np.array_equal(m.faces[adj.vf_indices, adj.vf_corner], v)
+
+
+@pytest.mark.parametrize("mesh", [meshes.torus(10, 6, jitter=0.2), meshes.height_field("saddle", 7)])
+def test_one_ring_matches_naive(mesh):
+    adj = build_adjacency(mesh.faces, mesh.n_vertices)
+    rings = naive.one_rings(mesh.faces, mesh.n_vertices)
+    for v in range(mesh.n_vertices):
+        assert adj.vv_indices[adj.vv_indptr[v] : adj.vv_indptr[v + 1]].tolist() == rings[v]
+    assert np.array_equal(adj.is_boundary, naive.boundary_vertices(mesh.faces, mesh.n_vertices))
+
+
+def test_closed_mesh_edges_have_two_faces_and_euler_characteristic():
+    m = meshes.icosphere(2)
+    adj = build_adjacency(m.faces, m.n_vertices)
+    assert (adj.edge_face_count == 2).all()
+    assert m.n_vertices - adj.n_edges + adj.n_faces == 2
+    assert not adj.is_boundary.any()
+
+
+def test_nonmanifold_edge_is_counted():
+    # three triangles on edge 0-1 (a "book" with three pages)
+    adj = build_adjacency([[0, 1, 2], [1, 0, 3], [0, 1, 4]], 5)
+    assert adj.edge_face_count[0] == 3
+    assert adj.on_nonmanifold_edge.tolist() == [True, True, False, False, False]
+
+
+def test_repeated_index_face_counts_each_edge_once():
+    adj = build_adjacency([[0, 0, 1], [0, 1, 2]], 3)
+    e01 = adj.vv_face_count[adj.vv_indptr[0]]  # neighbour 1 of vertex 0
+    assert e01 == 2  # faces 0 and 1, each once
+    assert adj.face_edges[0, 2] == -1  # the edge between the two copies of vertex 0
+
+
+def test_reuse_across_positions_matches_rebuild():
+    m = meshes.torus(16, 8)
+    adj = meshcurv.build_adjacency(m.faces, m.n_vertices)
+    moved = m.vertices * np.array([1.0, 1.3, 0.7])
+    a = meshcurv.compute_curvatures(moved, m.faces, adjacency=adj)
+    b = meshcurv.compute_curvatures(moved, m.faces)
+    np.testing.assert_array_equal(a.gaussian, b.gaussian)
+    np.testing.assert_array_equal(a.k1, b.k1)
+    c = meshcurv.compute_curvatures(moved, None, adjacency=adj)
+    np.testing.assert_array_equal(c.mean, b.mean)
+
+
+def test_adjacency_mismatch_is_rejected():
+    m = meshes.torus(8, 6)
+    adj = meshcurv.build_adjacency(m.faces, m.n_vertices)
+    with pytest.raises(ValueError, match="adjacency was built for"):
+        meshcurv.compute_curvatures(m.vertices[:-1], m.faces[:10], adjacency=adj)
+    with pytest.raises(ValueError, match="faces differ"):
+        meshcurv.compute_curvatures(m.vertices, m.faces[::-1], adjacency=adj)
+    with pytest.raises(TypeError, match="MeshAdjacency"):
+        meshcurv.compute_curvatures(m.vertices, m.faces, adjacency={"vv": 1})
+    with pytest.raises(ValueError, match="n_vertices must be positive"):
+        meshcurv.build_adjacency(m.faces, 0)
