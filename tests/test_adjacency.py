@@ -1,11 +1,10 @@
+import naive  # tests/ is on sys.path
 import numpy as np
 import pytest
 
 import meshcurv
 from meshcurv import meshes
 from meshcurv.adjacency import build_adjacency
-
-import naive  # noqa: I001  (tests/ is on sys.path)
 
 
 def test_small_fan_by_hand():
@@ -31,7 +30,9 @@ def test_corner_table_names_the_vertex():
     assert np.array_equal(m.faces[adj.vf_indices, adj.vf_corner], v)
 
 
-@pytest.mark.parametrize("mesh", [meshes.torus(10, 6, jitter=0.2), meshes.height_field("saddle", 7)])
+@pytest.mark.parametrize(
+    "mesh", [meshes.torus(10, 6, jitter=0.2), meshes.height_field("saddle", 7)]
+)
 def test_one_ring_matches_naive(mesh):
     adj = build_adjacency(mesh.faces, mesh.n_vertices)
     rings = naive.one_rings(mesh.faces, mesh.n_vertices)

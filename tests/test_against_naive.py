@@ -1,12 +1,11 @@
-"""The kernels against tests/naive.py, a slow loop-over-faces reference written from the formulas."""
+"""The kernels against tests/naive.py, a slow loop-over-faces reference written from formulas."""
 
+import naive  # tests/ is on sys.path
 import numpy as np
 import pytest
 
 import meshcurv
 from meshcurv import meshes
-
-import naive  # noqa: I001  (tests/ is on sys.path)
 
 MESHES = {
     "ellipsoid_obtuse": meshes.ellipsoid(2),
@@ -19,13 +18,16 @@ MESHES = {
 @pytest.fixture(scope="module", params=sorted(MESHES))
 def pair(request):
     mesh = MESHES[request.param]
-    return mesh, meshcurv.compute_curvatures(mesh.vertices, mesh.faces), naive.naive_curvatures(
-        mesh.vertices, mesh.faces
+    return (
+        mesh,
+        meshcurv.compute_curvatures(mesh.vertices, mesh.faces),
+        naive.naive_curvatures(mesh.vertices, mesh.faces),
     )
 
 
 def test_the_meshes_have_obtuse_triangles():
-    g = meshcurv.face_geometry(MESHES["ellipsoid_obtuse"].vertices, MESHES["ellipsoid_obtuse"].faces)
+    mesh = MESHES["ellipsoid_obtuse"]
+    g = meshcurv.face_geometry(mesh.vertices, mesh.faces)
     assert (g.cots < 0).any()
 
 

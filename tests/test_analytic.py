@@ -28,7 +28,7 @@ def test_icosphere_10k():
     sphere = meshes.icosphere(5, radius=2.0)  # 10242 vertices
     c, err = _errors(sphere)
     assert err["K"] <= 1e-3  # measured 3.0e-4
-    assert err["H"] <= 1e-3  # measured 1.1e-6
+    assert err["H"] <= 1e-3  # measured 5.4e-7
     # Max-weighted normal differences are exact on a sphere: every vertex within 2e-3
     assert np.max(np.abs(c.k1 * 2.0 - 1.0)) <= 2e-3
     assert np.max(np.abs(c.k2 * 2.0 - 1.0)) <= 2e-3
@@ -39,10 +39,10 @@ def test_icosphere_10k():
 def test_torus_120x60_same_diagonal():
     torus = meshes.torus(120, 60, diagonal="same")  # 7200 vertices
     c, err = _errors(torus)
-    assert err["K"] <= 2e-3  # measured 4.4e-4
-    assert err["H"] <= 1e-3  # measured 2.4e-4
+    assert err["K"] <= 2e-3  # measured 8.8e-4
+    assert err["H"] <= 1e-3  # measured 2.2e-4
     assert err["k1"] <= 1e-2  # measured 1.1e-3
-    assert err["k2"] <= 1e-2  # measured 2.3e-3 (relative to the RMS of k2)
+    assert err["k2"] <= 1e-2  # measured 4.0e-3 (relative to the RMS of k2)
     separated = np.abs(torus.k1 - torus.k2) > 0.2
     for estimate, exact in ((c.dir1, torus.dir1), (c.dir2, torus.dir2)):
         angles = angle_error_degrees(estimate, exact, separated)
@@ -67,10 +67,10 @@ def test_errors_shrink_under_refinement_torus():
 def test_ellipsoid():
     ell = meshes.ellipsoid(4, axes=(3.0, 2.0, 1.0))  # 2562 vertices, obtuse triangles
     c, err = _errors(ell)
-    assert err["K"] <= 0.015  # measured 0.0066
-    assert err["H"] <= 0.012  # measured 0.0050
-    assert err["k1"] <= 0.04  # measured 0.019
-    assert err["k2"] <= 0.02  # measured 0.0083
+    assert err["K"] <= 0.015  # measured 0.0071
+    assert err["H"] <= 0.012  # measured 0.0064
+    assert err["k1"] <= 0.04  # measured 0.029
+    assert err["k2"] <= 0.02  # measured 0.0084
     assert np.all(c.gaussian > 0)
 
 
@@ -92,7 +92,7 @@ def test_height_fields_interior(kind):
         _, fit_err = _errors(field, mask=~near_boundary)
         errors.append((err, fit_err))
     (coarse, coarse_fit), (fine, fine_fit) = errors
-    assert fine["K"] <= 2e-3 and fine["H"] <= 2e-3  # measured 1.1e-3/1.8e-4 and 6e-4/6e-4
+    assert fine["K"] <= 2e-3 and fine["H"] <= 2e-3  # measured 1.0e-3/1.4e-3, 6e-4/6e-4
     assert fine["K"] < 0.5 * coarse["K"] and fine["H"] < 0.5 * coarse["H"]
     assert fine_fit["k1"] <= 0.02 and fine_fit["k2"] <= 0.02
     assert fine_fit["k1"] < coarse_fit["k1"]

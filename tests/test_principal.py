@@ -105,7 +105,11 @@ def test_shape_class_codes_and_tolerance():
     got = shape.shape_class(k1, k2, tolerance=0.1)
     assert got.tolist() == [shape.PLANAR, shape.PARABOLIC, shape.ELLIPTIC, shape.HYPERBOLIC, -1]
     assert [shape.SHAPE_CLASS_NAMES[g] for g in got] == [
-        "planar", "parabolic", "elliptic", "hyperbolic", "unknown",
+        "planar",
+        "parabolic",
+        "elliptic",
+        "hyperbolic",
+        "unknown",
     ]
 
 
