@@ -24,6 +24,7 @@ from .api import (
     warmup,
 )
 from .flags import describe_flags
+from .io import MeshConversionWarning, mesh_arrays, read_mesh, write_fields
 
 __version__ = "0.1.0"
 
@@ -31,6 +32,7 @@ __all__ = [
     "Curvatures",
     "FaceGeometry",
     "MeshAdjacency",
+    "MeshConversionWarning",
     "angle_defect",
     "angle_sum",
     "build_adjacency",
@@ -42,9 +44,12 @@ __all__ = [
     "flags",
     "gaussian_curvature",
     "mean_curvature",
+    "mesh_arrays",
     "mixed_area",
     "principal_curvatures",
+    "read_mesh",
     "shape",
     "vertex_normals",
     "warmup",
+    "write_fields",
 ]
