@@ -25,9 +25,7 @@ doi:10.1007/978-3-662-05105-4_2
 
 from __future__ import annotations
 
-import numpy as np
-
-from ._jit import parallel_kernel, prange
+from ._jit import empty_floats, parallel_kernel, prange
 
 
 @parallel_kernel
@@ -49,7 +47,7 @@ def mixed_area_kernel(V, F, areas, cots, degenerate, vf_indptr, vf_indices, vf_c
     mixed_area : (n,) float64
     """
     n = vf_indptr.shape[0] - 1
-    mixed_area = np.zeros(n)
+    mixed_area = empty_floats(n)
     for i in prange(n):
         total = 0.0
         for p in range(vf_indptr[i], vf_indptr[i + 1]):

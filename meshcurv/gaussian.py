@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from ._jit import parallel_kernel, prange
+from ._jit import empty_floats, parallel_kernel, prange
 
 
 @parallel_kernel
@@ -37,7 +37,7 @@ def angle_sum_kernel(angles, degenerate, vf_indptr, vf_indices, vf_corner):
     angle_sum : (n,) float64
     """
     n = vf_indptr.shape[0] - 1
-    angle_sum = np.zeros(n)
+    angle_sum = empty_floats(n)
     for v in prange(n):
         total = 0.0
         for p in range(vf_indptr[v], vf_indptr[v + 1]):
@@ -58,8 +58,8 @@ def gaussian_curvature_kernel(angle_sum, is_boundary, mixed_area):
     gaussian : (n,) float64
     """
     n = angle_sum.shape[0]
-    angle_defect = np.empty(n)
-    gaussian = np.empty(n)
+    angle_defect = empty_floats(n)
+    gaussian = empty_floats(n)
     for v in prange(n):
         full_angle = math.pi if is_boundary[v] else 2.0 * math.pi
         angle_defect[v] = full_angle - angle_sum[v]

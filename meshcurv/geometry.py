@@ -30,9 +30,7 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from ._jit import parallel_kernel, prange
+from ._jit import empty_bools, empty_floats, empty_vectors, parallel_kernel, prange
 
 #: A face is degenerate when twice its area is at most this fraction of its longest edge squared
 #: (for a sliver this is about the sine of its smallest angle).
@@ -64,11 +62,11 @@ def face_geometry_kernel(V, F):
         ``|c| <= DEGENERATE_FACE_RTOL * (longest edge)^2``.
     """
     m = F.shape[0]
-    normals = np.zeros((m, 3))
-    areas = np.zeros(m)
-    angles = np.zeros((m, 3))
-    cots = np.zeros((m, 3))
-    degenerate = np.zeros(m, np.bool_)
+    normals = empty_vectors(m)
+    areas = empty_floats(m)
+    angles = empty_vectors(m)
+    cots = empty_vectors(m)
+    degenerate = empty_bools(m)
     for f in prange(m):
         i0, i1, i2 = F[f, 0], F[f, 1], F[f, 2]
         # a = p1 - p0, b = p2 - p0, d = p2 - p1
@@ -89,8 +87,12 @@ def face_geometry_kernel(V, F):
         angles[f, 1] = math.atan2(twice_area, dot1)
         angles[f, 2] = math.atan2(twice_area, dot2)
         longest_sq = max(aa, bb, dd)
-        if twice_area <= DEGENERATE_FACE_RTOL * longest_sq:
-            degenerate[f] = True
+        degenerate[f] = twice_area <= DEGENERATE_FACE_RTOL * longest_sq
+        if degenerate[f]:  # no normal, no area, no cotangents
+            for c in range(3):
+                normals[f, c] = 0.0
+                cots[f, c] = 0.0
+            areas[f] = 0.0
             continue
         normals[f, 0] = cx / twice_area
         normals[f, 1] = cy / twice_area
@@ -106,7 +108,7 @@ def face_geometry_kernel(V, F):
 def mean_edge_length_kernel(V, vv_indptr, vv_indices):
     """Mean length of the mesh edges (every edge is seen twice in the one-ring lists)."""
     n = vv_indptr.shape[0] - 1
-    per_vertex = np.zeros(n)
+    per_vertex = empty_floats(n)
     for v in prange(n):
         total = 0.0
         for p in range(vv_indptr[v], vv_indptr[v + 1]):
@@ -124,8 +126,9 @@ def mean_edge_length_kernel(V, vv_indptr, vv_indices):
 def touches_degenerate_face(degenerate, vf_indptr, vf_indices):
     """Flag each vertex that has at least one degenerate incident face."""
     n = vf_indptr.shape[0] - 1
-    out = np.zeros(n, np.bool_)
+    out = empty_bools(n)
     for v in prange(n):
+        out[v] = False
         for p in range(vf_indptr[v], vf_indptr[v + 1]):
             if degenerate[vf_indices[p]]:
                 out[v] = True

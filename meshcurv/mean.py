@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import parallel_kernel, prange
+from ._jit import empty_floats, empty_vectors, parallel_kernel, prange
 
 
 @parallel_kernel
@@ -52,7 +52,7 @@ def cotangent_laplacian_kernel(V, F, cots, degenerate, vf_indptr, vf_indices, vf
     laplacian : (n, 3) float64
     """
     n = vf_indptr.shape[0] - 1
-    laplacian = np.zeros((n, 3))
+    laplacian = empty_vectors(n)
     for i in prange(n):
         lx = 0.0
         ly = 0.0
@@ -87,8 +87,8 @@ def mean_curvature_kernel(laplacian, normals, mixed_area):
         NaN where the mixed area is 0 or the normal is undefined.
     """
     n = laplacian.shape[0]
-    mean_normal = np.empty((n, 3))
-    mean = np.empty(n)
+    mean_normal = empty_vectors(n)
+    mean = empty_floats(n)
     for i in prange(n):
         if mixed_area[i] > 0.0:
             scale = -0.5 / mixed_area[i]

@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from ._jit import kernel, parallel_kernel, prange
+from ._jit import empty_vectors, kernel, parallel_kernel, prange
 
 #: Codes for the ``weighting`` argument of :func:`vertex_normals_kernel`.
 WEIGHTINGS = {"angle": 0, "area": 1, "uniform": 2, "max": 3}
@@ -58,7 +58,7 @@ def vertex_normals_kernel(
     normals : (n, 3) float64
     """
     n = vf_indptr.shape[0] - 1
-    normals = np.empty((n, 3))
+    normals = empty_vectors(n)
     for v in prange(n):
         sx = 0.0
         sy = 0.0

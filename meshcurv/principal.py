@@ -75,7 +75,7 @@ import math
 
 import numpy as np
 
-from ._jit import kernel, parallel_kernel, prange
+from ._jit import empty_bools, empty_floats, empty_vectors, kernel, parallel_kernel, prange
 from .normals import tangent_frame
 
 #: Smallest normalised spread ``(S_uu S_vv - S_uv^2) / (S_uu + S_vv)^2`` of the neighbour offsets
@@ -122,11 +122,11 @@ def principal_curvature_kernel(V, normals, fit_normals, vv_indptr, vv_indices, f
     fallback : (n,) bool
     """
     n_vertices = vv_indptr.shape[0] - 1
-    k1 = np.empty(n_vertices)
-    k2 = np.empty(n_vertices)
-    dir1 = np.empty((n_vertices, 3))
-    dir2 = np.empty((n_vertices, 3))
-    fallback = np.zeros(n_vertices, np.bool_)
+    k1 = empty_floats(n_vertices)
+    k2 = empty_floats(n_vertices)
+    dir1 = empty_vectors(n_vertices)
+    dir2 = empty_vectors(n_vertices)
+    fallback = empty_bools(n_vertices)
     cos_f = math.cos(frame_angle)
     sin_f = math.sin(frame_angle)
     for i in prange(n_vertices):
@@ -203,6 +203,7 @@ def principal_curvature_kernel(V, normals, fit_normals, vv_indptr, vv_indices, f
         sin_phi = math.sin(phi)
         k1[i] = kmax
         k2[i] = kmin
+        fallback[i] = False
         d1x = cos_phi * t1x + sin_phi * t2x
         d1y = cos_phi * t1y + sin_phi * t2y
         d1z = cos_phi * t1z + sin_phi * t2z
