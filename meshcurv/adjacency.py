@@ -2,7 +2,7 @@
 
 This is the port of the C++ module's ``build_adjacency``, rebuilt as compressed sparse row (CSR)
 arrays so that every later stage is a plain loop. Everything is built in O(V + F) time with a
-counting sort; the neighbour lists are kept sorted with an insertion sort of each (short) list.
+counting sort; each (short) neighbour list is sorted on its own.
 
 CSR in one sentence: the items that belong to vertex ``v`` are ``indices[indptr[v]:indptr[v + 1]]``.
 """
@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ._jit import kernel, parallel_kernel, prange
+from ._jit import empty_int32s, empty_ints, kernel, parallel_kernel, prange
 from ._validate import check_faces
 
 
@@ -58,55 +58,73 @@ def vertex_face_csr(F, n_vertices):
     return vf_indptr, vf_indices, vf_corner
 
 
-@kernel
-def _insert_neighbour(ring, ring_count, start, size, w):
-    """Insert ``w`` into the sorted list ``ring[start:start + size]`` or count it once more.
+#: Vertices per work item in :func:`one_ring_csr`; each item reuses one small scratch buffer.
+RING_CHUNK = 2048
 
-    ``ring_count`` holds, for each listed neighbour, how many faces contain the edge. Returns the
-    new size of the list.
+
+@kernel
+def _sort_short(a, size):
+    """Sort ``a[:size]`` in place: insertion sort, as rings are short.
+
+    Beyond 32 entries it becomes a Shell sort (gaps ..., 40, 13, 4, 1), so that a vertex with
+    thousands of faces (the centre of a fan) does not cost quadratic time.
     """
-    slot = start + size
-    while slot > start and ring[slot - 1] > w:
-        slot -= 1
-    if slot > start and ring[slot - 1] == w:
-        ring_count[slot - 1] += 1
-        return size
-    for s in range(start + size, slot, -1):  # shift the larger neighbours up by one
-        ring[s] = ring[s - 1]
-        ring_count[s] = ring_count[s - 1]
-    ring[slot] = w
-    ring_count[slot] = 1
-    return size + 1
+    gap = 1
+    while size > 32 and gap < size // 3:
+        gap = 3 * gap + 1
+    while gap > 0:
+        for s in range(gap, size):
+            x = a[s]
+            t = s
+            while t >= gap and a[t - gap] > x:
+                a[t] = a[t - gap]
+                t -= gap
+            a[t] = x
+        gap //= 3
+
+
+@kernel
+def _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, count):
+    """Sorted unique neighbours of ``v`` into ``ring[:size]``, with their face counts; returns size.
+
+    The two other vertices of every incident face are collected in ``ring`` (room for two per
+    face), sorted, and equal neighbours merged: ``count[s]`` says how many faces hold the edge
+    ``(v, ring[s])``. A face that names ``v`` twice is counted once, and never makes ``v`` its own
+    neighbour.
+    """
+    size = 0
+    for p in range(vf_indptr[v], vf_indptr[v + 1]):
+        f = vf_indices[p]
+        if p > vf_indptr[v] and vf_indices[p - 1] == f:
+            continue  # a face that names v twice is counted once
+        c = vf_corner[p]
+        j = F[f, (c + 1) % 3]
+        k = F[f, (c + 2) % 3]
+        if j != v:
+            ring[size] = j
+            size += 1
+        if k != v and k != j:
+            ring[size] = k
+            size += 1
+    _sort_short(ring, size)
+    unique = 0
+    for s in range(size):
+        if unique > 0 and ring[unique - 1] == ring[s]:
+            count[unique - 1] += 1
+        else:
+            ring[unique] = ring[s]
+            count[unique] = 1
+            unique += 1
+    return unique
 
 
 @parallel_kernel
-def _one_ring_scratch(F, vf_indptr, vf_indices, vf_corner):
-    """Sorted unique neighbours of every vertex, each in a slot of twice its face count."""
-    n = vf_indptr.shape[0] - 1
-    ring = np.empty(2 * vf_indices.shape[0], np.int64)
-    ring_count = np.empty(2 * vf_indices.shape[0], np.int32)
-    degree = np.zeros(n, np.int64)
-    for v in prange(n):
-        start = 2 * vf_indptr[v]
-        size = 0
-        for p in range(vf_indptr[v], vf_indptr[v + 1]):
-            f = vf_indices[p]
-            if p > vf_indptr[v] and vf_indices[p - 1] == f:
-                continue  # a face that names v twice is counted once
-            c = vf_corner[p]
-            j = F[f, (c + 1) % 3]
-            k = F[f, (c + 2) % 3]
-            if j != v:
-                size = _insert_neighbour(ring, ring_count, start, size, j)
-            if k != v and k != j:
-                size = _insert_neighbour(ring, ring_count, start, size, k)
-        degree[v] = size
-    return ring, ring_count, degree
-
-
-@kernel
 def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
     """Vertex -> sorted unique one-ring neighbours, with the number of faces on each edge.
+
+    Two passes over the vertices, each computing every ring in a small scratch buffer
+    (:func:`_sorted_ring`): the first only counts the neighbours, to size the output; the second
+    copies them into place. Recomputing is cheaper than keeping ``2 * 3 m`` entries of scratch.
 
     Returns
     -------
@@ -117,18 +135,30 @@ def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
         For entry ``(v, w)``: how many faces contain both ``v`` and ``w``; 1 on a boundary edge,
         2 on an interior edge, 3 or more on a non-manifold edge.
     """
-    ring, ring_count, degree = _one_ring_scratch(F, vf_indptr, vf_indices, vf_corner)
-    n = degree.shape[0]
-    vv_indptr = np.zeros(n + 1, np.int64)
+    n = vf_indptr.shape[0] - 1
+    max_faces = 0
     for v in range(n):
-        vv_indptr[v + 1] = vv_indptr[v] + degree[v]
-    vv_indices = np.empty(vv_indptr[n], np.int64)
-    vv_face_count = np.empty(vv_indptr[n], np.int32)
+        max_faces = max(max_faces, vf_indptr[v + 1] - vf_indptr[v])
+    n_chunks = (n + RING_CHUNK - 1) // RING_CHUNK
+    vv_indptr = empty_ints(n + 1)
+    vv_indptr[0] = 0
+    for chunk in prange(n_chunks):
+        ring = np.empty(2 * max_faces, np.int64)
+        count = np.empty(2 * max_faces, np.int32)
+        for v in range(chunk * RING_CHUNK, min(n, (chunk + 1) * RING_CHUNK)):
+            vv_indptr[v + 1] = _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, count)
     for v in range(n):
-        start = 2 * vf_indptr[v]
-        for s in range(degree[v]):
-            vv_indices[vv_indptr[v] + s] = ring[start + s]
-            vv_face_count[vv_indptr[v] + s] = ring_count[start + s]
+        vv_indptr[v + 1] += vv_indptr[v]
+    vv_indices = empty_ints(vv_indptr[n])
+    vv_face_count = empty_int32s(vv_indptr[n])
+    for chunk in prange(n_chunks):
+        ring = np.empty(2 * max_faces, np.int64)
+        count = np.empty(2 * max_faces, np.int32)
+        for v in range(chunk * RING_CHUNK, min(n, (chunk + 1) * RING_CHUNK)):
+            size = _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, count)
+            for s in range(size):
+                vv_indices[vv_indptr[v] + s] = ring[s]
+                vv_face_count[vv_indptr[v] + s] = count[s]
     return vv_indptr, vv_indices, vv_face_count
 
 
