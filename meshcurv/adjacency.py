@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ._jit import empty_int32s, empty_ints, kernel, parallel_kernel, prange
+from ._jit import empty_int8s, empty_int32s, empty_ints, kernel, parallel_kernel, prange
 from ._validate import check_faces
 
 
@@ -39,22 +39,27 @@ def vertex_face_csr(F, n_vertices):
         other two vertices are ``F[f, (c + 1) % 3]`` and ``F[f, (c + 2) % 3]`` (in winding order).
     """
     m = F.shape[0]
-    vf_indptr = np.zeros(n_vertices + 1, np.int64)
+    vf_indptr = empty_ints(n_vertices + 1)
+    vf_indptr[:] = 0
     for f in range(m):
         for c in range(3):
             vf_indptr[F[f, c] + 1] += 1
     for v in range(n_vertices):
         vf_indptr[v + 1] += vf_indptr[v]
-    cursor = vf_indptr[:-1].copy()  # next free slot of each vertex
-    vf_indices = np.empty(3 * m, np.int64)
-    vf_corner = np.empty(3 * m, np.int8)
+    vf_indices = empty_ints(3 * m)
+    vf_corner = empty_int8s(3 * m)
+    # vf_indptr[v] serves as the write cursor of vertex v: each write advances it, so afterwards
+    # it points at the end of v's list, the start of v + 1's; one shift restores the pointers.
     for f in range(m):
         for c in range(3):
             v = F[f, c]
-            slot = cursor[v]
+            slot = vf_indptr[v]
             vf_indices[slot] = f
             vf_corner[slot] = c
-            cursor[v] = slot + 1
+            vf_indptr[v] = slot + 1
+    for v in range(n_vertices, 0, -1):
+        vf_indptr[v] = vf_indptr[v - 1]
+    vf_indptr[0] = 0
     return vf_indptr, vf_indices, vf_corner
 
 
