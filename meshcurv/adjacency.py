@@ -63,13 +63,22 @@ def vertex_face_csr(F, n_vertices):
     return vf_indptr, vf_indices, vf_corner
 
 
-#: Vertices per work item in :func:`one_ring_csr`; each item reuses one small scratch buffer.
-RING_CHUNK = 2048
+@kernel
+def other_vertices(F, f, c):
+    """The vertices after corner ``c`` of face ``f`` in winding order.
+
+    Same as ``F[f, (c + 1) % 3], F[f, (c + 2) % 3]``, without the two integer divisions.
+    """
+    if c == 0:
+        return F[f, 1], F[f, 2]
+    if c == 1:
+        return F[f, 2], F[f, 0]
+    return F[f, 0], F[f, 1]
 
 
 @kernel
-def _sort_short(a, size):
-    """Sort ``a[:size]`` in place: insertion sort, as rings are short.
+def _sort_short(a, start, size):
+    """Sort ``a[start:start + size]`` in place: insertion sort, as rings are short.
 
     Beyond 32 entries it becomes a Shell sort (gaps ..., 40, 13, 4, 1), so that a vertex with
     thousands of faces (the centre of a fan) does not cost quadratic time.
@@ -78,10 +87,10 @@ def _sort_short(a, size):
     while size > 32 and gap < size // 3:
         gap = 3 * gap + 1
     while gap > 0:
-        for s in range(gap, size):
+        for s in range(start + gap, start + size):
             x = a[s]
             t = s
-            while t >= gap and a[t - gap] > x:
+            while t >= start + gap and a[t - gap] > x:
                 a[t] = a[t - gap]
                 t -= gap
             a[t] = x
@@ -89,36 +98,34 @@ def _sort_short(a, size):
 
 
 @kernel
-def _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, count):
-    """Sorted unique neighbours of ``v`` into ``ring[:size]``, with their face counts; returns size.
+def _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, count, start):
+    """Sorted unique neighbours of ``v`` into ``ring[start:start + size]``; returns ``size``.
 
-    The two other vertices of every incident face are collected in ``ring`` (room for two per
-    face), sorted, and equal neighbours merged: ``count[s]`` says how many faces hold the edge
-    ``(v, ring[s])``. A face that names ``v`` twice is counted once, and never makes ``v`` its own
-    neighbour.
+    The two other vertices of every incident face are collected from ``ring[start]`` on (room for
+    two per face is needed), sorted, and equal neighbours merged: ``count[start + s]`` says how
+    many faces hold the edge ``(v, ring[start + s])``. A face that names ``v`` twice is counted
+    once, and never makes ``v`` its own neighbour.
     """
     size = 0
     for p in range(vf_indptr[v], vf_indptr[v + 1]):
         f = vf_indices[p]
         if p > vf_indptr[v] and vf_indices[p - 1] == f:
             continue  # a face that names v twice is counted once
-        c = vf_corner[p]
-        j = F[f, (c + 1) % 3]
-        k = F[f, (c + 2) % 3]
+        j, k = other_vertices(F, f, vf_corner[p])
         if j != v:
-            ring[size] = j
+            ring[start + size] = j
             size += 1
         if k != v and k != j:
-            ring[size] = k
+            ring[start + size] = k
             size += 1
-    _sort_short(ring, size)
+    _sort_short(ring, start, size)
     unique = 0
     for s in range(size):
-        if unique > 0 and ring[unique - 1] == ring[s]:
-            count[unique - 1] += 1
+        if unique > 0 and ring[start + unique - 1] == ring[start + s]:
+            count[start + unique - 1] += 1
         else:
-            ring[unique] = ring[s]
-            count[unique] = 1
+            ring[start + unique] = ring[start + s]
+            count[start + unique] = 1
             unique += 1
     return unique
 
@@ -127,9 +134,8 @@ def _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, count):
 def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
     """Vertex -> sorted unique one-ring neighbours, with the number of faces on each edge.
 
-    Two passes over the vertices, each computing every ring in a small scratch buffer
-    (:func:`_sorted_ring`): the first only counts the neighbours, to size the output; the second
-    copies them into place. Recomputing is cheaper than keeping ``2 * 3 m`` entries of scratch.
+    Every ring is gathered, sorted and merged (:func:`_sorted_ring`) in its own slot of a scratch
+    array with room for two neighbours per incident face, then the rings are packed into CSR.
 
     Returns
     -------
@@ -141,29 +147,23 @@ def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
         2 on an interior edge, 3 or more on a non-manifold edge.
     """
     n = vf_indptr.shape[0] - 1
-    max_faces = 0
-    for v in range(n):
-        max_faces = max(max_faces, vf_indptr[v + 1] - vf_indptr[v])
-    n_chunks = (n + RING_CHUNK - 1) // RING_CHUNK
+    ring = empty_ints(2 * vf_indices.shape[0])
+    ring_count = empty_int32s(2 * vf_indices.shape[0])
+    degree = empty_ints(n)
+    for v in prange(n):
+        start = 2 * vf_indptr[v]
+        degree[v] = _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, ring_count, start)
     vv_indptr = empty_ints(n + 1)
     vv_indptr[0] = 0
-    for chunk in prange(n_chunks):
-        ring = np.empty(2 * max_faces, np.int64)
-        count = np.empty(2 * max_faces, np.int32)
-        for v in range(chunk * RING_CHUNK, min(n, (chunk + 1) * RING_CHUNK)):
-            vv_indptr[v + 1] = _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, count)
     for v in range(n):
-        vv_indptr[v + 1] += vv_indptr[v]
+        vv_indptr[v + 1] = vv_indptr[v] + degree[v]
     vv_indices = empty_ints(vv_indptr[n])
     vv_face_count = empty_int32s(vv_indptr[n])
-    for chunk in prange(n_chunks):
-        ring = np.empty(2 * max_faces, np.int64)
-        count = np.empty(2 * max_faces, np.int32)
-        for v in range(chunk * RING_CHUNK, min(n, (chunk + 1) * RING_CHUNK)):
-            size = _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, count)
-            for s in range(size):
-                vv_indices[vv_indptr[v] + s] = ring[s]
-                vv_face_count[vv_indptr[v] + s] = count[s]
+    for v in prange(n):
+        start = 2 * vf_indptr[v]
+        for s in range(degree[v]):
+            vv_indices[vv_indptr[v] + s] = ring[start + s]
+            vv_face_count[vv_indptr[v] + s] = ring_count[start + s]
     return vv_indptr, vv_indices, vv_face_count
 
 
