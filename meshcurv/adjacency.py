@@ -64,6 +64,20 @@ def vertex_face_csr(F, n_vertices):
 
 
 @kernel
+def corners_after(c):
+    """The corners after corner ``c`` in winding order: ``(c + 1) % 3, (c + 2) % 3``.
+
+    A three-way branch instead of two integer divisions (the kernels look this up for every
+    incident face of every vertex).
+    """
+    if c == 0:
+        return 1, 2
+    if c == 1:
+        return 2, 0
+    return 0, 1
+
+
+@kernel
 def other_vertices(F, f, c):
     """The vertices after corner ``c`` of face ``f`` in winding order.
 

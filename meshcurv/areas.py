@@ -26,6 +26,7 @@ doi:10.1007/978-3-662-05105-4_2
 from __future__ import annotations
 
 from ._jit import empty_floats, parallel_kernel, prange
+from .adjacency import corners_after
 
 
 @parallel_kernel
@@ -55,8 +56,7 @@ def mixed_area_kernel(V, F, areas, cots, degenerate, vf_indptr, vf_indices, vf_c
             if degenerate[f]:
                 continue
             c = vf_corner[p]
-            cq = (c + 1) % 3  # corner Q, next after P
-            cr = (c + 2) % 3  # corner R
+            cq, cr = corners_after(c)  # corners Q and R, after P
             cot_p, cot_q, cot_r = cots[f, c], cots[f, cq], cots[f, cr]
             if cot_p < 0.0:
                 total += 0.5 * areas[f]

@@ -41,6 +41,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import empty_floats, empty_vectors, parallel_kernel, prange
+from .adjacency import corners_after
 
 
 @parallel_kernel
@@ -61,11 +62,11 @@ def cotangent_laplacian_kernel(V, F, cots, degenerate, vf_indptr, vf_indices, vf
             f = vf_indices[p]
             if degenerate[f]:
                 continue
-            c = vf_corner[p]
-            j = F[f, (c + 1) % 3]
-            k = F[f, (c + 2) % 3]
-            cot_weight_ij = 0.5 * cots[f, (c + 2) % 3]  # angle at k, opposite edge ij
-            cot_weight_ik = 0.5 * cots[f, (c + 1) % 3]  # angle at j, opposite edge ik
+            cj, ck = corners_after(vf_corner[p])
+            j = F[f, cj]
+            k = F[f, ck]
+            cot_weight_ij = 0.5 * cots[f, ck]  # angle at k, opposite edge ij
+            cot_weight_ik = 0.5 * cots[f, cj]  # angle at j, opposite edge ik
             lx += cot_weight_ij * (V[j, 0] - V[i, 0]) + cot_weight_ik * (V[k, 0] - V[i, 0])
             ly += cot_weight_ij * (V[j, 1] - V[i, 1]) + cot_weight_ik * (V[k, 1] - V[i, 1])
             lz += cot_weight_ij * (V[j, 2] - V[i, 2]) + cot_weight_ik * (V[k, 2] - V[i, 2])

@@ -29,6 +29,7 @@ import math
 import numpy as np
 
 from ._jit import empty_vectors, kernel, parallel_kernel, prange
+from .adjacency import other_vertices
 
 #: Codes for the ``weighting`` argument of :func:`vertex_normals_kernel`.
 WEIGHTINGS = {"angle": 0, "area": 1, "uniform": 2, "max": 3}
@@ -74,9 +75,7 @@ def vertex_normals_kernel(
             elif weighting == 2:
                 w = 1.0
             else:  # Max: sin(theta) / (|u| |w|) = 2 area / (|u|^2 |w|^2)
-                c = vf_corner[p]
-                j = F[f, (c + 1) % 3]
-                k = F[f, (c + 2) % 3]
+                j, k = other_vertices(F, f, vf_corner[p])
                 uu = 0.0
                 ww = 0.0
                 for d in range(3):
