@@ -41,14 +41,17 @@ principal curvatures ``k1 >= k2`` and its eigenvectors, mapped back to 3D as ``x
 principal directions. With outward normals ``n_j - n_i`` points the same way as ``p_j - p_i`` on a
 sphere, so ``k > 0`` there, the same sign convention as ``H``.
 
-The symmetric 2x2 eigenproblem is solved without special cases:
+The symmetric 2x2 eigenproblem is solved in closed form:
 
 .. math::
 
-    k_{1,2} = \frac{s_{11}+s_{22}}{2} \pm \sqrt{\left(\frac{s_{11}-s_{22}}{2}\right)^2
-    + s_{12}^2},\qquad \phi = \tfrac12 \operatorname{atan2}(2 s_{12},\, s_{11}-s_{22}),
+    k_{1,2} = \frac{s_{11}+s_{22}}{2} \pm \rho, \qquad
+    \rho = \sqrt{\left(\frac{s_{11}-s_{22}}{2}\right)^2 + s_{12}^2},\qquad
+    \phi = \tfrac12 \operatorname{atan2}(2 s_{12},\, s_{11}-s_{22}),
 
-``dir1 = cos(phi) t1 + sin(phi) t2`` and ``dir2 = n x dir1``.
+``dir1 = cos(phi) t1 + sin(phi) t2`` and ``dir2 = n x dir1``. ``cos phi`` and ``sin phi`` come
+from ``cos 2 phi = (s11 - s22) / (2 rho)`` and ``sin 2 phi = s12 / rho`` by the half-angle
+formulas (no trigonometric calls; see :func:`symmetric_eigen_2x2`).
 
 Fallback
 --------
@@ -85,16 +88,36 @@ FIT_MIN_SPREAD = 1e-8
 
 @kernel
 def symmetric_eigen_2x2(s11, s12, s22):
-    """Eigenvalues ``k1 >= k2`` of ``[[s11, s12], [s12, s22]]`` and the angle of ``k1``'s vector.
+    """Eigenvalues ``k1 >= k2`` of ``[[s11, s12], [s12, s22]]`` and the unit eigenvector of ``k1``.
+
+    The eigenvector is ``(cos phi, sin phi)`` with ``phi = atan2(2 s12, s11 - s22) / 2`` in
+    ``(-pi/2, pi/2]``, so ``cos phi >= 0``. With ``rho`` the radius below, ``cos 2 phi = dx / rho``
+    (``dx = (s11 - s22) / 2``) and the half-angle formulas give
+
+    * ``dx >= 0``: ``cos phi = sqrt((rho + dx) / (2 rho))``, ``sin phi = s12 / (2 rho cos phi)``;
+    * ``dx < 0``: ``sin phi = ±sqrt((rho - dx) / (2 rho))`` (sign of ``s12``),
+      ``cos phi = s12 / (2 rho sin phi)``;
+
+    each branch takes the square root where there is no cancellation, so both values are accurate
+    to a few ulps (they agree with ``cos``/``sin`` of the angle to about 1e-16). A multiple of
+    the identity (``rho = 0``) gets ``phi = 0``.
 
     Returns
     -------
-    (k1, k2, phi) : the eigenvector of ``k1`` is ``(cos phi, sin phi)``.
+    (k1, k2, cos_phi, sin_phi)
     """
     half_trace = 0.5 * (s11 + s22)
-    radius = math.hypot(0.5 * (s11 - s22), s12)
-    phi = 0.5 * math.atan2(2.0 * s12, s11 - s22)
-    return half_trace + radius, half_trace - radius, phi
+    dx = 0.5 * (s11 - s22)
+    radius = math.hypot(dx, s12)
+    if radius == 0.0:
+        return half_trace, half_trace, 1.0, 0.0
+    if dx >= 0.0:
+        cos_phi = math.sqrt((radius + dx) / (2.0 * radius))
+        sin_phi = s12 / (2.0 * radius * cos_phi)
+    else:
+        sin_phi = math.copysign(math.sqrt((radius - dx) / (2.0 * radius)), s12)
+        cos_phi = s12 / (2.0 * radius * sin_phi)
+    return half_trace + radius, half_trace - radius, cos_phi, sin_phi
 
 
 @parallel_kernel
@@ -198,9 +221,7 @@ def principal_curvature_kernel(V, normals, fit_normals, vv_indptr, vv_indices, f
         s12 = (c01 * r1 + c11 * r2 + c12 * r3) / det
         s22 = (c02 * r1 + c12 * r2 + c22 * r3) / det
 
-        kmax, kmin, phi = symmetric_eigen_2x2(s11, s12, s22)
-        cos_phi = math.cos(phi)
-        sin_phi = math.sin(phi)
+        kmax, kmin, cos_phi, sin_phi = symmetric_eigen_2x2(s11, s12, s22)
         k1[i] = kmax
         k2[i] = kmin
         fallback[i] = False
