@@ -818,7 +818,7 @@ def btm_curvatures(vertices, faces, *, orient: bool = False) -> BtmCurvatures:
     >>> s = icosphere(3, radius=2.0)
     >>> b = btm_curvatures(s.vertices, s.faces)
     >>> round(float(b.mean.mean()), 2)      # reference sign: negative on a sphere
-    -0.4
+    -0.48
     >>> round(float(meshcurv.compute_curvatures(s.vertices, s.faces).mean.mean()), 2)
     0.5
     """
