@@ -5,7 +5,7 @@
 >>> c.gaussian, c.mean, c.k1, c.k2, c.dir1, c.dir2  # doctest: +SKIP
 """
 
-from . import flags, shape
+from . import compat, flags, shape
 from ._validate import check_mesh
 from .adjacency import MeshAdjacency, build_adjacency
 from .api import (
@@ -23,18 +23,23 @@ from .api import (
     vertex_normals,
     warmup,
 )
+from .compat import BtmCurvatures, btm_curvatures, btm_orient_faces
 from .flags import describe_flags
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "BtmCurvatures",
     "Curvatures",
     "FaceGeometry",
     "MeshAdjacency",
     "angle_defect",
     "angle_sum",
+    "btm_curvatures",
+    "btm_orient_faces",
     "build_adjacency",
     "check_mesh",
+    "compat",
     "compute_curvatures",
     "cotangent_laplacian",
     "describe_flags",

@@ -404,3 +404,15 @@ def test_runs_and_matches_with_the_jit_disabled():
         [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=300
     )
     assert done.returncode == 0, done.stderr + done.stdout
+
+
+def test_eigen_special_case_swaps_directions_on_the_regular_torus(results):
+    # at vertices where the fitted s12 vanishes the reference pairs k_large with the wrong
+    # direction (item 8); the default pipeline does not
+    ref, ours = results["torus_40x20"]
+    truth = meshes.torus(40, 20, diagonal="alternate")
+    np.testing.assert_allclose(truth.vertices, ref["vertices"], atol=1e-12)
+    wrong = np.abs(np.einsum("ij,ij->i", ours.dir_large, truth.dir1)) < 0.5
+    assert 0.3 < wrong.mean() < 0.4
+    default = meshcurv.compute_curvatures(ref["vertices"], ref["faces"])
+    assert (np.abs(np.einsum("ij,ij->i", default.dir1, truth.dir1)) > 0.9).all()
