@@ -25,6 +25,7 @@ from .api import (
 )
 from .compat import BtmCurvatures, btm_curvatures, btm_orient_faces
 from .flags import describe_flags
+from .io import MeshConversionWarning, mesh_arrays, read_mesh, write_fields
 
 __version__ = "0.1.0"
 
@@ -33,6 +34,7 @@ __all__ = [
     "Curvatures",
     "FaceGeometry",
     "MeshAdjacency",
+    "MeshConversionWarning",
     "angle_defect",
     "angle_sum",
     "btm_curvatures",
@@ -47,9 +49,12 @@ __all__ = [
     "flags",
     "gaussian_curvature",
     "mean_curvature",
+    "mesh_arrays",
     "mixed_area",
     "principal_curvatures",
+    "read_mesh",
     "shape",
     "vertex_normals",
     "warmup",
+    "write_fields",
 ]
