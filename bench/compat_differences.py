@@ -6,7 +6,7 @@ curvature. Run from the repository root:
 
     PYTHONPATH=$PWD python bench/compat_differences.py [--time]
 
-``--time`` also times both pipelines on a 100k-vertex torus (warm, best of 3).
+``--time`` also times both pipelines on a 100k-vertex torus (warm, best of 15).
 """
 
 from __future__ import annotations
@@ -49,7 +49,9 @@ def measure(mesh: meshes.ExampleMesh) -> dict[str, str]:
     V, F = mesh.vertices, mesh.faces
     ref = btm_curvatures(V, F)
     default = meshcurv.compute_curvatures(V, F)
-    uniform = meshcurv.compute_curvatures(V, F, normal_weighting="uniform")
+    uniform = meshcurv.compute_curvatures(
+        V, F, normal_weighting="uniform", fit_normal_weighting="uniform"
+    )
     k1_ref, k2_ref, dir1_ref, _ = ref.by_value()
     cell: dict[str, str] = {}
 
@@ -121,8 +123,9 @@ ROWS = [
     ),
     (
         "normals",
-        "vertex normal = unweighted sum of face normals; meshcurv weights by corner angle",
-        "angle between the two normals, median / max",
+        "vertex normal = unweighted sum of face normals, also in the fit; meshcurv weights by "
+        "corner angle, and the fit uses normals with Max's weights",
+        "angle between the reference normal and meshcurv's angle-weighted one, median / max",
     ),
     (
         "area",
@@ -217,7 +220,7 @@ def print_tables(names, cells) -> None:
         print(f"| {label} | " + " | ".join(c[f"acc_{key}"] for c in cells) + " |")
 
 
-def time_both(n_major=400, n_minor=250, repeats=3) -> None:
+def time_both(n_major=400, n_minor=250, repeats=15) -> None:
     mesh = meshes.torus(n_major, n_minor, diagonal="alternate", jitter=0.2)
     V, F = mesh.vertices, mesh.faces
     btm_curvatures(V, F)  # compile / load the cache

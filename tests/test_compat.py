@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 import meshcurv
@@ -216,7 +216,6 @@ SPHERE = meshes.icosphere(1)
 TWO = meshes.two_spheres(1, offset=3.0)
 
 
-@settings(deadline=None, max_examples=25)
 @given(st.lists(st.booleans(), min_size=SPHERE.faces.shape[0], max_size=SPHERE.faces.shape[0]))
 def test_orientation_repairs_random_flips_of_a_closed_mesh(flip):
     F = SPHERE.faces.copy()
@@ -224,7 +223,6 @@ def test_orientation_repairs_random_flips_of_a_closed_mesh(flip):
     np.testing.assert_array_equal(btm_orient_faces(F, SPHERE.vertices), SPHERE.faces)
 
 
-@settings(deadline=None, max_examples=25)
 @given(st.lists(st.booleans(), min_size=TWO.faces.shape[0], max_size=TWO.faces.shape[0]))
 def test_orientation_leaves_components_face_0_cannot_reach(flip):
     F = TWO.faces.copy()
@@ -332,14 +330,15 @@ def test_default_pipeline_differs_from_reference_and_is_closer_to_the_truth(resu
     assert rms(default.gaussian - truth.gaussian) < 0.1 * rms(ref["gaussian"] - truth.gaussian)
     # (the reference's H has the opposite sign)
     assert rms(default.mean - truth.mean) < 0.1 * rms(-ref["mean"] - truth.mean)
-    # k1, k2: the same normal-difference fit; only the vertex normals differ (angle-weighted vs
-    # unweighted), which on this coarse mesh changes the error by a few percent either way
+    # k1, k2: the same normal-difference fit, on different normals (the reference's unweighted,
+    # the default's Max-weighted): different values, neither uniformly closer on this mesh
     k1_ref, k2_ref, _, _ = ours.by_value()
-    assert not np.allclose(default.k1, k1_ref, rtol=1e-6)
-    assert rms(default.k2 - truth.k2) < rms(k2_ref - truth.k2)
-    assert rms(default.k1 - truth.k1) < 1.1 * rms(k1_ref - truth.k1)
+    assert not np.allclose(default.k1, k1_ref, rtol=1e-3)
+    assert not np.allclose(default.k2, k2_ref, rtol=1e-3)
     # with unweighted normals the default fit gives the reference's pair (ordered by value)
-    uniform = meshcurv.compute_curvatures(ref["vertices"], ref["faces"], normal_weighting="uniform")
+    uniform = meshcurv.compute_curvatures(
+        ref["vertices"], ref["faces"], normal_weighting="uniform", fit_normal_weighting="uniform"
+    )
     np.testing.assert_allclose(uniform.k1, k1_ref, rtol=0, atol=1e-12)
     np.testing.assert_allclose(uniform.k2, k2_ref, rtol=0, atol=1e-12)
     # Meyer's mixed areas tile the surface; the reference's are about 1.25x too large
@@ -380,6 +379,9 @@ def test_bad_input_raises():
         btm_orient_faces([[0, 1, 3]], V)
 
 
+@pytest.mark.skipif(
+    os.environ.get("NUMBA_DISABLE_JIT", "0") == "1", reason="the whole suite runs without the JIT"
+)
 def test_runs_and_matches_with_the_jit_disabled():
     # covers the kernels as plain Python (where ieee_divide keeps the NaN/inf of item 10)
     script = (
