@@ -289,17 +289,35 @@ def test_eigen_special_case_swaps_directions_of_a_diagonal_matrix():
     assert np.allclose(np.array([[1.0, 0.5], [0.5, 3.0]]) @ [v1x, v1y], l1 * np.array([v1x, v1y]))
 
 
-def test_solve_3x3_pivots_and_detects_small_pivots():
-    A = np.array([[1e-3, 2.0, 0.0], [3.0, 1.0, 1.0], [0.0, 1.0, 4.0]])
+@pytest.mark.parametrize(
+    "A",
+    [
+        [[1e-3, 2.0, 0.0], [3.0, 1.0, 1.0], [0.0, 1.0, 4.0]],  # column 0 pivot in row 1
+        [[1.0, 0.0, 0.0], [2.0, 1.0, 0.0], [5.0, 1.0, 1.0]],  # column 0 pivot in row 2
+        [[4.0, 1.0, 0.0], [2.0, 0.5, 1.0], [0.0, 3.0, 1.0]],  # column 1: rows 1 and 2 swap
+        [[2.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 2.0]],  # no swap (the fit's shape)
+    ],
+)
+def test_solve_3x3_is_gaussian_elimination_with_partial_pivoting(A):
+    A = np.array(A)
     b = np.array([1.0, 2.0, 3.0])
     ok, *x = btm_solve_3x3(*np.column_stack([A, b]).ravel())
     assert ok
-    np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-14)
-    ok, *x = btm_solve_3x3(*np.column_stack([A * 1e-13, b]).ravel())
+    np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-13, atol=1e-14)
+
+
+@pytest.mark.parametrize(
+    "A",
+    [
+        np.eye(3) * 1e-13,  # column 0 pivot too small
+        [[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0, 0.0, 1.0]],  # column 1 pivot is 0
+        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1e-13]],  # only the last pivot is small
+    ],
+)
+def test_solve_3x3_gives_up_on_a_small_pivot(A):
+    A = np.array(A)
+    ok, *x = btm_solve_3x3(*np.column_stack([A, [1.0, 2.0, 3.0]]).ravel())
     assert not ok and x == [0.0, 0.0, 0.0]
-    singular = np.array([[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0, 0.0, 1.0]])
-    ok, *_ = btm_solve_3x3(*np.column_stack([singular, b]).ravel())
-    assert not ok
 
 
 def test_ieee_divide():
