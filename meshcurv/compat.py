@@ -35,15 +35,17 @@ Floating-point order
 --------------------
 Every sum is accumulated in the reference's order (faces and neighbours ascending, dot products
 ``x*x' + y*y' + z*z'`` from left to right, the ``b1`` row of the fit before the ``b2`` row) and
-Numba does not fuse multiply-adds without ``fastmath``, so the results agree with the reference to
-about 1e-12 of each field's largest value, near-umbilic principal curvatures included (item 8).
+Numba does not fuse multiply-adds without ``fastmath``, so on the ten stored meshes every value
+agrees with the reference to the last bit, near-umbilic principal curvatures included (item 8).
+Only ``acos`` comes from the platform's maths library, which may differ by an ulp elsewhere.
 
 Faces that name a vertex twice
 ------------------------------
 The reference keeps them: the vertex becomes its own neighbour (which counts towards the three
 neighbours the fit needs), its "self-edge" has one face and so makes it a boundary vertex, and
 the face is recorded twice on its other edge. :func:`btm_edge_table_kernel` and
-:func:`btm_principal_kernel` reproduce this; their values are NaN as in the reference.
+:func:`btm_principal_kernel` reproduce this; their values are NaN as in the reference. This
+behaviour is read from the reference's source; no stored output has such a face.
 """
 
 from __future__ import annotations
