@@ -1,0 +1,284 @@
+r"""Neighbourhoods of a vertex: k-rings, Euclidean balls, and the edges and faces they hold.
+
+Every estimator of :mod:`meshcurv.estimators` looks at a patch of the mesh around each vertex.
+This module gathers those patches once for all vertices, as CSR arrays (the items of vertex
+``v`` are ``indices[indptr[v]:indptr[v + 1]]``), so the estimator kernels stay plain loops.
+
+Vertex neighbourhoods
+---------------------
+``rings = k``
+    The closed k-ring: ``v`` itself, then every vertex reachable over at most ``k`` mesh edges,
+    in breadth-first order.
+``radius = r``
+    ``v`` and every vertex reachable from ``v`` over mesh edges *without leaving the Euclidean
+    ball* ``|p - p_v| <= r`` (a breadth-first search that does not expand vertices outside the
+    ball). This is the connected piece of the surface inside the ball, so a thin part of the
+    mesh that enters the ball from elsewhere is not picked up.
+
+Both are gathered with a breadth-first search over the one-ring CSR arrays and a *stamp* array
+(``stamp[w] == v + 1`` means "``w`` is already in the neighbourhood of ``v``"), which replaces a
+Python set and is never cleared: the stamp changes with ``v``.
+
+Edge neighbourhoods (for the edge-based tensors)
+------------------------------------------------
+An edge carries curvature along its whole length, so an edge neighbourhood lists edges with a
+*weight* ``w_e = |e \cap B| / |e|`` in ``[0, 1]``:
+
+* ``rings = k``: the edges with an endpoint in the closed ``(k - 1)``-ring, ``w_e = 1``
+  (``k = 1``: the edges at ``v``);
+* ``radius = r``: the edges with an endpoint in the ball neighbourhood, ``w_e`` the fraction of
+  the segment inside the ball ``|p - p_v| <= r`` (exact segment-sphere clipping). An edge whose
+  two endpoints are both outside the ball is not considered even if it cuts the ball; that
+  happens only when ``r`` is comparable to the edge length.
+
+Face neighbourhoods
+-------------------
+The faces with a corner in the closed ``(k - 1)``-ring (``k = 1``: the faces at ``v``), or with a
+corner in the ball neighbourhood.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import kernel
+
+
+@kernel
+def _grown(out, size, needed):
+    """``out`` itself, or a copy of its first ``size`` items in an array at least twice as big."""
+    if needed <= out.shape[0]:
+        return out
+    grown = np.empty(max(needed, 2 * out.shape[0]), out.dtype)
+    grown[:size] = out[:size]
+    return grown
+
+
+@kernel
+def ring_neighbourhood(vv_indptr, vv_indices, rings):
+    """Closed k-ring of every vertex, by breadth-first search with a stamp array.
+
+    Parameters
+    ----------
+    vv_indptr, vv_indices : CSR vertex -> one-ring neighbours.
+    rings : int
+        ``k >= 0``; ``k = 0`` gives each vertex alone.
+
+    Returns
+    -------
+    nb_indptr : (n + 1,) int64
+    nb_indices : (nnz,) int64
+        For each vertex: itself first, then its neighbours ring by ring (breadth-first order).
+    inner_end : (n,) int64
+        Position in ``nb_indices`` where the closed ``(k - 1)``-ring of each vertex ends: its
+        members are ``nb_indices[nb_indptr[v]:inner_end[v]]`` (just ``v`` for ``k = 1``).
+    """
+    n = vv_indptr.shape[0] - 1
+    stamp = np.zeros(n, np.int64)
+    out = np.empty(4 * vv_indices.shape[0] + n + 16, np.int64)
+    nb_indptr = np.zeros(n + 1, np.int64)
+    inner_end = np.zeros(n, np.int64)
+    size = 0
+    for v in range(n):
+        out = _grown(out, size, size + 1)
+        out[size] = v
+        size += 1
+        stamp[v] = v + 1
+        ring_start = size - 1
+        ring_end = size
+        inner_end[v] = ring_end
+        for _ in range(rings):
+            inner_end[v] = ring_end
+            for q in range(ring_start, ring_end):
+                u = out[q]
+                out = _grown(out, size, size + vv_indptr[u + 1] - vv_indptr[u])
+                for p in range(vv_indptr[u], vv_indptr[u + 1]):
+                    w = vv_indices[p]
+                    if stamp[w] != v + 1:
+                        stamp[w] = v + 1
+                        out[size] = w
+                        size += 1
+            ring_start = ring_end
+            ring_end = size
+        nb_indptr[v + 1] = size
+    return nb_indptr, out[:size].copy(), inner_end
+
+
+@kernel
+def ball_neighbourhood(V, vv_indptr, vv_indices, radius):
+    """Vertices connected to each vertex inside the Euclidean ball of the given radius.
+
+    Breadth-first search from ``v`` over mesh edges that visits only vertices with
+    ``|p_w - p_v| <= radius``.
+
+    Parameters
+    ----------
+    V : (n, 3) float64
+    vv_indptr, vv_indices : CSR vertex -> one-ring neighbours.
+    radius : float
+        Ball radius (in the units of ``V``).
+
+    Returns
+    -------
+    nb_indptr : (n + 1,) int64
+    nb_indices : (nnz,) int64
+        For each vertex: itself first, then the reached vertices in breadth-first order.
+    """
+    n = vv_indptr.shape[0] - 1
+    r2 = radius * radius
+    stamp = np.zeros(n, np.int64)
+    out = np.empty(4 * vv_indices.shape[0] + n + 16, np.int64)
+    nb_indptr = np.zeros(n + 1, np.int64)
+    size = 0
+    for v in range(n):
+        start = size
+        out = _grown(out, size, size + 1)
+        out[size] = v
+        size += 1
+        stamp[v] = v + 1
+        q = start
+        while q < size:
+            u = out[q]
+            q += 1
+            for p in range(vv_indptr[u], vv_indptr[u + 1]):
+                w = vv_indices[p]
+                if stamp[w] == v + 1:
+                    continue
+                dx = V[w, 0] - V[v, 0]
+                dy = V[w, 1] - V[v, 1]
+                dz = V[w, 2] - V[v, 2]
+                if dx * dx + dy * dy + dz * dz > r2:
+                    continue
+                stamp[w] = v + 1
+                out = _grown(out, size, size + 1)
+                out[size] = w
+                size += 1
+        nb_indptr[v + 1] = size
+    return nb_indptr, out[:size].copy()
+
+
+@kernel
+def segment_fraction_in_ball(ax, ay, az, bx, by, bz, cx, cy, cz, radius):
+    r"""Fraction of the segment ``a b`` inside the ball ``|p - c| <= radius``.
+
+    With ``p(s) = a + s (b - a)``, ``s`` in ``[0, 1]``, the segment is inside where
+    ``|d|^2 s^2 + 2 (d . (a - c)) s + |a - c|^2 - r^2 <= 0`` (``d = b - a``); the fraction is the
+    length of the root interval clipped to ``[0, 1]``.
+    """
+    dx, dy, dz = bx - ax, by - ay, bz - az
+    ex, ey, ez = ax - cx, ay - cy, az - cz
+    qa = dx * dx + dy * dy + dz * dz
+    qb = dx * ex + dy * ey + dz * ez
+    qc = ex * ex + ey * ey + ez * ez - radius * radius
+    if qa <= 0.0:
+        return 1.0 if qc <= 0.0 else 0.0
+    disc = qb * qb - qa * qc
+    if disc <= 0.0:
+        return 0.0
+    root = math.sqrt(disc)
+    s0 = (-qb - root) / qa
+    s1 = (-qb + root) / qa
+    lo = max(s0, 0.0)
+    hi = min(s1, 1.0)
+    return hi - lo if hi > lo else 0.0
+
+
+@kernel
+def edge_neighbourhood(
+    V, vv_indptr, vv_indices, vv_edge, edges, nb_indptr, nb_indices, inner_end, radius
+):
+    """Edges near each vertex, with the fraction of each edge that lies in the neighbourhood.
+
+    Parameters
+    ----------
+    V : (n, 3) float64
+    vv_indptr, vv_indices, vv_edge : one-ring CSR and the edge id of each entry.
+    edges : (E, 2) int64
+    nb_indptr, nb_indices : CSR vertex neighbourhoods whose members' edges are collected.
+    inner_end : (n,) int64
+        Only the first ``inner_end[v] - nb_indptr[v]`` members of each neighbourhood are used
+        (the ``(k - 1)``-ring prefix of a k-ring in breadth-first order); pass ``nb_indptr[1:]``
+        to use all members.
+    radius : float
+        ``> 0``: clip every edge at the ball of this radius around ``v``; ``<= 0``: weight 1.
+
+    Returns
+    -------
+    ne_indptr : (n + 1,) int64
+    ne_indices : (nnz,) int64
+        Edge ids.
+    ne_weight : (nnz,) float64
+        ``|e ∩ B| / |e|``.
+    """
+    n = vv_indptr.shape[0] - 1
+    n_edges = edges.shape[0]
+    stamp = np.zeros(n_edges, np.int64)
+    out = np.empty(2 * vv_indices.shape[0] + 16, np.int64)
+    weight = np.empty(out.shape[0])
+    ne_indptr = np.zeros(n + 1, np.int64)
+    size = 0
+    for v in range(n):
+        for q in range(nb_indptr[v], inner_end[v]):
+            u = nb_indices[q]
+            for p in range(vv_indptr[u], vv_indptr[u + 1]):
+                e = vv_edge[p]
+                if stamp[e] == v + 1:
+                    continue
+                stamp[e] = v + 1
+                frac = 1.0
+                if radius > 0.0:
+                    a = edges[e, 0]
+                    b = edges[e, 1]
+                    frac = segment_fraction_in_ball(
+                        V[a, 0], V[a, 1], V[a, 2], V[b, 0], V[b, 1], V[b, 2],
+                        V[v, 0], V[v, 1], V[v, 2], radius,
+                    )  # fmt: skip
+                    if frac <= 0.0:
+                        continue
+                out = _grown(out, size, size + 1)
+                weight = _grown(weight, size, out.shape[0])
+                out[size] = e
+                weight[size] = frac
+                size += 1
+        ne_indptr[v + 1] = size
+    return ne_indptr, out[:size].copy(), weight[:size].copy()
+
+
+@kernel
+def face_neighbourhood(vf_indptr, vf_indices, n_faces, nb_indptr, nb_indices, inner_end):
+    """Faces with a corner among the first members of each vertex neighbourhood.
+
+    Parameters
+    ----------
+    vf_indptr, vf_indices : CSR vertex -> faces.
+    n_faces : int
+    nb_indptr, nb_indices : CSR vertex neighbourhoods.
+    inner_end : (n,) int64
+        As in :func:`edge_neighbourhood`.
+
+    Returns
+    -------
+    nf_indptr : (n + 1,) int64
+    nf_indices : (nnz,) int64
+        Face ids.
+    """
+    n = vf_indptr.shape[0] - 1
+    stamp = np.zeros(n_faces, np.int64)
+    out = np.empty(2 * vf_indices.shape[0] + 16, np.int64)
+    nf_indptr = np.zeros(n + 1, np.int64)
+    size = 0
+    for v in range(n):
+        for q in range(nb_indptr[v], inner_end[v]):
+            u = nb_indices[q]
+            for p in range(vf_indptr[u], vf_indptr[u + 1]):
+                f = vf_indices[p]
+                if stamp[f] == v + 1:
+                    continue
+                stamp[f] = v + 1
+                out = _grown(out, size, size + 1)
+                out[size] = f
+                size += 1
+        nf_indptr[v + 1] = size
+    return nf_indptr, out[:size].copy()
