@@ -14,6 +14,7 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse
 
+from . import estimators as _estimators
 from . import flags as _flags
 from . import shape as _shape
 from ._validate import check_faces, check_vertices
@@ -266,6 +267,10 @@ def compute_curvatures(
     normal_weighting: str = "angle",
     adjacency: MeshAdjacency | None = None,
     flat_tolerance: float = _shape.DEFAULT_FLAT_TOLERANCE,
+    estimator: str = "lsq",
+    rings: int | None = None,
+    radius: float | None = None,
+    smooth_iterations: int = 0,
 ) -> Curvatures:
     """Compute every per-vertex curvature quantity of a triangle mesh.
 
@@ -290,6 +295,17 @@ def compute_curvatures(
         Connectivity from :func:`meshcurv.build_adjacency`, reused instead of rebuilt.
     flat_tolerance : float, default 0.01
         For ``shape_class``: ``|k| * mean_edge_length`` at or below which a curvature is zero.
+    estimator : str, default "lsq"
+        How ``k1, k2, dir1, dir2`` are estimated: one of :data:`meshcurv.estimators.ESTIMATORS`
+        (``"lsq"``, ``"normal_cycle"``, ``"edge_tensor"``, ``"edge_tensor_literal"``,
+        ``"normal_covariance"`` -- unsigned magnitudes --, ``"quadric"``); see
+        :mod:`meshcurv.estimators`.
+    rings : int, optional
+        Neighbourhood of the estimator as a k-ring (default: the estimator's own, 1 or 2).
+    radius : float, optional
+        Neighbourhood as a Euclidean ball of this radius instead (a length, like ``vertices``).
+    smooth_iterations : int, default 0
+        Steps of one-ring smoothing of the curvature tensors (:mod:`meshcurv.smoothing`).
 
     Returns
     -------
@@ -321,7 +337,9 @@ def compute_curvatures(
     flags = mesh.flags()
     k1 = k2 = dir1 = dir2 = None
     if principal:
-        k1, k2, dir1, dir2, fallback = mesh.principal()
+        k1, k2, dir1, dir2, fallback = _estimators.principal_with_estimator(
+            mesh, estimator, rings, radius, smooth_iterations
+        )
         flags[fallback] |= _flags.FIT_FALLBACK
     adj = mesh.adj
     return Curvatures(

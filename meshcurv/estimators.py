@@ -1,0 +1,327 @@
+r"""Choose how principal curvatures are estimated: one name per family of curvature tensors.
+
+Every estimator produces, at each vertex ``v``, a symmetric 2x2 *curvature tensor* in the
+tangent frame ``(t1, t2)`` of the vertex normal (:func:`meshcurv.normals.tangent_frame`); its
+eigenvalues are ``k1 >= k2`` and its eigenvectors, mapped to 3D as ``cos(phi) t1 + sin(phi) t2``,
+the directions ``dir1`` and ``dir2 = n x dir1``. Optionally the tensors are smoothed over the
+one-ring first (:mod:`meshcurv.smoothing`).
+
+=========================  =================================================================
+``estimator``              tensor (module)
+=========================  =================================================================
+``"lsq"`` (default)        least-squares fit of ``dn = S dp`` to neighbour normals
+                           (:mod:`meshcurv.principal`)
+``"normal_cycle"``         ``sum beta(e) |e ∩ B| e e^T / |B|``, eigenvalues swapped
+                           (Cohen-Steiner and Morvan 2003; :mod:`meshcurv.edge_tensors`)
+``"edge_tensor"``          ``sum |e ∩ B| sym(dn_e ⊗ d_e) / |B|``: normal jump across the edge
+                           (:mod:`meshcurv.edge_tensors`)
+``"edge_tensor_literal"``  the same with the edge direction ``t_e`` in place of ``d_e``, as
+                           the source article writes it; does not converge (teaching only)
+``"normal_covariance"``    area-weighted covariance of face normals: ``|k|`` magnitudes and
+                           directions, **unsigned** (:mod:`meshcurv.normal_covariance`)
+``"quadric"``              curvature of a least-squares quadric height function
+                           (:mod:`meshcurv.quadric`; libigl's ``principal_curvature``)
+=========================  =================================================================
+
+Neighbourhoods (:mod:`meshcurv.neighbourhoods`)
+-----------------------------------------------
+``rings=k`` uses the k-ring; ``radius=r`` the part of the mesh connected to ``v`` inside the
+Euclidean ball of radius ``r`` (in the units of the vertices; scale it with the mesh). At most
+one of them may be given; with neither, the estimator's default ring count
+(:data:`DEFAULT_RINGS`) is used. What "the k-ring" means per family:
+
+* point fits (``lsq``, ``quadric``): the vertices of the closed k-ring;
+* edge tensors: the edges with an endpoint in the closed ``(k - 1)``-ring (``k = 1``: the edges
+  at ``v``), or, for a radius, the edges at the vertices in the ball, clipped at the ball;
+* normal covariance: the faces with a corner in the closed ``(k - 1)``-ring, or in the ball.
+
+Larger neighbourhoods average more samples (robust to noise) but blur detail smaller than the
+neighbourhood (curvature varies inside it) -- see ``bench/estimators_table.md``.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numba
+import numpy as np
+
+from ._jit import parallel_kernel, prange
+from .edge_tensors import edge_bending_kernel, normal_cycle_tensor_kernel, normal_jump_tensor_kernel
+from .neighbourhoods import (
+    ball_neighbourhood,
+    edge_neighbourhood,
+    face_neighbourhood,
+    ring_neighbourhood,
+)
+from .normal_covariance import normal_covariance_tensor_kernel
+from .normals import tangent_frame
+from .principal import principal_curvature_kernel, symmetric_eigen_2x2
+from .quadric import quadric_tensor_kernel
+from .smoothing import smooth_tensors
+
+#: The estimator names accepted by ``compute_curvatures(..., estimator=...)``.
+ESTIMATORS = (
+    "lsq",
+    "normal_cycle",
+    "edge_tensor",
+    "edge_tensor_literal",
+    "normal_covariance",
+    "quadric",
+)
+
+#: Ring count used when neither ``rings`` nor ``radius`` is given.
+DEFAULT_RINGS = {
+    "lsq": 1,
+    "normal_cycle": 1,
+    "edge_tensor": 1,
+    "edge_tensor_literal": 1,
+    "normal_covariance": 1,
+    "quadric": 2,
+}
+
+#: Estimators whose ``k1, k2`` are unsigned magnitudes ``|k|`` (largest first).
+UNSIGNED_ESTIMATORS = ("normal_covariance",)
+
+
+def check_estimator_options(estimator, rings, radius, smooth_iterations):
+    """Validate the estimator keywords; return ``(estimator, rings, radius, smooth_iterations)``.
+
+    ``rings`` is filled in from :data:`DEFAULT_RINGS` when neither it nor ``radius`` is given;
+    ``radius`` is returned as a float or None.
+    """
+    if not isinstance(estimator, str):
+        raise TypeError(f"estimator must be a string, one of {ESTIMATORS}; got {estimator!r}")
+    if estimator not in ESTIMATORS:
+        raise ValueError(f"estimator must be one of {ESTIMATORS}; got {estimator!r}")
+    if rings is not None and radius is not None:
+        raise ValueError("give at most one of rings= and radius= (a k-ring or a ball)")
+    if rings is not None:
+        if isinstance(rings, bool) or not isinstance(rings, numbers.Integral):
+            raise TypeError(f"rings must be a positive integer; got {rings!r}")
+        rings = int(rings)
+        if rings < 1:
+            raise ValueError(f"rings must be >= 1; got {rings}")
+    if radius is not None:
+        if isinstance(radius, bool) or not isinstance(radius, numbers.Real):
+            raise TypeError(f"radius must be a positive number (a length); got {radius!r}")
+        radius = float(radius)
+        if not (math.isfinite(radius) and radius > 0.0):
+            raise ValueError(f"radius must be a positive finite length; got {radius}")
+    if rings is None and radius is None:
+        rings = DEFAULT_RINGS[estimator]
+    if isinstance(smooth_iterations, bool) or not isinstance(smooth_iterations, numbers.Integral):
+        raise TypeError(
+            f"smooth_iterations must be a non-negative integer; got {smooth_iterations!r}"
+        )
+    smooth_iterations = int(smooth_iterations)
+    if smooth_iterations < 0:
+        raise ValueError(f"smooth_iterations must be >= 0; got {smooth_iterations}")
+    return estimator, rings, radius, smooth_iterations
+
+
+@parallel_kernel
+def tensor_principal_kernel(tensor, normals):
+    """Eigen-decompose the per-vertex 2x2 tensors into ``k1 >= k2`` and unit 3D directions.
+
+    Parameters
+    ----------
+    tensor : (n, 3) float64
+        ``(s11, s12, s22)`` in the frame ``(t1, t2)`` of each vertex normal.
+    normals : (n, 3) float64
+
+    Returns
+    -------
+    k1, k2 : (n,) float64
+        NaN where the tensor is undefined.
+    dir1, dir2 : (n, 3) float64
+        ``dir1 = cos(phi) t1 + sin(phi) t2``, ``dir2 = n x dir1``; the frame ``t1, t2`` where
+        the tensor is undefined, NaN where the normal is.
+    fallback : (n,) bool
+        The tensor is undefined.
+    """
+    n = normals.shape[0]
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    dir1 = np.empty((n, 3))
+    dir2 = np.empty((n, 3))
+    fallback = np.zeros(n, np.bool_)
+    for v in prange(n):
+        nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+        if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
+            k1[v] = np.nan
+            k2[v] = np.nan
+            dir1[v, :] = np.nan
+            dir2[v, :] = np.nan
+            fallback[v] = True
+            continue
+        t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
+        s11, s12, s22 = tensor[v, 0], tensor[v, 1], tensor[v, 2]
+        if not (math.isfinite(s11) and math.isfinite(s12) and math.isfinite(s22)):
+            k1[v] = np.nan
+            k2[v] = np.nan
+            dir1[v, 0], dir1[v, 1], dir1[v, 2] = t1x, t1y, t1z
+            dir2[v, 0], dir2[v, 1], dir2[v, 2] = t2x, t2y, t2z
+            fallback[v] = True
+            continue
+        kmax, kmin, phi = symmetric_eigen_2x2(s11, s12, s22)
+        k1[v] = kmax
+        k2[v] = kmin
+        cs = math.cos(phi)
+        sn = math.sin(phi)
+        d1x = cs * t1x + sn * t2x
+        d1y = cs * t1y + sn * t2y
+        d1z = cs * t1z + sn * t2z
+        dir1[v, 0], dir1[v, 1], dir1[v, 2] = d1x, d1y, d1z
+        dir2[v, 0] = ny * d1z - nz * d1y
+        dir2[v, 1] = nz * d1x - nx * d1z
+        dir2[v, 2] = nx * d1y - ny * d1x
+    return k1, k2, dir1, dir2, fallback
+
+
+@parallel_kernel
+def principal_to_tensor_kernel(k1, k2, dir1, normals):
+    """``k1 d1 d1^T + k2 d2 d2^T`` as ``(s11, s12, s22)`` in each vertex's frame (NaN kept)."""
+    n = normals.shape[0]
+    tensor = np.empty((n, 3))
+    for v in prange(n):
+        nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+        if not (math.isfinite(nx) and math.isfinite(k1[v]) and math.isfinite(k2[v])):
+            tensor[v, :] = np.nan
+            continue
+        t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
+        cs = dir1[v, 0] * t1x + dir1[v, 1] * t1y + dir1[v, 2] * t1z
+        sn = dir1[v, 0] * t2x + dir1[v, 1] * t2y + dir1[v, 2] * t2z
+        tensor[v, 0] = k1[v] * cs * cs + k2[v] * sn * sn
+        tensor[v, 1] = (k1[v] - k2[v]) * cs * sn
+        tensor[v, 2] = k1[v] * sn * sn + k2[v] * cs * cs
+    return tensor
+
+
+def _vertex_neighbourhood(mesh, rings, radius):
+    """Closed k-ring or ball CSR ``(indptr, indices, inner_end)`` of every vertex."""
+    adj = mesh.adj
+    if radius is not None:
+        indptr, indices = ball_neighbourhood(mesh.V, adj.vv_indptr, adj.vv_indices, radius)
+        return indptr, indices, indptr[1:].copy()
+    return ring_neighbourhood(adj.vv_indptr, adj.vv_indices, rings)
+
+
+def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | None):
+    """Per-vertex curvature tensors ``(n, 3)`` of one estimator on a validated mesh.
+
+    ``mesh`` is the API's stage cache (attributes ``V``, ``F``, ``adj``, ``geometry``,
+    ``normals``); options must have passed :func:`check_estimator_options`.
+    """
+    adj = mesh.adj
+    g = mesh.geometry
+    normals = mesh.normals
+    nb_indptr, nb_indices, inner_end = _vertex_neighbourhood(mesh, rings, radius)
+    if estimator == "lsq":
+        k1, k2, dir1, _, _ = principal_curvature_kernel(mesh.V, normals, nb_indptr, nb_indices, 0.0)
+        return principal_to_tensor_kernel(k1, k2, dir1, normals)
+    if estimator == "quadric":
+        n_chunks = max(1, min(mesh.V.shape[0], 8 * numba.get_num_threads()))
+        return quadric_tensor_kernel(mesh.V, normals, nb_indptr, nb_indices, n_chunks)
+    if estimator == "normal_covariance":
+        nf_indptr, nf_indices = face_neighbourhood(
+            adj.vf_indptr, adj.vf_indices, mesh.F.shape[0], nb_indptr, nb_indices, inner_end
+        )
+        return normal_covariance_tensor_kernel(
+            mesh.V, mesh.F, g.normals, g.areas, g.degenerate, normals, nf_indptr, nf_indices
+        )
+    beta, jump, edge_area = edge_bending_kernel(
+        mesh.V, mesh.F, g.normals, g.areas, g.degenerate, adj.edges, adj.edge_faces,
+        adj.edge_face_count,
+    )  # fmt: skip
+    ne = edge_neighbourhood(
+        mesh.V, adj.vv_indptr, adj.vv_indices, adj.vv_edge, adj.edges,
+        nb_indptr, nb_indices, inner_end, -1.0 if radius is None else radius,
+    )  # fmt: skip
+    if estimator == "normal_cycle":
+        return normal_cycle_tensor_kernel(mesh.V, normals, adj.edges, beta, edge_area, *ne)
+    literal = estimator == "edge_tensor_literal"
+    return normal_jump_tensor_kernel(mesh.V, normals, adj.edges, jump, edge_area, *ne, literal)
+
+
+def principal_with_estimator(
+    mesh,
+    estimator: str = "lsq",
+    rings: int | None = None,
+    radius: float | None = None,
+    smooth_iterations: int = 0,
+):
+    """``(k1, k2, dir1, dir2, fallback)`` of the chosen estimator on the API's stage cache.
+
+    The default (``"lsq"``, one ring, no smoothing) calls :func:`principal_curvature_kernel`
+    exactly as :func:`meshcurv.compute_curvatures` always has.
+    """
+    estimator, rings, radius, smooth_iterations = check_estimator_options(
+        estimator, rings, radius, smooth_iterations
+    )
+    adj = mesh.adj
+    if estimator == "lsq" and rings == 1 and radius is None and smooth_iterations == 0:
+        return mesh.principal()
+    tensor = curvature_tensors(mesh, estimator, rings, radius)
+    if smooth_iterations:
+        tensor = smooth_tensors(
+            tensor, mesh.normals, mesh.mixed_area, adj.vv_indptr, adj.vv_indices, smooth_iterations
+        )
+    return tensor_principal_kernel(tensor, mesh.normals)
+
+
+def estimate_principal(
+    vertices,
+    faces,
+    *,
+    estimator: str = "lsq",
+    rings: int | None = None,
+    radius: float | None = None,
+    smooth_iterations: int = 0,
+    normal_weighting: str = "angle",
+    adjacency=None,
+):
+    """Principal curvatures and directions ``(k1, k2, dir1, dir2)`` by the chosen estimator.
+
+    Parameters
+    ----------
+    vertices : (n, 3) array_like of float
+    faces : (m, 3) array_like of int
+        Counter-clockwise seen from outside (a sphere then has ``k > 0``).
+    estimator : str, default "lsq"
+        One of :data:`ESTIMATORS` (see the module docstring).
+    rings : int, optional
+        Neighbourhood as a k-ring (default: :data:`DEFAULT_RINGS` of the estimator).
+    radius : float, optional
+        Neighbourhood as the Euclidean ball of this radius (instead of ``rings``).
+    smooth_iterations : int, default 0
+        Steps of transported one-ring tensor smoothing (:mod:`meshcurv.smoothing`).
+    normal_weighting : {"angle", "area", "uniform"}, default "angle"
+        Vertex normals that define the tangent planes.
+    adjacency : MeshAdjacency, optional
+        Reused connectivity.
+
+    Returns
+    -------
+    k1, k2 : (n,) float64
+        ``k1 >= k2``; for ``"normal_covariance"`` the magnitudes ``|k|`` of the larger and the
+        smaller principal curvature. NaN where the estimate fails.
+    dir1, dir2 : (n, 3) float64
+        Unit tangent directions of ``k1`` and ``k2``.
+
+    Examples
+    --------
+    >>> from meshcurv.meshes import icosphere
+    >>> s = icosphere(3, radius=2.0)
+    >>> k1, k2, d1, d2 = estimate_principal(s.vertices, s.faces, estimator="normal_cycle")
+    >>> round(float(k1.mean()), 1), round(float(k2.mean()), 1)
+    (0.5, 0.5)
+    """
+    from .api import _Mesh  # the API imports this module
+
+    mesh = _Mesh(vertices, faces, adjacency, normal_weighting)
+    k1, k2, dir1, dir2, _ = principal_with_estimator(
+        mesh, estimator, rings, radius, smooth_iterations
+    )
+    return k1, k2, dir1, dir2
