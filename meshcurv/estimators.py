@@ -219,7 +219,9 @@ def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | N
     normals = mesh.normals
     nb_indptr, nb_indices, inner_end = _vertex_neighbourhood(mesh, rings, radius)
     if estimator == "lsq":
-        k1, k2, dir1, _, _ = principal_curvature_kernel(mesh.V, normals, nb_indptr, nb_indices, 0.0)
+        k1, k2, dir1, _, _ = principal_curvature_kernel(
+            mesh.V, normals, mesh.fit_normals, nb_indptr, nb_indices, 0.0
+        )
         return principal_to_tensor_kernel(k1, k2, dir1, normals)
     if estimator == "quadric":
         n_chunks = max(1, min(mesh.V.shape[0], 8 * numba.get_num_threads()))
