@@ -23,11 +23,13 @@ from .api import (
     vertex_normals,
     warmup,
 )
+from .estimators import ESTIMATORS, estimate_principal
 from .flags import describe_flags
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "ESTIMATORS",
     "Curvatures",
     "FaceGeometry",
     "MeshAdjacency",
@@ -38,6 +40,7 @@ __all__ = [
     "compute_curvatures",
     "cotangent_laplacian",
     "describe_flags",
+    "estimate_principal",
     "face_geometry",
     "flags",
     "gaussian_curvature",
