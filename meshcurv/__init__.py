@@ -24,6 +24,7 @@ from .api import (
     warmup,
 )
 from .compat import BtmCurvatures, btm_curvatures, btm_orient_faces
+from .estimators import ESTIMATORS, estimate_principal
 from .flags import describe_flags
 from .io import MeshConversionWarning, mesh_arrays, read_mesh, write_fields
 
@@ -31,6 +32,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "BtmCurvatures",
+    "ESTIMATORS",
     "Curvatures",
     "FaceGeometry",
     "MeshAdjacency",
@@ -45,6 +47,7 @@ __all__ = [
     "compute_curvatures",
     "cotangent_laplacian",
     "describe_flags",
+    "estimate_principal",
     "face_geometry",
     "flags",
     "gaussian_curvature",
