@@ -373,6 +373,7 @@ def compute_curvatures(
         from .io import mesh_arrays
 
         vertices, faces = mesh_arrays(vertices)
+    _estimators.check_estimator_options(estimator, rings, radius, smooth_iterations)
     mesh = _Mesh(vertices, faces, adjacency, normal_weighting, fit_normal_weighting)
     angle_defect, gaussian = mesh.gaussian
     mean_normal, mean = mesh.mean

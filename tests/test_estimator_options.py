@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import meshcurv
-from meshcurv import flags
+from meshcurv import flags, meshes
 from meshcurv.api import _Mesh
 from meshcurv.estimators import (
     ESTIMATORS,
@@ -280,3 +280,9 @@ def test_bad_options_name_the_argument(options, error, message):
     mesh = SMALL_TORUS
     with pytest.raises(error, match=message):
         meshcurv.compute_curvatures(mesh.vertices, mesh.faces, **options)
+
+
+def test_bad_estimator_is_rejected_even_without_the_principal_stage():
+    mesh = meshes.torus(8, 6)
+    with pytest.raises(ValueError, match="estimator must be one of"):
+        meshcurv.compute_curvatures(mesh.vertices, mesh.faces, principal=False, estimator="bogus")
