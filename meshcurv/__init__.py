@@ -5,7 +5,7 @@
 >>> c.gaussian, c.mean, c.k1, c.k2, c.dir1, c.dir2  # doctest: +SKIP
 """
 
-from . import flags, shape
+from . import compat, flags, shape
 from ._validate import check_mesh
 from .adjacency import MeshAdjacency, build_adjacency
 from .api import (
@@ -23,23 +23,31 @@ from .api import (
     vertex_normals,
     warmup,
 )
+from .compat import BtmCurvatures, btm_curvatures, btm_orient_faces
+from .estimators import ESTIMATORS, estimate_principal
 from .flags import describe_flags
 from .io import MeshConversionWarning, mesh_arrays, read_mesh, write_fields
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "BtmCurvatures",
+    "ESTIMATORS",
     "Curvatures",
     "FaceGeometry",
     "MeshAdjacency",
     "MeshConversionWarning",
     "angle_defect",
     "angle_sum",
+    "btm_curvatures",
+    "btm_orient_faces",
     "build_adjacency",
     "check_mesh",
+    "compat",
     "compute_curvatures",
     "cotangent_laplacian",
     "describe_flags",
+    "estimate_principal",
     "face_geometry",
     "flags",
     "gaussian_curvature",
