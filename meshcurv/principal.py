@@ -51,7 +51,7 @@ The symmetric 2x2 eigenproblem is solved in closed form:
 
 ``dir1 = cos(phi) t1 + sin(phi) t2`` and ``dir2 = n x dir1``. ``cos phi`` and ``sin phi`` come
 from ``cos 2 phi = (s11 - s22) / (2 rho)`` and ``sin 2 phi = s12 / rho`` by the half-angle
-formulas (no trigonometric calls; see :func:`symmetric_eigen_2x2`).
+formulas (no trigonometric calls; see :func:`symmetric_eigen_2x2_vector`).
 
 Fallback
 --------
@@ -88,7 +88,21 @@ FIT_MIN_SPREAD = 1e-8
 
 @kernel
 def symmetric_eigen_2x2(s11, s12, s22):
-    """Eigenvalues ``k1 >= k2`` of ``[[s11, s12], [s12, s22]]`` and the unit eigenvector of ``k1``.
+    """Eigenvalues ``k1 >= k2`` of ``[[s11, s12], [s12, s22]]`` and the angle of ``k1``'s vector.
+
+    Returns
+    -------
+    (k1, k2, phi) : the eigenvector of ``k1`` is ``(cos phi, sin phi)``.
+    """
+    half_trace = 0.5 * (s11 + s22)
+    radius = math.hypot(0.5 * (s11 - s22), s12)
+    phi = 0.5 * math.atan2(2.0 * s12, s11 - s22)
+    return half_trace + radius, half_trace - radius, phi
+
+
+@kernel
+def symmetric_eigen_2x2_vector(s11, s12, s22):
+    """As :func:`symmetric_eigen_2x2`, but ``cos phi, sin phi`` instead of ``phi`` (no trig calls).
 
     The eigenvector is ``(cos phi, sin phi)`` with ``phi = atan2(2 s12, s11 - s22) / 2`` in
     ``(-pi/2, pi/2]``, so ``cos phi >= 0``. With ``rho`` the radius below, ``cos 2 phi = dx / rho``
@@ -221,7 +235,7 @@ def principal_curvature_kernel(V, normals, fit_normals, vv_indptr, vv_indices, f
         s12 = (c01 * r1 + c11 * r2 + c12 * r3) / det
         s22 = (c02 * r1 + c12 * r2 + c22 * r3) / det
 
-        kmax, kmin, cos_phi, sin_phi = symmetric_eigen_2x2(s11, s12, s22)
+        kmax, kmin, cos_phi, sin_phi = symmetric_eigen_2x2_vector(s11, s12, s22)
         k1[i] = kmax
         k2[i] = kmin
         fallback[i] = False

@@ -7,7 +7,20 @@ import pytest
 
 import meshcurv
 from meshcurv import flags, meshes, shape
-from meshcurv.principal import symmetric_eigen_2x2
+from meshcurv.principal import symmetric_eigen_2x2, symmetric_eigen_2x2_vector
+
+
+@pytest.mark.parametrize(
+    ("s11", "s12", "s22"),
+    [(1.0, 0.0, 2.0), (2.0, 0.0, 1.0), (0.3, -0.7, 0.1), (1.0, 1e-17, 1.0), (-1.0, 0.5, -1.0)],
+)
+def test_symmetric_eigen_2x2(s11, s12, s22):
+    k1, k2, phi = symmetric_eigen_2x2(s11, s12, s22)
+    w, _ = np.linalg.eigh([[s11, s12], [s12, s22]])
+    assert k1 == pytest.approx(w[1], abs=1e-15) and k2 == pytest.approx(w[0], abs=1e-15)
+    v = np.array([math.cos(phi), math.sin(phi)])
+    # no special case swaps the vectors when s12 is (nearly) zero and s22 > s11
+    np.testing.assert_allclose(np.array([[s11, s12], [s12, s22]]) @ v, k1 * v, atol=1e-14)
 
 
 @pytest.mark.parametrize(
@@ -23,8 +36,8 @@ from meshcurv.principal import symmetric_eigen_2x2
         (1.0, 0.0, 1.0),
     ],
 )
-def test_symmetric_eigen_2x2(s11, s12, s22):
-    k1, k2, cos_phi, sin_phi = symmetric_eigen_2x2(s11, s12, s22)
+def test_symmetric_eigen_2x2_vector(s11, s12, s22):
+    k1, k2, cos_phi, sin_phi = symmetric_eigen_2x2_vector(s11, s12, s22)
     w, _ = np.linalg.eigh([[s11, s12], [s12, s22]])
     assert k1 == pytest.approx(w[1], abs=1e-15) and k2 == pytest.approx(w[0], abs=1e-15)
     # the half-angle formulas give cos and sin of phi = atan2(2 s12, s11 - s22) / 2
