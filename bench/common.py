@@ -42,8 +42,9 @@ def geodesic_sphere(frequency: int, radius: float = 1.0) -> ExampleMesh:
     (164k, 655k, 2.6M); this class-I geodesic sphere has ``10 f**2 + 2`` vertices, so the bench
     gets 10,242 (f = 32, the same count as ``icosphere(5)``), 100,002 (f = 100) and 998,562
     (f = 316). The points of face ``(A, B, C)`` are ``A + (i (B - A) + j (C - A)) / f``; points
-    on shared edges are merged by their exact barycentric key, and vertices are numbered face by
-    face, row by row (a cache-friendly order, like a generator's). Faces are wound outwards.
+    on shared edges are merged by their exact barycentric key; vertices are numbered and faces
+    listed face by face, row by row (a cache-friendly order, like a generator's). Faces are
+    wound outwards.
     """
     f = int(frequency)
     V0, F0 = meshes.icosphere_arrays(0)
@@ -58,7 +59,10 @@ def geodesic_sphere(frequency: int, radius: float = 1.0) -> ExampleMesh:
     # ... and inverted (i+1, j), (i+1, j+1), (i, j+1)
     di, dj = np.nonzero(np.add.outer(np.arange(f + 1), np.arange(f + 1)) < f - 1)
     down = np.stack([local[di + 1, dj], local[di + 1, dj + 1], local[di, dj + 1]], 1)
-    tri = np.concatenate([up, down])
+    # row by row, each upright triangle followed by the inverted one next to it (faces that
+    # share vertices stay close in the face list, as a mesh generator would write them)
+    row_major = np.argsort(np.concatenate([2 * (ui * (f + 1) + uj), 2 * (di * (f + 1) + dj) + 1]))
+    tri = np.concatenate([up, down])[row_major]
     n_face_points = i.size
     # barycentric weights (f - i - j, i, j) on the corners (A, B, C) of each icosahedron face
     corners = F0[:, None, :].repeat(n_face_points, 1)  # (20, p, 3)
