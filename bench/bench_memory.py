@@ -13,6 +13,10 @@ loads the mesh, resets the kernel's peak counter (``echo 5 > /proc/self/clear_re
 ``working_set``
     ``peak_over_baseline`` minus the input and output arrays: temporaries (adjacency, face
     geometry, intermediate fields) at their peak.
+``first_call_s``
+    the time of that call: the first large call of a process, which also pays for the process
+    getting its memory from the system (on a virtual machine, first use of guest memory can be
+    slow), so it is longer than the warm figures of ``bench_speed.py``.
 
 Where ``clear_refs`` is not available the child falls back to ``ru_maxrss`` (the peak of the
 whole process, warm-up included, which can only overstate the figure).
@@ -33,7 +37,7 @@ import numpy as np
 from common import REPO, make_case, write_json
 
 CHILD = r"""
-import json, resource, sys
+import json, resource, sys, time
 import numpy as np
 
 def status(key):
@@ -54,13 +58,16 @@ try:
     method = "VmHWM after clear_refs"
 except OSError:
     method = "ru_maxrss"
+t0 = time.perf_counter()
 c = meshcurv.compute_curvatures(V, F)
+call_s = time.perf_counter() - t0
 peak = status("VmHWM") if method.startswith("VmHWM") else resource.getrusage(
     resource.RUSAGE_SELF).ru_maxrss * 1024
 out_bytes = sum(v.nbytes for v in vars(c).values() if isinstance(v, np.ndarray))
 print(json.dumps({"baseline_rss": base, "loaded_rss": loaded, "peak_rss": peak,
                   "input_bytes": V.nbytes + F.nbytes, "output_bytes": out_bytes,
-                  "method": method, "threads": __import__("numba").get_num_threads()}))
+                  "method": method, "threads": __import__("numba").get_num_threads(),
+                  "first_call_s": call_s}))
 """
 
 

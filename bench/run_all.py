@@ -73,12 +73,20 @@ def evaluate(results: dict) -> list[dict]:
 
     for mesh in ("sphere-1M", "torus-1M"):
         if mesh in meshes:
+            best = _stage(speed, mesh, "end to end", 1, "min_s")
+            note = "speed phase (thread counts alternating)"
+            for case in results.get("peers", {}).get("cases", []):
+                if case["mesh"] == mesh:
+                    again = case["meshcurv"]["everything"]["threads"]["1"]
+                    best = min(best, again["min_s"])
+                    note += f"; peers phase: median {again['median_s']:.3f} s"
             add(
                 f"{mesh}: everything, warm, 1 thread (s)",
                 _stage(speed, mesh, "end to end", 1),
                 TARGETS["end_to_end_1M_1thread_s"],
                 "lower",
-                best=_stage(speed, mesh, "end to end", 1, "min_s"),
+                best=best,
+                note=note,
             )
     for mesh in meshes:
         if mesh.endswith("1M") or (mesh.endswith("100k") and "sphere-1M" not in meshes):
@@ -283,6 +291,7 @@ def report(results: dict) -> str:
                     f"{c['peak_over_baseline'] / mb:.0f}",
                     f"{c['working_set'] / mb:.0f}",
                     f"{c['ratio']:.2f}",
+                    f"{c['first_call_s']:.2f}",
                 ]
             )
         lines.append(
@@ -295,6 +304,7 @@ def report(results: dict) -> str:
                     "peak over baseline MB",
                     "temporaries MB",
                     "peak / (input + output)",
+                    "that call, s (first in the process)",
                 ],
                 rows,
             )
