@@ -1,15 +1,32 @@
 """Input checks: turn what the caller passed into the arrays the kernels expect, or say why not.
 
-:func:`check_mesh` is called by every public function before any kernel runs. It never modifies
-the caller's arrays: conversions make new arrays, and the kernels only read their inputs.
+:func:`check_mesh` is called by every public function before any kernel runs. Every error is a
+``TypeError`` (wrong kind of value) or ``ValueError`` (right kind, wrong content) whose message
+names the argument, the problem and the fix.
+
+What comes out is always a *fresh* array: C-contiguous, writable, native-endian float64
+``(n, 3)`` vertices and int64 ``(m, 3)`` faces that share no memory with the caller's input. So
+
+* the caller's arrays are never modified, and later changes to them do not leak into a cached
+  adjacency;
+* read-only, non-contiguous, big-endian, float32 and int32 inputs all work, and every kernel is
+  compiled for exactly one argument type (a read-only or non-contiguous array would make Numba
+  compile, and cache, a second specialisation).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+#: Largest accepted ``|coordinate|``. Face geometry squares cross products (length^4), so larger
+#: coordinates would overflow float64 and give infinite areas; rescale such meshes (curvatures
+#: transform as ``K s^2``, ``H s``, ``k s`` under ``V -> V / s``).
+MAX_ABS_COORDINATE = 1e60
+
 
 def _as_array(value, name: str) -> np.ndarray:
+    if value is None:
+        raise TypeError(f"{name} is None; pass a ({'n' if name == 'vertices' else 'm'}, 3) array")
     if isinstance(value, np.ndarray):
         return value
     try:
@@ -18,94 +35,168 @@ def _as_array(value, name: str) -> np.ndarray:
         raise ValueError(
             f"{name} could not be read as a rectangular array ({exc}); "
             f"pass a (k, 3) array or a list of equal-length rows"
+            + ("; triangulate polygons first" if name == "faces" else "")
         ) from None
 
 
+def _fresh(converted: np.ndarray, original) -> np.ndarray:
+    """``converted`` itself when it is a new, owned, writable C array; otherwise a copy of it."""
+    if (
+        converted is original
+        or not converted.flags.owndata
+        or not converted.flags.writeable
+        or not converted.flags.c_contiguous
+    ):
+        return np.array(converted, order="C", copy=True)
+    return converted
+
+
+def _check_kind(A: np.ndarray, name: str, what: str) -> None:
+    """Reject object, complex, boolean and non-numeric dtypes with a TypeError."""
+    if A.dtype == object:
+        raise TypeError(
+            f"{name} has dtype object (ragged rows or mixed types?); pass a numeric {what} "
+            f"array, e.g. np.asarray({name}, dtype={'float' if name == 'vertices' else 'int'})"
+            + ("; triangulate polygons first" if name == "faces" else "")
+        )
+    if A.dtype.kind == "c":
+        raise TypeError(f"{name} has a complex dtype ({A.dtype}); pass real numbers")
+    if A.dtype.kind == "b":
+        raise TypeError(f"{name} has a boolean dtype; pass {what} numbers")
+    if A.dtype.kind not in "fiu":
+        raise TypeError(
+            f"{name} must hold real numbers (float or integer); got dtype {A.dtype}; "
+            f"convert it with np.asarray({name}, dtype=float)"
+        )
+
+
 def check_vertices(vertices) -> np.ndarray:
-    """Return ``vertices`` as a C-contiguous ``(n, 3)`` float64 array, or raise.
+    """Return ``vertices`` as a fresh C-contiguous ``(n, 3)`` float64 array, or raise.
 
     Raises
     ------
     TypeError
-        non-numeric, boolean, complex or object dtype.
+        None; object (ragged), complex, boolean or non-numeric dtype.
     ValueError
-        wrong shape, no vertices, NaN or infinite coordinates.
+        No vertices; wrong shape; NaN or infinite coordinates; ``|coordinate|`` above
+        :data:`MAX_ABS_COORDINATE`.
     """
     V = _as_array(vertices, "vertices")
-    if V.dtype == object:
-        raise TypeError(
-            "vertices has dtype object (ragged or mixed rows?); pass a numeric (n, 3) array"
+    _check_kind(V, "vertices", "(n, 3) float")
+    if V.size == 0:
+        raise ValueError(
+            f"vertices is empty (shape {V.shape}): a mesh needs vertex positions; "
+            "pass an (n, 3) array with n >= 1"
         )
-    if V.dtype.kind == "c":
-        raise TypeError("vertices are complex; pass real (n, 3) float coordinates")
-    if V.dtype.kind not in "fiu":
-        raise TypeError(f"vertices must be real numbers (float or int); got dtype {V.dtype}")
-    if V.ndim != 2 or V.shape[1] != 3:
-        raise ValueError(f"vertices must have shape (n, 3); got {V.shape}")
-    if V.shape[0] == 0:
-        raise ValueError("vertices is empty: a mesh needs at least 3 vertices")
-    V = np.ascontiguousarray(V, dtype=np.float64)
+    if V.ndim != 2:
+        hint = ""
+        if V.ndim == 1 and V.size % 3 == 0:
+            hint = "; a flat coordinate list can be reshaped with vertices.reshape(-1, 3)"
+        elif V.ndim > 2:
+            hint = "; pass one mesh at a time (one (n, 3) array per call)"
+        raise ValueError(f"vertices must be 2-dimensional with shape (n, 3); got {V.shape}{hint}")
+    if V.shape[1] != 3:
+        hint = ""
+        if V.shape[1] == 2:
+            hint = "; for planar points add a zero z column: np.column_stack([V, np.zeros(len(V))])"
+        elif V.shape[1] == 4:
+            hint = "; homogeneous coordinates? divide by the 4th column and drop it"
+        raise ValueError(f"vertices must have 3 columns (x, y, z); got shape {V.shape}{hint}")
+    V = _fresh(np.ascontiguousarray(V, dtype=np.float64), vertices)
     finite = np.isfinite(V).all(axis=1)
     if not finite.all():
         bad = np.flatnonzero(~finite)
         raise ValueError(
             f"vertices contain NaN or infinite coordinates in {bad.size} vertices "
-            f"(first at index {bad[0]}); remove or repair them"
+            f"(first at index {bad[0]}: {V[bad[0]].tolist()}); remove or repair them "
+            "(values too large for float64 also become infinite)"
+        )
+    biggest = np.abs(V).max(axis=1)
+    if biggest.max() > MAX_ABS_COORDINATE:
+        bad = np.flatnonzero(biggest > MAX_ABS_COORDINATE)
+        raise ValueError(
+            f"vertices have coordinates up to {biggest.max():.3g} in {bad.size} vertices (first "
+            f"at index {bad[0]}); meshcurv accepts |coordinate| <= {MAX_ABS_COORDINATE:.0e} so "
+            "that squared areas stay inside float64; divide the vertices by a scale s first "
+            "(K scales by s^2, H and k by s)"
         )
     return V
 
 
 def check_faces(faces, n_vertices: int) -> np.ndarray:
-    """Return ``faces`` as a C-contiguous ``(m, 3)`` int64 array of valid vertex indices, or raise.
+    """Return ``faces`` as a fresh C-contiguous ``(m, 3)`` int64 array of valid indices, or raise.
 
     Float arrays are accepted only when every value is a whole number.
 
     Raises
     ------
     TypeError
-        non-numeric, boolean, complex or object dtype; float indices that are not whole numbers.
+        None; object (ragged), complex, boolean or non-numeric dtype; float values that are not
+        whole numbers (including NaN and inf).
     ValueError
-        wrong shape (quads and polygons must be triangulated first), no faces, index out of range.
+        No faces; wrong shape (quads and polygons must be triangulated first); faces but no
+        vertices; an index that is negative or not below ``n_vertices``.
     """
     F = _as_array(faces, "faces")
-    if F.dtype == object:
-        raise TypeError(
-            "faces has dtype object (ragged rows, e.g. mixed triangles and quads?); "
-            "pass an integer (m, 3) array; triangulate polygons first"
+    _check_kind(F, "faces", "(m, 3) integer")
+    if F.ndim == 2 and F.shape[0] > 0 and F.shape[1] == 0:
+        raise ValueError(
+            f"faces has {F.shape[0]} rows but no columns, so it references no vertices; "
+            "pass an (m, 3) array of vertex indices"
         )
-    if F.dtype.kind == "c" or F.dtype.kind not in "fiu":
-        raise TypeError(f"faces must hold integer vertex indices; got dtype {F.dtype}")
-    if F.ndim != 2 or F.shape[1] != 3:
-        hint = " — triangulate quads/polygons first" if F.ndim == 2 and F.shape[1] > 3 else ""
+    if F.size == 0:
+        raise ValueError(
+            f"faces is empty (shape {F.shape}): a mesh needs at least one triangle; "
+            "pass an (m, 3) array of vertex indices"
+        )
+    if F.ndim != 2:
+        hint = ""
+        if F.ndim == 1 and F.size % 3 == 0:
+            hint = "; a flat index list can be reshaped with faces.reshape(-1, 3)"
+        raise ValueError(f"faces must be 2-dimensional with shape (m, 3); got {F.shape}{hint}")
+    if F.shape[1] != 3:
+        if F.shape[1] > 3:
+            hint = f" — these are {F.shape[1]}-gons (quads/polygons): triangulate them first"
+        elif F.shape[1] == 2:
+            hint = " — these look like edges; pass triangles (three vertex indices per face)"
+        else:
+            hint = "; pass three vertex indices per face"
         raise ValueError(f"faces must have shape (m, 3); got {F.shape}{hint}")
-    if F.shape[0] == 0:
-        raise ValueError("faces is empty: a mesh needs at least one triangle")
+    if n_vertices <= 0:
+        raise ValueError(
+            "faces reference vertices but there are no vertices; pass the vertex array the "
+            "faces index into"
+        )
     if F.dtype.kind == "f":
-        if not np.isfinite(F).all() or not np.array_equal(F, np.round(F)):
+        whole = np.isfinite(F) & (F == np.round(F))
+        if not whole.all():
+            where = np.argwhere(~whole)[0]
             raise TypeError(
-                "faces has float values that are not whole numbers; pass integer vertex indices"
+                f"faces has float values that are not whole numbers (first {F[tuple(where)]!r} "
+                f"at face {where[0]}); pass integer vertex indices"
             )
-    elif F.dtype.kind == "u" and F.dtype.itemsize == 8 and F.size and F.max() > 2**62:
-        raise ValueError(f"faces has an index {F.max()} that is out of range")
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    lo, hi = int(F.min()), int(F.max())
+    lo, hi = F.min(), F.max()  # in the input dtype: nothing overflows before the range check
     if lo < 0:
         where = np.argwhere(F < 0)[0]
         raise ValueError(
-            f"faces contains a negative index {lo} (first at face {where[0]}); "
-            f"vertex indices must be in [0, {n_vertices - 1}]"
+            f"faces contains a negative index {int(lo)} (first at face {where[0]}); "
+            f"vertex indices must be in [0, {n_vertices - 1}] (negative indices are not "
+            "allowed, not even Python-style from the end)"
         )
     if hi >= n_vertices:
         where = np.argwhere(F >= n_vertices)[0]
+        hint = ""
+        if int(hi) == n_vertices and int(lo) >= 1:
+            hint = "; the indices look 1-based (as in OBJ files): subtract 1"
         raise ValueError(
-            f"faces contains index {hi} (first out-of-range at face {where[0]}) but there are "
-            f"only {n_vertices} vertices; indices must be in [0, {n_vertices - 1}] (0-based)"
+            f"faces contains index {int(hi)} (first out-of-range at face {where[0]}) but there "
+            f"are only {n_vertices} vertices; indices must be in [0, {n_vertices - 1}]{hint}"
         )
-    return F
+    return _fresh(np.ascontiguousarray(F, dtype=np.int64), faces)
 
 
 def check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
-    """Validate a mesh and return ``(V, F)`` as float64 ``(n, 3)`` and int64 ``(m, 3)`` arrays.
+    """Validate a mesh and return ``(V, F)`` as fresh float64 ``(n, 3)`` and int64 ``(m, 3)``.
 
     See :func:`check_vertices` and :func:`check_faces` for the errors raised.
     """

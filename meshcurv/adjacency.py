@@ -5,6 +5,10 @@ arrays so that every later stage is a plain loop. Everything is built in O(V + F
 counting sort; the neighbour lists are kept sorted with an insertion sort of each (short) list.
 
 CSR in one sentence: the items that belong to vertex ``v`` are ``indices[indptr[v]:indptr[v + 1]]``.
+
+Faces that repeat a vertex index or duplicate an earlier face are *ignored* (see
+:mod:`meshcurv.topology`): they are left out of every list here, so no later stage sees them.
+Face ids stay those of the input, and ``face_edges`` has -1 rows for ignored faces.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import numpy as np
 
 from ._jit import kernel, parallel_kernel, prange
 from ._validate import check_faces
+from .topology import face_status_kernel, fans_and_orientation_kernel
 
 
 @kernel
@@ -248,7 +253,11 @@ class MeshAdjacency:
     on_nonmanifold_edge : (n,) bool
         The vertex lies on an edge with three or more faces.
     is_isolated : (n,) bool
-        The vertex belongs to no face.
+        The vertex belongs to no usable face.
+    face_repeated : (m,) bool
+        The face names a vertex twice; it is ignored.
+    duplicate_of : (m,) int64
+        The earlier face with the same three vertices, or -1; faces with one are ignored.
 
     The edge tables (``edges``, ``edge_face_count``, ``vv_edge``, ``face_edges``, ``edge_faces``;
     see :func:`edge_tables`) are computed on first access.
@@ -265,6 +274,45 @@ class MeshAdjacency:
     is_boundary: np.ndarray
     on_nonmanifold_edge: np.ndarray
     is_isolated: np.ndarray
+    face_repeated: np.ndarray
+    duplicate_of: np.ndarray
+
+    @property
+    def face_ignored(self) -> np.ndarray:
+        """``(m,)`` bool: faces left out of the connectivity (repeated index or duplicate)."""
+        return self.face_repeated | (self.duplicate_of >= 0)
+
+    @cached_property
+    def _fans_orientation(self):
+        return fans_and_orientation_kernel(
+            self.faces,
+            self.vf_indptr,
+            self.vf_indices,
+            self.vf_corner,
+            self.vv_indptr,
+            self.vv_indices,
+            self.vv_face_count,
+        )
+
+    @property
+    def fan_count(self) -> np.ndarray:
+        """``(n,)`` int64 edge-connected fans of faces around each vertex (2+: a bow-tie)."""
+        return self._fans_orientation[0]
+
+    @property
+    def is_bowtie(self) -> np.ndarray:
+        """``(n,)`` bool: the faces around the vertex form more than one fan."""
+        return self.fan_count >= 2
+
+    @property
+    def on_inconsistent_edge(self) -> np.ndarray:
+        """``(n,)`` bool: the vertex is on an edge whose two faces traverse it the same way."""
+        return self._fans_orientation[1]
+
+    @cached_property
+    def n_inconsistent_edges(self) -> int:
+        """Number of interior edges whose two faces traverse them in the same direction."""
+        return int(self._fans_orientation[2].sum())
 
     @property
     def n_faces(self) -> int:
@@ -278,7 +326,18 @@ class MeshAdjacency:
 
     @cached_property
     def _edge_tables(self):
-        return edge_tables(self.faces, self.vv_indptr, self.vv_indices, self.vv_face_count)
+        ignored = self.face_ignored
+        if not ignored.any():
+            return edge_tables(self.faces, self.vv_indptr, self.vv_indices, self.vv_face_count)
+        kept = np.flatnonzero(~ignored)
+        edges, count, vv_edge, kept_face_edges, kept_edge_faces = edge_tables(
+            np.ascontiguousarray(self.faces[kept]), self.vv_indptr, self.vv_indices,
+            self.vv_face_count,
+        )  # fmt: skip
+        face_edges = np.full((self.n_faces, 3), -1, np.int64)
+        face_edges[kept] = kept_face_edges
+        edge_faces = np.where(kept_edge_faces >= 0, kept[np.maximum(kept_edge_faces, 0)], -1)
+        return edges, count, vv_edge, face_edges, edge_faces
 
     @property
     def edges(self) -> np.ndarray:
@@ -342,7 +401,14 @@ def build_adjacency(faces, n_vertices: int) -> MeshAdjacency:
 
 def adjacency_from_checked_faces(F: np.ndarray, n_vertices: int) -> MeshAdjacency:
     """Build the adjacency of faces already validated as C-contiguous int64 (kept, not copied)."""
-    vf_indptr, vf_indices, vf_corner = vertex_face_csr(F, n_vertices)
+    repeated, duplicate_of = face_status_kernel(F, n_vertices)
+    ignored = repeated | (duplicate_of >= 0)
+    if ignored.any():  # list the usable faces only, under their input ids
+        kept = np.flatnonzero(~ignored)
+        vf_indptr, vf_local, vf_corner = vertex_face_csr(np.ascontiguousarray(F[kept]), n_vertices)
+        vf_indices = kept[vf_local]
+    else:
+        vf_indptr, vf_indices, vf_corner = vertex_face_csr(F, n_vertices)
     vv_indptr, vv_indices, vv_face_count = one_ring_csr(F, vf_indptr, vf_indices, vf_corner)
     is_boundary, on_nonmanifold = vertex_edge_flags(vv_indptr, vv_face_count)
     return MeshAdjacency(
@@ -357,4 +423,6 @@ def adjacency_from_checked_faces(F: np.ndarray, n_vertices: int) -> MeshAdjacenc
         is_boundary=is_boundary,
         on_nonmanifold_edge=on_nonmanifold,
         is_isolated=np.diff(vf_indptr) == 0,
+        face_repeated=repeated,
+        duplicate_of=duplicate_of,
     )

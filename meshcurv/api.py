@@ -20,10 +20,12 @@ from ._validate import check_faces, check_vertices
 from .adjacency import MeshAdjacency, adjacency_from_checked_faces
 from .areas import mixed_area_kernel
 from .gaussian import angle_sum_kernel, gaussian_curvature_kernel
-from .geometry import face_geometry_kernel, mean_edge_length_kernel, touches_degenerate_face
+from .geometry import face_geometry_kernel, mean_edge_length_kernel
 from .mean import cotangent_laplacian_kernel, mean_curvature_kernel
 from .normals import WEIGHTINGS, vertex_normals_kernel
+from .orientation import warn_if_inconsistent
 from .principal import principal_curvature_kernel
+from .topology import face_status_kernel, vertex_flags
 
 
 @dataclass(frozen=True, eq=False)
@@ -245,14 +247,7 @@ class _Mesh:
         )
 
     def flags(self) -> np.ndarray:
-        adj = self.adj
-        out = np.zeros(self.V.shape[0], dtype=_flags.FLAG_DTYPE)
-        out[adj.is_isolated] |= _flags.ISOLATED
-        out[adj.is_boundary] |= _flags.BOUNDARY
-        out[adj.on_nonmanifold_edge] |= _flags.NON_MANIFOLD
-        if self.geometry.degenerate.any():
-            near = touches_degenerate_face(self.geometry.degenerate, adj.vf_indptr, adj.vf_indices)
-            out[near] |= _flags.DEGENERATE_FACE_NEARBY
+        out = vertex_flags(self.adj, self.V, self.geometry.degenerate)
         out[~(self.mixed_area > 0)] |= _flags.ZERO_AREA
         out[~np.isfinite(self.normals).all(axis=1)] |= _flags.NORMAL_UNDEFINED
         return out
@@ -319,6 +314,7 @@ def compute_curvatures(
     angle_defect, gaussian = mesh.gaussian
     mean_normal, mean = mesh.mean
     flags = mesh.flags()
+    warn_if_inconsistent(mesh.adj, stacklevel=2)
     k1 = k2 = dir1 = dir2 = None
     if principal:
         k1, k2, dir1, dir2, fallback = mesh.principal()
@@ -401,7 +397,8 @@ def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     """The cotangent Laplacian as a sparse ``(n, n)`` matrix ``L`` with ``(L @ V)[i] = Delta p_i``.
 
     ``L[i, j] = w_ij = (cot alpha_ij + cot beta_ij) / 2`` off the diagonal and
-    ``L[i, i] = -sum_j w_ij``; symmetric, rows sum to zero. Degenerate faces add nothing.
+    ``L[i, i] = -sum_j w_ij``; symmetric, rows sum to zero. Degenerate, repeated-index and
+    duplicate faces add nothing.
     Divide by the mixed areas for the pointwise Laplace-Beltrami operator.
     """
     V = check_vertices(vertices)
@@ -411,6 +408,8 @@ def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     # corner c's cotangent weighs the edge joining the other two corners
     rows = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])
     cols = np.concatenate([F[:, 2], F[:, 0], F[:, 1]])
+    repeated, duplicate_of = face_status_kernel(F, n)
+    cots = np.where((repeated | (duplicate_of >= 0))[:, None], 0.0, cots)
     w = 0.5 * np.concatenate([cots[:, 0], cots[:, 1], cots[:, 2]])
     off = scipy.sparse.coo_matrix((w, (rows, cols)), shape=(n, n))
     off = off + off.T

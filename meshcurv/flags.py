@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-#: The vertex belongs to no face. Its normal, areas and curvatures are NaN.
+#: The vertex belongs to no usable face (none at all, or only faces that are ignored because they
+#: repeat a vertex index or duplicate another face). Its normal, areas and curvatures are NaN.
 ISOLATED = 1 << 0
 #: The vertex lies on an edge that has exactly one face. K uses the boundary rule (pi - sum),
 #: which is not an estimate of the Gaussian curvature; H and the fit see a one-sided ring.
@@ -17,8 +18,11 @@ BOUNDARY = 1 << 1
 #: The vertex lies on an edge shared by three or more faces, or its faces form more than one
 #: fan around it (a bow-tie). Values are computed with the plain formulas over all its faces.
 NON_MANIFOLD = 1 << 2
-#: At least one face at this vertex is degenerate (zero area relative to its edges). Degenerate
-#: faces contribute nothing: no angle, no area, no normal, no cotangent weight.
+#: At least one face at this vertex is degenerate: zero area relative to its edges (collinear or
+#: coincident corners), or a repeated vertex index. A zero-area face with three distinct indices
+#: keeps its place in the connectivity and adds its limit angles (0, 0, pi for collinear corners)
+#: to the angle sums, but no area, no normal and no cotangent weight; a face with a repeated index
+#: is ignored altogether (see :mod:`meshcurv.geometry`).
 DEGENERATE_FACE_NEARBY = 1 << 3
 #: The mixed area of the vertex is zero (all its faces are degenerate, or it is isolated), so
 #: K, H and the mean-curvature normal are NaN.
@@ -31,7 +35,15 @@ NORMAL_UNDEFINED = 1 << 5
 FIT_FALLBACK = 1 << 6
 #: A face at this vertex is wound against a neighbouring face across a shared edge: the mesh is
 #: not consistently oriented here, so signs of H, k1, k2 and normals are unreliable.
+#: :func:`meshcurv.orient_faces` repairs this when the surface is orientable.
 INCONSISTENT_ORIENTATION = 1 << 7
+#: A face at this vertex has the same three vertices as an earlier face (in either winding) and
+#: is ignored by every stage; the values are those of the mesh with the duplicate removed.
+DUPLICATE_FACE = 1 << 8
+#: The vertex has a neighbour at exactly the same position (an edge of length 0). The two faces
+#: on that edge are degenerate; how the angle pi of each such face is shared between the two
+#: coincident corners is arbitrary (half each), so K of the pair is right but not of each vertex.
+ZERO_LENGTH_EDGE = 1 << 9
 
 FLAG_NAMES: dict[int, str] = {
     ISOLATED: "ISOLATED",
@@ -42,6 +54,23 @@ FLAG_NAMES: dict[int, str] = {
     NORMAL_UNDEFINED: "NORMAL_UNDEFINED",
     FIT_FALLBACK: "FIT_FALLBACK",
     INCONSISTENT_ORIENTATION: "INCONSISTENT_ORIENTATION",
+    DUPLICATE_FACE: "DUPLICATE_FACE",
+    ZERO_LENGTH_EDGE: "ZERO_LENGTH_EDGE",
+}
+
+#: One line per flag: what it means for the values of the vertex.
+FLAG_MEANINGS: dict[int, str] = {
+    ISOLATED: "in no usable face: every value is NaN",
+    BOUNDARY: "on a boundary edge: K uses pi - angle sum (not an estimate of K), one-sided ring",
+    NON_MANIFOLD: "on a 3+-face edge or a bow-tie vertex: plain formulas, not estimates",
+    DEGENERATE_FACE_NEARBY: "touches a zero-area or repeated-index face (which adds no area)",
+    ZERO_AREA: "mixed area is 0: K, H and the mean-curvature normal are NaN",
+    NORMAL_UNDEFINED: "face normals cancel or are missing: normal, H, k1, k2 are NaN",
+    FIT_FALLBACK: "principal fit not solvable: k1, k2 are NaN, dir1, dir2 the tangent frame",
+    INCONSISTENT_ORIENTATION: "faces wound against a neighbour: signs unreliable "
+    "(fix: meshcurv.orient_faces)",
+    DUPLICATE_FACE: "a duplicate face here was ignored",
+    ZERO_LENGTH_EDGE: "coincides with a neighbour: K of this vertex alone is not an estimate",
 }
 
 #: Flags after which some returned value of the vertex may be NaN.
@@ -66,6 +95,25 @@ def describe_flags(value: int) -> str:
     if unknown:
         names.append(f"UNKNOWN(0x{unknown:x})")
     return "|".join(names) if names else "OK"
+
+
+def explain_flags(value: int) -> str:
+    """Return one line per bit set in ``value``: its name and what it means for the values.
+
+    Examples
+    --------
+    >>> print(explain_flags(ISOLATED | ZERO_AREA))
+    ISOLATED: in no usable face: every value is NaN
+    ZERO_AREA: mixed area is 0: K, H and the mean-curvature normal are NaN
+    >>> explain_flags(0)
+    'OK: every value is finite and computed by the plain formulas'
+    """
+    value = int(value)
+    lines = [f"{FLAG_NAMES[bit]}: {FLAG_MEANINGS[bit]}" for bit in FLAG_NAMES if value & bit]
+    unknown = value & ~sum(FLAG_NAMES)
+    if unknown:
+        lines.append(f"UNKNOWN(0x{unknown:x}): bits not defined by this version of meshcurv")
+    return "\n".join(lines) if lines else "OK: every value is finite and computed by the plain formulas"
 
 
 def count_flags(flags: np.ndarray) -> dict[str, int]:

@@ -11,7 +11,9 @@ The angle defect ``delta_v`` is the *integrated* Gaussian curvature around ``v``
 ``sum(delta) = 2 pi chi`` exactly (discrete Gauss-Bonnet). On a boundary vertex ``pi - sum`` is the
 rule of the seed implementation: it measures the geodesic turning of the boundary, not the
 Gaussian curvature of the surface, so boundary values of ``K`` are not estimates of K (they are
-flagged ``BOUNDARY``). Degenerate faces add no angle. Where the mixed area is 0, K is NaN.
+flagged ``BOUNDARY``). Degenerate faces add their limit angles (0, 0, pi; see
+:mod:`meshcurv.geometry`) but no area, so Gauss-Bonnet stays exact on meshes with slivers. Where
+the mixed area is 0, K is NaN.
 
 References
 ----------
@@ -30,7 +32,10 @@ from ._jit import parallel_kernel, prange
 
 @parallel_kernel
 def angle_sum_kernel(angles, degenerate, vf_indptr, vf_indices, vf_corner):
-    """Sum of the corner angles at every vertex, ``Theta_v`` (degenerate faces skipped).
+    """Sum of the corner angles at every vertex, ``Theta_v``, over all its usable faces.
+
+    Degenerate faces are included with their limit angles (``degenerate`` is accepted for the
+    uniform kernel signature and not needed).
 
     Returns
     -------
@@ -41,9 +46,7 @@ def angle_sum_kernel(angles, degenerate, vf_indptr, vf_indices, vf_corner):
     for v in prange(n):
         total = 0.0
         for p in range(vf_indptr[v], vf_indptr[v + 1]):
-            f = vf_indices[p]
-            if not degenerate[f]:
-                total += angles[f, vf_corner[p]]
+            total += angles[vf_indices[p], vf_corner[p]]
         angle_sum[v] = total
     return angle_sum
 

@@ -21,9 +21,18 @@ Degenerate faces
 ----------------
 A face is *degenerate* when ``2A <= DEGENERATE_FACE_RTOL * (longest edge)^2`` (collinear vertices,
 a zero-length edge, a repeated vertex index). The test is relative, so scaling the mesh never
-changes it. A degenerate face gets normal 0, area 0 and cotangents 0, and every per-vertex stage
-skips it: it contributes no angle, no area, no normal and no cotangent weight. Its corner angles
-are still reported as computed (0 or pi for collinear vertices).
+changes it. A degenerate face gets normal 0, area 0 and cotangents 0: it contributes no area, no
+normal and no cotangent weight, so it cannot make its neighbours' values infinite.
+
+It does contribute its corner angles, which always add up to pi: for collinear corners these are
+the ``atan2`` values (0, 0 and pi at the corner between the other two), the limit of a flattening
+triangle. Keeping them keeps the discrete Gauss-Bonnet theorem exact (the angle defects of a closed
+mesh sum to ``2 pi chi`` with or without degenerate faces) and gives ``K = 0`` at a vertex that lies
+on the straight edge of a flat sliver (dropping the angle pi would give ``K = pi / A`` there).
+Where an edge has length exactly 0 the two angles at its ends are undefined (``atan2(0, 0)``);
+they share what the third angle leaves, ``(pi - theta) / 2`` each (``pi / 3`` each when all three
+corners coincide). Faces with a repeated vertex index never reach this module's consumers: the
+adjacency ignores them (:mod:`meshcurv.topology`).
 """
 
 from __future__ import annotations
@@ -57,7 +66,8 @@ def face_geometry_kernel(V, F):
     areas : (m,) float64
         ``|c| / 2``; 0 for degenerate faces.
     angles : (m, 3) float64
-        Interior angle at each corner, ``atan2(|c|, u . w)``.
+        Interior angle at each corner, ``atan2(|c|, u . w)``; at both ends of an edge of length
+        exactly 0, ``(pi - theta) / 2`` with ``theta`` the third angle, so they sum to pi.
     cots : (m, 3) float64
         Cotangent at each corner, ``u . w / |c|``; 0 for degenerate faces.
     degenerate : (m,) bool
@@ -91,6 +101,17 @@ def face_geometry_kernel(V, F):
         longest_sq = max(aa, bb, dd)
         if twice_area <= DEGENERATE_FACE_RTOL * longest_sq:
             degenerate[f] = True
+            zero_a = ax == 0.0 and ay == 0.0 and az == 0.0  # p0 == p1
+            zero_b = bx == 0.0 and by == 0.0 and bz == 0.0  # p0 == p2
+            zero_d = dx == 0.0 and dy == 0.0 and dz == 0.0  # p1 == p2
+            if zero_a and zero_b:
+                angles[f, 0] = angles[f, 1] = angles[f, 2] = math.pi / 3.0
+            elif zero_a:
+                angles[f, 0] = angles[f, 1] = 0.5 * (math.pi - angles[f, 2])
+            elif zero_b:
+                angles[f, 0] = angles[f, 2] = 0.5 * (math.pi - angles[f, 1])
+            elif zero_d:
+                angles[f, 1] = angles[f, 2] = 0.5 * (math.pi - angles[f, 0])
             continue
         normals[f, 0] = cx / twice_area
         normals[f, 1] = cy / twice_area

@@ -10,7 +10,10 @@ The vertex normal is a weighted average of the unit normals of the incident face
 with ``w_f`` the corner angle of ``f`` at ``v`` (``"angle"``, the default: Thürmer and Wüthrich
 1998, the weighting the seed article asks for), the face area (``"area"``) or 1 (``"uniform"``).
 Degenerate faces are skipped. Where the sum vanishes (an isolated vertex, all faces degenerate,
-or normals that cancel) the normal is NaN and the vertex is flagged ``NORMAL_UNDEFINED``.
+or normals that cancel) the normal is NaN and the vertex is flagged ``NORMAL_UNDEFINED``. "Vanishes"
+is relative: ``|sum w_f n_f| <= NORMAL_CANCEL_RTOL * sum w_f``, so a direction that is only rounding
+noise left over from opposite face normals (a folded or wrongly wound fan) is not reported, and the
+test does not depend on the mesh scale.
 
 References
 ----------
@@ -25,6 +28,10 @@ import math
 import numpy as np
 
 from ._jit import kernel, parallel_kernel, prange
+
+#: The vertex normal is undefined when the length of the weighted sum of face normals is at most
+#: this fraction of the sum of the weights (all weights are positive and scale with the mesh).
+NORMAL_CANCEL_RTOL = 1e-12
 
 #: Codes for the ``weighting`` argument of :func:`vertex_normals_kernel`.
 WEIGHTINGS = {"angle": 0, "area": 1, "uniform": 2}
@@ -57,6 +64,7 @@ def vertex_normals_kernel(
         sx = 0.0
         sy = 0.0
         sz = 0.0
+        total_weight = 0.0
         for p in range(vf_indptr[v], vf_indptr[v + 1]):
             f = vf_indices[p]
             if degenerate[f]:
@@ -70,8 +78,9 @@ def vertex_normals_kernel(
             sx += w * face_normals[f, 0]
             sy += w * face_normals[f, 1]
             sz += w * face_normals[f, 2]
+            total_weight += w
         length = math.sqrt(sx * sx + sy * sy + sz * sz)
-        if length > 0.0:
+        if length > NORMAL_CANCEL_RTOL * total_weight:
             normals[v, 0] = sx / length
             normals[v, 1] = sy / length
             normals[v, 2] = sz / length

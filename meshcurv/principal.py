@@ -26,7 +26,10 @@ Summing ``A^T A`` and ``A^T b`` over the neighbours gives the 3x3 normal equatio
     \begin{bmatrix} \sum u b_1 \\ \sum (v b_1 + u b_2) \\ \sum v b_2 \end{bmatrix},
 
 (``S_uu = sum u^2`` and so on), whose determinant is ``(S_uu + S_vv)(S_uu S_vv - S_uv^2)``.
-They are solved in closed form (the adjugate, exact for this 3x3 system). The eigenvalues
+Both sides are first divided by ``S_uu + S_vv``, which leaves the solution unchanged and makes
+the system dimensionless (its determinant is then the spread below, whatever the mesh scale, so
+it can neither underflow on tiny meshes nor overflow on huge ones). They are solved in closed
+form (the adjugate, exact for this 3x3 system). The eigenvalues
 of ``S`` are the
 principal curvatures ``k1 >= k2`` and its eigenvectors, mapped back to 3D as ``x t1 + y t2``, the
 principal directions. With outward normals ``n_j - n_i`` points the same way as ``p_j - p_i`` on a
@@ -164,9 +167,18 @@ def principal_curvature_kernel(V, normals, vv_indptr, vv_indices, frame_angle):
             r3 += v * b2
             usable += 1
 
+        # divide the normal equations by S_uu + S_vv: same solution, but dimensionless sums, so
+        # det below is the spread (~1) and never under- or overflows, whatever the mesh scale
         scale = s_uu + s_vv
-        spread = (s_uu * s_vv - s_uv * s_uv) / (scale * scale) if scale > 0.0 else 0.0
-        if usable < 2 or not spread > FIT_MIN_SPREAD:
+        if scale > 0.0:
+            s_uu /= scale
+            s_uv /= scale
+            s_vv /= scale
+            r1 /= scale
+            r2 /= scale
+            r3 /= scale
+        spread = s_uu * s_vv - s_uv * s_uv
+        if usable < 2 or not scale > 0.0 or not spread > FIT_MIN_SPREAD:
             k1[i] = np.nan
             k2[i] = np.nan
             dir1[i, 0], dir1[i, 1], dir1[i, 2] = t1x, t1y, t1z
@@ -175,13 +187,14 @@ def principal_curvature_kernel(V, normals, vv_indptr, vv_indices, frame_angle):
             continue
 
         # x = adj(M) r / det(M), M = [[s_uu, s_uv, 0], [s_uv, s_uu + s_vv, s_uv], [0, s_uv, s_vv]]
-        det = scale * (s_uu * s_vv - s_uv * s_uv)
-        c00 = scale * s_vv - s_uv * s_uv
+        trace = s_uu + s_vv  # 1 up to rounding
+        det = trace * spread
+        c00 = trace * s_vv - s_uv * s_uv
         c01 = -s_uv * s_vv
         c02 = s_uv * s_uv
         c11 = s_uu * s_vv
         c12 = -s_uu * s_uv
-        c22 = scale * s_uu - s_uv * s_uv
+        c22 = trace * s_uu - s_uv * s_uv
         s11 = (c00 * r1 + c01 * r2 + c02 * r3) / det
         s12 = (c01 * r1 + c11 * r2 + c12 * r3) / det
         s22 = (c02 * r1 + c12 * r2 + c22 * r3) / det
