@@ -64,6 +64,11 @@ def _check_kind(A: np.ndarray, name: str, what: str) -> None:
     if A.dtype.kind == "b":
         raise TypeError(f"{name} has a boolean dtype; pass {what} numbers")
     if A.dtype.kind not in "fiu":
+        if name == "faces":
+            raise TypeError(
+                f"faces must hold integer vertex indices; got dtype {A.dtype}; "
+                "convert it with np.asarray(faces, dtype=np.int64)"
+            )
         raise TypeError(
             f"{name} must hold real numbers (float or integer); got dtype {A.dtype}; "
             f"convert it with np.asarray({name}, dtype=float)"
@@ -94,14 +99,14 @@ def check_vertices(vertices) -> np.ndarray:
             hint = "; a flat coordinate list can be reshaped with vertices.reshape(-1, 3)"
         elif V.ndim > 2:
             hint = "; pass one mesh at a time (one (n, 3) array per call)"
-        raise ValueError(f"vertices must be 2-dimensional with shape (n, 3); got {V.shape}{hint}")
+        raise ValueError(f"vertices must have shape (n, 3) (2-D); got {V.shape}{hint}")
     if V.shape[1] != 3:
         hint = ""
         if V.shape[1] == 2:
             hint = "; for planar points add a zero z column: np.column_stack([V, np.zeros(len(V))])"
         elif V.shape[1] == 4:
             hint = "; homogeneous coordinates? divide by the 4th column and drop it"
-        raise ValueError(f"vertices must have 3 columns (x, y, z); got shape {V.shape}{hint}")
+        raise ValueError(f"vertices must have shape (n, 3) (x, y, z columns); got {V.shape}{hint}")
     V = _fresh(np.ascontiguousarray(V, dtype=np.float64), vertices)
     finite = np.isfinite(V).all(axis=1)
     if not finite.all():
@@ -153,7 +158,7 @@ def check_faces(faces, n_vertices: int) -> np.ndarray:
         hint = ""
         if F.ndim == 1 and F.size % 3 == 0:
             hint = "; a flat index list can be reshaped with faces.reshape(-1, 3)"
-        raise ValueError(f"faces must be 2-dimensional with shape (m, 3); got {F.shape}{hint}")
+        raise ValueError(f"faces must have shape (m, 3) (2-D); got {F.shape}{hint}")
     if F.shape[1] != 3:
         if F.shape[1] > 3:
             hint = f" — these are {F.shape[1]}-gons (quads/polygons): triangulate them first"

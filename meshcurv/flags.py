@@ -113,7 +113,11 @@ def explain_flags(value: int) -> str:
     unknown = value & ~sum(FLAG_NAMES)
     if unknown:
         lines.append(f"UNKNOWN(0x{unknown:x}): bits not defined by this version of meshcurv")
-    return "\n".join(lines) if lines else "OK: every value is finite and computed by the plain formulas"
+    return (
+        "\n".join(lines)
+        if lines
+        else "OK: every value is finite and computed by the plain formulas"
+    )
 
 
 def count_flags(flags: np.ndarray) -> dict[str, int]:

@@ -219,7 +219,6 @@ def orient_faces(vertices, faces) -> Orientation:
 def orient_adjacency(V: np.ndarray, adj: MeshAdjacency) -> Orientation:
     """:func:`orient_faces` for validated positions and a built adjacency."""
     F = adj.faces
-    m = F.shape[0]
     ignored = adj.face_ignored
     component, flip, conflict, k = orient_components_kernel(
         F, adj.face_edges, adj.edge_faces, adj.edge_face_count, ignored

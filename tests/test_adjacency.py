@@ -56,11 +56,15 @@ def test_nonmanifold_edge_is_counted():
     assert adj.on_nonmanifold_edge.tolist() == [True, True, False, False, False]
 
 
-def test_repeated_index_face_counts_each_edge_once():
+def test_repeated_index_face_is_ignored():
+    # a face naming vertex 0 twice is ignored (meshcurv.topology): edge 0-1 keeps one face, so a
+    # stray [a, a, b] cannot turn a clean edge into a non-manifold or boundary edge
     adj = build_adjacency([[0, 0, 1], [0, 1, 2]], 3)
     e01 = adj.vv_face_count[adj.vv_indptr[0]]  # neighbour 1 of vertex 0
-    assert e01 == 2  # faces 0 and 1, each once
-    assert adj.face_edges[0, 2] == -1  # the edge between the two copies of vertex 0
+    assert e01 == 1
+    assert adj.face_repeated.tolist() == [True, False]
+    assert adj.vf_indices.tolist() == [1, 1, 1]
+    assert adj.face_edges[0].tolist() == [-1, -1, -1]
 
 
 def test_reuse_across_positions_matches_rebuild():
