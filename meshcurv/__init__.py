@@ -23,7 +23,9 @@ from .api import (
     vertex_normals,
     warmup,
 )
-from .flags import describe_flags
+from .flags import describe_flags, explain_flags
+from .orientation import MeshOrientationWarning, Orientation, orient_faces
+from .report import MeshReport, inspect_mesh
 
 __version__ = "0.1.0"
 
@@ -31,6 +33,9 @@ __all__ = [
     "Curvatures",
     "FaceGeometry",
     "MeshAdjacency",
+    "MeshOrientationWarning",
+    "MeshReport",
+    "Orientation",
     "angle_defect",
     "angle_sum",
     "build_adjacency",
@@ -38,11 +43,14 @@ __all__ = [
     "compute_curvatures",
     "cotangent_laplacian",
     "describe_flags",
+    "explain_flags",
     "face_geometry",
     "flags",
     "gaussian_curvature",
+    "inspect_mesh",
     "mean_curvature",
     "mixed_area",
+    "orient_faces",
     "principal_curvatures",
     "shape",
     "vertex_normals",

@@ -350,7 +350,7 @@ def compute_curvatures(
     angle_defect, gaussian = mesh.gaussian
     mean_normal, mean = mesh.mean
     flags = mesh.flags()
-    warn_if_inconsistent(mesh.adj, stacklevel=2)
+    warn_if_inconsistent(mesh.adj)
     k1 = k2 = dir1 = dir2 = None
     if principal:
         k1, k2, dir1, dir2, fallback = mesh.principal()
