@@ -109,21 +109,27 @@ def split_vertex(V, F, v: int):
     return np.vstack([V, V[v]]), np.vstack([F2, closing])
 
 
+def _cyclic(face) -> tuple:
+    """The face as a tuple rotated to start at its smallest index (winding kept)."""
+    k = int(np.argmin(face))
+    return tuple(int(x) for x in np.roll(face, -k))
+
+
 def defect_vertices(F_clean: np.ndarray, F_messy: np.ndarray, n_messy: int) -> np.ndarray:
-    """Vertices of faces that are in one mesh and not in the other (as vertex sets), plus new ones."""
-    a = {tuple(sorted(f)) for f in F_clean.tolist()}
-    counts: dict[tuple, int] = {}
-    for f in F_messy.tolist():
-        key = tuple(sorted(f))
-        counts[key] = counts.get(key, 0) + 1
-    touched = set()
-    for key, k in counts.items():
-        if key not in a or k > 1 or len(set(key)) < 3:
+    """Vertices of faces that differ between the meshes (new, missing, rewound, repeated)."""
+    clean = {_cyclic(f) for f in F_clean}
+    messy = [_cyclic(f) for f in F_messy]
+    seen: dict[tuple, int] = {}
+    touched: set[int] = set()
+    for key in messy:
+        vertex_set = tuple(sorted(key))
+        seen[vertex_set] = seen.get(vertex_set, 0) + 1
+        if key not in clean or seen[vertex_set] > 1 or len(set(key)) < 3:
             touched.update(key)
-    for key in a - set(counts):
+    for key in clean - set(messy):
         touched.update(key)
     out = np.zeros(n_messy, dtype=bool)
-    out[list(touched)] = True
+    out[[v for v in touched if v < n_messy]] = True  # a vertex the messy mesh dropped is gone
     out[F_clean.max() + 1 :] = True
     return out
 
@@ -147,7 +153,7 @@ def assert_unchanged_far_away(V, F, V2, F2, rings: int = 2, principal: bool = Tr
     """
     clean = meshcurv.compute_curvatures(V, F, principal=principal)
     messy = meshcurv.compute_curvatures(V2, F2, principal=principal)
-    n = V.shape[0]
+    n = min(V.shape[0], V2.shape[0])
     compare = far_from(defect_vertices(F, F2, V2.shape[0]), F2, rings)[:n]
     compare &= messy.flags[:n] == 0
     assert compare.sum() > 0, "the test mesh is too small to have vertices far from the defect"
@@ -157,7 +163,7 @@ def assert_unchanged_far_away(V, F, V2, F2, rings: int = 2, principal: bool = Tr
     for name in names:
         np.testing.assert_allclose(
             getattr(messy, name)[:n][compare],
-            getattr(clean, name)[compare],
+            getattr(clean, name)[:n][compare],
             rtol=1e-12,
             atol=0,
             err_msg=name,
