@@ -74,7 +74,7 @@ def face_around(F: np.ndarray, a: int, b: int) -> int:
 
 
 def t_junction_sliver(V, F, a: int, b: int):
-    """Split edge ``a -> b`` at its midpoint ``c`` on one side only, closing with a zero-area sliver.
+    """Split edge ``a -> b`` at its midpoint ``c`` on one side only; a zero-area sliver closes it.
 
     The face ``(a, b, x)`` becomes ``(a, c, x), (c, b, x)`` and the collinear face ``(a, b, c)``
     closes the crack, so the mesh stays closed (edge ``ab`` still has two faces).
@@ -107,6 +107,25 @@ def split_vertex(V, F, v: int):
         F2[f] = np.where(F[f] == v, v2, F[f])
     closing = [[v, ring[half], v2], [v2, ring[0], v]]
     return np.vstack([V, V[v]]), np.vstack([F2, closing])
+
+
+def two_spheres_glued_at_a_vertex(V1, F1):
+    """A sphere and its mirror image, sharing the top vertex (a bow-tie).
+
+    Returns the two spheres apart (the mirror's copy of the glue vertex last), the glued mesh
+    (that copy removed) and the glue vertex.
+    """
+    n = V1.shape[0]
+    top = int(np.argmax(V1[:, 2]))
+    order = np.r_[np.delete(np.arange(n), top), top]  # the glue vertex of sphere 2 goes last
+    mirror = V1[order] * [1, 1, -1] + [0, 0, 2 * V1[top, 2]]
+    rank = np.empty(n, int)
+    rank[order] = np.arange(n)
+    F_mirror = rank[F1][:, ::-1] + n  # mirrored, so reverse the winding to stay outward
+    V_two = np.vstack([V1, mirror])
+    F_two = np.vstack([F1, F_mirror])  # two separate spheres touching at a point
+    F_glued = np.where(F_two == 2 * n - 1, top, F_two)
+    return V_two, F_two, V_two[:-1], F_glued, top
 
 
 def _cyclic(face) -> tuple:

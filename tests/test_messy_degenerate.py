@@ -7,6 +7,7 @@ and flags, and checks that clean vertices two rings away have exactly the clean 
 import math
 import warnings
 
+import messy_cases as mc
 import numpy as np
 import pytest
 
@@ -14,8 +15,6 @@ import meshcurv
 from meshcurv import flags as fl
 from meshcurv import meshes
 from meshcurv.geometry import face_geometry_kernel
-
-import messy_cases as mc
 
 SPHERE = meshes.icosphere(2)
 V_S, F_S = SPHERE.vertices, SPHERE.faces
@@ -222,24 +221,8 @@ def test_nonmanifold_fin_is_flagged_and_does_not_reach_two_rings_away():
     assert adj.edge_face_count.max() == 3 and not adj.is_bowtie.any()
 
 
-def _two_spheres_glued_at_a_vertex():
-    """Sphere 1 and its mirror image, sharing sphere 1's top vertex (a bow-tie)."""
-    V1, F1 = V_S, F_S
-    n = V1.shape[0]
-    top = int(np.argmax(V1[:, 2]))
-    order = np.r_[np.delete(np.arange(n), top), top]  # the glue vertex of sphere 2 goes last
-    mirror = V1[order] * [1, 1, -1] + [0, 0, 2 * V1[top, 2]]
-    rank = np.empty(n, int)
-    rank[order] = np.arange(n)
-    F_mirror = rank[F1][:, ::-1] + n  # mirrored, so reverse the winding to stay outward
-    V_two = np.vstack([V1, mirror])
-    F_two = np.vstack([F1, F_mirror])  # two separate spheres touching at a point
-    F_glued = np.where(F_two == 2 * n - 1, top, F_two)
-    return V_two, F_two, V_two[:-1], F_glued, top
-
-
 def test_bowtie_vertex_is_found_by_its_fans_and_flagged():
-    V_two, F_two, V_glued, F_glued, top = _two_spheres_glued_at_a_vertex()
+    V_two, F_two, V_glued, F_glued, top = mc.two_spheres_glued_at_a_vertex(V_S, F_S)
     messy, compared = mc.assert_unchanged_far_away(V_two, F_two, V_glued, F_glued)
     assert compared.sum() > 280
     adj = meshcurv.build_adjacency(F_glued, V_glued.shape[0])

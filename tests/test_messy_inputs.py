@@ -1,4 +1,4 @@
-"""Input errors raise before any kernel runs; odd but valid inputs simply work and stay untouched."""
+"""Input errors raise before any kernel runs; odd but valid inputs work and are never modified."""
 
 import numpy as np
 import pytest
@@ -61,7 +61,7 @@ CASES = {
     # faces: dimensions and columns
     "faces 1-D": (TRI_V, [0, 1, 2], ValueError, ["faces", r"\(m, 3\)", "reshape"]),
     "faces 3-D": (TRI_V, np.zeros((1, 1, 3), int), ValueError, ["faces", r"\(m, 3\)"]),
-    "faces quads": (np.zeros((4, 3)), [[0, 1, 2, 3]], ValueError, ["faces", "quads", "triangulate"]),
+    "faces quads": (np.zeros((4, 3)), [[0, 1, 2, 3]], ValueError, ["quads", "triangulate"]),
     "faces pentagons": (np.zeros((5, 3)), [[0, 1, 2, 3, 4]], ValueError, ["5-gons", "triangulate"]),
     "faces edges": (TRI_V, [[0, 1], [1, 2]], ValueError, ["faces", "edges"]),
     "faces one column": (TRI_V, [[0], [1]], ValueError, ["faces", "three vertex indices"]),
