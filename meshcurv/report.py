@@ -33,6 +33,11 @@ from .orientation import orient_adjacency
 MAX_COMPONENTS_SHOWN = 8
 
 
+def _count(k: int, word: str, plural: str | None = None) -> str:
+    """``"1 face"``, ``"3 faces"``."""
+    return f"{k} {word if k == 1 else (plural or word + 's')}"
+
+
 @dataclass(frozen=True, eq=False)
 class MeshReport:
     """Counts of the defects and the topology of a triangle mesh (from :func:`inspect_mesh`).
@@ -163,7 +168,8 @@ class MeshReport:
         if self.consistently_oriented:
             orientation = "consistent"
         elif self.orientable:
-            orientation = f"inconsistent (orient_faces would flip {self.n_faces_to_flip} faces)"
+            flips = _count(self.n_faces_to_flip, "face")
+            orientation = f"inconsistent (orient_faces would flip {flips})"
         else:
             orientation = "inconsistent, and no consistent orientation exists"
         lines = [
@@ -174,8 +180,9 @@ class MeshReport:
             f"  closed                {yes(self.closed)}",
             f"  manifold              {yes(self.manifold)}",
             f"  orientation           {orientation}",
-            f"  boundary              {self.n_boundary_loops} loops, {self.n_boundary_edges} "
-            f"edges, {self.n_boundary_vertices} vertices",
+            f"  boundary              {_count(self.n_boundary_loops, 'loop')}, "
+            f"{_count(self.n_boundary_edges, 'edge')}, "
+            f"{_count(self.n_boundary_vertices, 'vertex', 'vertices')}",
             f"  mean edge length      {self.mean_edge_length:.6g}",
             f"  bounding box diagonal {self.bounding_box_diagonal:.6g}",
         ]
@@ -188,7 +195,8 @@ class MeshReport:
                 g = self.component_genus[c]
                 lines.append(
                     f"  {c}: {self.component_vertices[c]} v, {self.component_faces[c]} f, "
-                    f"chi {self.component_euler[c]}, {self.component_boundary_loops[c]} loops, "
+                    f"chi {self.component_euler[c]}, "
+                    f"{_count(int(self.component_boundary_loops[c]), 'loop')}, "
                     f"genus {'n/a' if g < 0 else g}"
                     + ("" if self.component_closed[c] else ", open")
                 )
