@@ -18,10 +18,15 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Largest accepted ``|coordinate|``. Face geometry squares cross products (length^4), so larger
-#: coordinates would overflow float64 and give infinite areas; rescale such meshes (curvatures
-#: transform as ``K s^2``, ``H s``, ``k s`` under ``V -> V / s``).
+#: Largest accepted ``|coordinate|``. The kernels square lengths and signed volumes cube them,
+#: so much larger coordinates would overflow float64; rescale such meshes (curvatures transform
+#: as ``K s^2``, ``H s``, ``k s`` under ``V -> V / s``).
 MAX_ABS_COORDINATE = 1e60
+#: Smallest accepted extent (largest of the coordinate ranges) of a mesh whose vertices are not
+#: all at one point: squared edge lengths of smaller meshes underflow float64 (below ~1e-300) and
+#: lose their digits. Only a mesh that is tiny as a whole is affected: a small feature of a
+#: normal-sized mesh cannot be smaller than the rounding of its coordinates anyway.
+MIN_EXTENT = 1e-130
 
 
 def _as_array(value, name: str) -> np.ndarray:
@@ -84,7 +89,7 @@ def check_vertices(vertices) -> np.ndarray:
         None; object (ragged), complex, boolean or non-numeric dtype.
     ValueError
         No vertices; wrong shape; NaN or infinite coordinates; ``|coordinate|`` above
-        :data:`MAX_ABS_COORDINATE`.
+        :data:`MAX_ABS_COORDINATE`; a mesh smaller than :data:`MIN_EXTENT` across.
     """
     V = _as_array(vertices, "vertices")
     _check_kind(V, "vertices", "(n, 3) float")
@@ -124,6 +129,13 @@ def check_vertices(vertices) -> np.ndarray:
             f"at index {bad[0]}); meshcurv accepts |coordinate| <= {MAX_ABS_COORDINATE:.0e} so "
             "that squared areas stay inside float64; divide the vertices by a scale s first "
             "(K scales by s^2, H and k by s)"
+        )
+    extent = float((V.max(axis=0) - V.min(axis=0)).max())
+    if 0.0 < extent < MIN_EXTENT:
+        raise ValueError(
+            f"vertices span only {extent:.3g}; meshcurv needs a mesh at least {MIN_EXTENT:.0e} "
+            "across (smaller squared lengths underflow float64); multiply the vertices by a "
+            "scale s first (K scales by 1/s^2, H and k by 1/s)"
         )
     return V
 

@@ -41,11 +41,28 @@ import math
 
 import numpy as np
 
-from ._jit import parallel_kernel, prange
+from ._jit import kernel, parallel_kernel, prange
 
 #: A face is degenerate when twice its area is at most this fraction of its longest edge squared
 #: (for a sliver this is about the sine of its smallest angle).
 DEGENERATE_FACE_RTOL = 1e-12
+
+
+@kernel
+def norm3(x, y, z):
+    """``sqrt(x^2 + y^2 + z^2)`` without under- or overflow of the squares.
+
+    The vector is divided by its largest component first, so the result is accurate whenever it
+    is representable (a cross product is a length squared: squaring it again would underflow for
+    edges below ~1e-77 and overflow above ~1e77).
+    """
+    big = max(abs(x), abs(y), abs(z))
+    if not big > 0.0 or big == math.inf:
+        return big  # 0, inf or NaN
+    x /= big
+    y /= big
+    z /= big
+    return big * math.sqrt(x * x + y * y + z * z)
 
 
 @parallel_kernel
@@ -86,7 +103,7 @@ def face_geometry_kernel(V, F):
         bx, by, bz = V[i2, 0] - V[i0, 0], V[i2, 1] - V[i0, 1], V[i2, 2] - V[i0, 2]
         dx, dy, dz = bx - ax, by - ay, bz - az
         cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-        twice_area = math.sqrt(cx * cx + cy * cy + cz * cz)
+        twice_area = norm3(cx, cy, cz)
         aa = ax * ax + ay * ay + az * az
         bb = bx * bx + by * by + bz * bz
         dd = dx * dx + dy * dy + dz * dz

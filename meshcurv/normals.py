@@ -32,6 +32,7 @@ import math
 import numpy as np
 
 from ._jit import kernel, parallel_kernel, prange
+from .geometry import norm3
 
 #: The vertex normal is undefined when the length of the weighted sum of face normals is at most
 #: this fraction of the sum of the weights (all weights are positive and scale with the mesh).
@@ -90,13 +91,13 @@ def vertex_normals_kernel(
                 for d in range(3):
                     uu += (V[j, d] - V[v, d]) ** 2
                     ww += (V[k, d] - V[v, d]) ** 2
-                w = 2.0 * areas[f] / (uu * ww)
+                w = 2.0 * areas[f] / uu / ww  # no length^4 product: it under/overflows
             sx += w * face_normals[f, 0]
             sy += w * face_normals[f, 1]
             sz += w * face_normals[f, 2]
             total_weight += w
-        length = math.sqrt(sx * sx + sy * sy + sz * sz)
-        if length > NORMAL_CANCEL_RTOL * total_weight:
+        length = norm3(sx, sy, sz)
+        if length > NORMAL_CANCEL_RTOL * total_weight and length < math.inf:
             normals[v, 0] = sx / length
             normals[v, 1] = sy / length
             normals[v, 2] = sz / length

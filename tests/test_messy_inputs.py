@@ -58,6 +58,7 @@ CASES = {
         ValueError,
         ["vertices", "coordinates up to", "divide"],
     ),
+    "vertices too small": (TRI_V * 1e-140, TRI_F, ValueError, ["span only", "multiply"]),
     # faces: dimensions and columns
     "faces 1-D": (TRI_V, [0, 1, 2], ValueError, ["faces", r"\(m, 3\)", "reshape"]),
     "faces 3-D": (TRI_V, np.zeros((1, 1, 3), int), ValueError, ["faces", r"\(m, 3\)"]),
@@ -110,6 +111,11 @@ def test_bad_input_raises_naming_argument_problem_and_fix(case, entry):
         ENTRY_POINTS[entry](vertices, faces)
     for word in words:
         assert info.match(word), (case, str(info.value))
+
+
+def test_all_vertices_at_one_point_is_not_too_small_but_flagged():
+    c = meshcurv.compute_curvatures(np.zeros((3, 3)), TRI_F)
+    assert (c.flags & meshcurv.flags.ZERO_AREA).all() and np.isnan(c.gaussian).all()
 
 
 def test_faces_without_vertices_are_rejected():
