@@ -113,30 +113,31 @@ def check_vertices(vertices) -> np.ndarray:
             hint = "; homogeneous coordinates? divide by the 4th column and drop it"
         raise ValueError(f"vertices must have shape (n, 3) (x, y, z columns); got {V.shape}{hint}")
     V = _fresh(np.ascontiguousarray(V, dtype=np.float64), vertices)
-    finite = np.isfinite(V).all(axis=1)
-    if not finite.all():
-        bad = np.flatnonzero(~finite)
+    if not np.isfinite(V).all():  # whole-array reductions first: row-wise ones are slow
+        bad = np.flatnonzero(~np.isfinite(V).all(axis=1))
         raise ValueError(
             f"vertices contain NaN or infinite coordinates in {bad.size} vertices "
             f"(first at index {bad[0]}: {V[bad[0]].tolist()}); remove or repair them "
             "(values too large for float64 also become infinite)"
         )
-    biggest = np.abs(V).max(axis=1)
-    if biggest.max() > MAX_ABS_COORDINATE:
-        bad = np.flatnonzero(biggest > MAX_ABS_COORDINATE)
+    largest = max(float(V.max()), -float(V.min()))
+    if largest > MAX_ABS_COORDINATE:
+        bad = np.flatnonzero(np.abs(V).max(axis=1) > MAX_ABS_COORDINATE)
         raise ValueError(
-            f"vertices have coordinates up to {biggest.max():.3g} in {bad.size} vertices (first "
+            f"vertices have coordinates up to {largest:.3g} in {bad.size} vertices (first "
             f"at index {bad[0]}); meshcurv accepts |coordinate| <= {MAX_ABS_COORDINATE:.0e} so "
             "that squared areas stay inside float64; divide the vertices by a scale s first "
             "(K scales by s^2, H and k by s)"
         )
-    extent = float((V.max(axis=0) - V.min(axis=0)).max())
-    if 0.0 < extent < MIN_EXTENT:
-        raise ValueError(
-            f"vertices span only {extent:.3g}; meshcurv needs a mesh at least {MIN_EXTENT:.0e} "
-            "across (smaller squared lengths underflow float64); multiply the vertices by a "
-            "scale s first (K scales by 1/s^2, H and k by 1/s)"
-        )
+    # coordinates of size x are spaced by ~2e-16 x, so only a mesh with all |x| tiny can be tiny
+    if largest < 1e16 * MIN_EXTENT:
+        extent = float((V.max(axis=0) - V.min(axis=0)).max())
+        if 0.0 < extent < MIN_EXTENT:
+            raise ValueError(
+                f"vertices span only {extent:.3g}; meshcurv needs a mesh at least "
+                f"{MIN_EXTENT:.0e} across (smaller squared lengths underflow float64); multiply "
+                "the vertices by a scale s first (K scales by 1/s^2, H and k by 1/s)"
+            )
     return V
 
 

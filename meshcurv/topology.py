@@ -38,8 +38,9 @@ def face_status_kernel(F, n_vertices):
     """Faces with a repeated vertex index, and faces that duplicate an earlier face.
 
     Faces are bucketed by their smallest vertex (a counting sort), and each bucket is sorted by
-    the key ``middle * n + largest`` (stable), so equal vertex sets are adjacent, earliest first:
-    O(m log d) in all, with ``d`` the largest bucket.
+    the key ``middle * n + largest`` (stable: insertion sort for the usual few faces, merge sort
+    for a large fan), so equal vertex sets are adjacent, earliest first: O(m log d) in all, with
+    ``d`` the largest bucket.
 
     Parameters
     ----------
@@ -84,14 +85,27 @@ def face_status_kernel(F, n_vertices):
         s1 = start[v + 1]
         if s1 - s0 < 2:
             continue
-        order = np.argsort(key[s0:s1], kind="mergesort")
-        first = s0 + order[0]
-        for t in range(1, s1 - s0):
-            cur = s0 + order[t]
-            if key[cur] == key[first]:
-                duplicate_of[bucket[cur]] = bucket[first]
+        if s1 - s0 <= 32:  # the usual case: a stable insertion sort, no allocation
+            for t in range(s0 + 1, s1):
+                k = key[t]
+                f = bucket[t]
+                u = t
+                while u > s0 and key[u - 1] > k:
+                    key[u] = key[u - 1]
+                    bucket[u] = bucket[u - 1]
+                    u -= 1
+                key[u] = k
+                bucket[u] = f
+        else:
+            order = np.argsort(key[s0:s1], kind="mergesort")
+            key[s0:s1] = key[s0:s1][order]
+            bucket[s0:s1] = bucket[s0:s1][order]
+        first = s0
+        for t in range(s0 + 1, s1):
+            if key[t] == key[first]:
+                duplicate_of[bucket[t]] = bucket[first]
             else:
-                first = cur
+                first = t
     return repeated, duplicate_of
 
 
@@ -124,20 +138,6 @@ def _find_root(parent, p):
     return root
 
 
-@kernel
-def _join(parent, slot_face, s, p):
-    """Put vertex-face entry ``p`` in the fan of the first entry seen at ring slot ``s``."""
-    if slot_face[s] < 0:
-        slot_face[s] = p
-        return
-    ra = _find_root(parent, p)
-    rb = _find_root(parent, slot_face[s])
-    if ra < rb:
-        parent[rb] = ra
-    elif rb < ra:
-        parent[ra] = rb
-
-
 @parallel_kernel
 def fans_and_orientation_kernel(
     F, vf_indptr, vf_indices, vf_corner, vv_indptr, vv_indices, vv_face_count
@@ -147,9 +147,10 @@ def fans_and_orientation_kernel(
     For vertex ``v`` at corner ``c`` of face ``f``, the face leaves ``v`` towards
     ``j = F[f, c + 1]`` and arrives from ``k = F[f, c + 2]``. Per one-ring slot ``w`` the kernel
     counts departures ``v -> w`` and arrivals ``w -> v``; an edge with two faces is inconsistent
-    when either count is 2. Fans are the classes of a union-find over the faces of ``v`` in which
-    two faces are joined when they meet the same neighbour ``w``. All scratch space is the slice of
-    ``v`` in global arrays, so iteration ``v`` writes only its own entries.
+    when either count is 2. The fans of ``v`` are the connected components of its *link*, the
+    graph on its neighbours with one edge ``j - k`` per face: a union-find over the ring slots
+    joins ``j`` and ``k`` for every face, and the fans are the remaining roots. All scratch space
+    is the slice of ``v`` in global arrays, so iteration ``v`` writes only its own entries.
 
     Parameters
     ----------
@@ -170,15 +171,15 @@ def fans_and_orientation_kernel(
     fan_count = np.zeros(n, np.int64)
     on_inconsistent = np.zeros(n, np.bool_)
     above = np.zeros(n, np.int64)
-    slot_face = np.empty(nnz, np.int64)
+    parent = np.empty(nnz, np.int64)
     departures = np.zeros(nnz, np.int32)
     arrivals = np.zeros(nnz, np.int32)
-    parent = np.empty(vf_indices.shape[0], np.int64)
     for v in prange(n):
-        for s in range(vv_indptr[v], vv_indptr[v + 1]):
-            slot_face[s] = -1
-        for p in range(vf_indptr[v], vf_indptr[v + 1]):
-            parent[p] = p
+        r0 = vv_indptr[v]
+        r1 = vv_indptr[v + 1]
+        for s in range(r0, r1):
+            parent[s] = s
+        components = r1 - r0
         for p in range(vf_indptr[v], vf_indptr[v + 1]):
             f = vf_indices[p]
             c = vf_corner[p]
@@ -186,14 +187,13 @@ def fans_and_orientation_kernel(
             sk = _ring_slot(vv_indptr, vv_indices, v, F[f, (c + 2) % 3])
             departures[sj] += 1
             arrivals[sk] += 1
-            _join(parent, slot_face, sj, p)
-            _join(parent, slot_face, sk, p)
-        fans = 0
-        for p in range(vf_indptr[v], vf_indptr[v + 1]):
-            if _find_root(parent, p) == p:
-                fans += 1
-        fan_count[v] = fans
-        for s in range(vv_indptr[v], vv_indptr[v + 1]):
+            rj = _find_root(parent, sj)
+            rk = _find_root(parent, sk)
+            if rj != rk:
+                parent[max(rj, rk)] = min(rj, rk)
+                components -= 1
+        fan_count[v] = components
+        for s in range(r0, r1):
             if vv_face_count[s] == 2 and (departures[s] >= 2 or arrivals[s] >= 2):
                 on_inconsistent[v] = True
                 if vv_indices[s] > v:
