@@ -23,7 +23,7 @@ from .gaussian import angle_sum_kernel, gaussian_curvature_kernel
 from .geometry import face_geometry_kernel, mean_edge_length_kernel
 from .mean import cotangent_laplacian_kernel, mean_curvature_kernel
 from .normals import WEIGHTINGS, vertex_normals_kernel
-from .orientation import warn_if_inconsistent
+from .orientation import orient_faces, warn_if_inconsistent
 from .principal import principal_curvature_kernel
 from .topology import face_status_kernel, vertex_flags
 
@@ -331,11 +331,20 @@ def compute_curvatures(
     ValueError, TypeError
         Invalid input, with a message naming the problem (shape, dtype, index range, NaN).
 
+    Warns
+    -----
+    MeshOrientationWarning
+        Once per call when some interior edge is traversed the same way by both of its faces
+        (those vertices are flagged ``INCONSISTENT_ORIENTATION``); :func:`meshcurv.orient_faces`
+        repairs the winding.
+
     Notes
     -----
     Boundary vertices use ``K = (pi - angle_sum) / A``, which is not an estimate of the Gaussian
-    curvature; they are flagged ``BOUNDARY``. Degenerate faces contribute nothing; vertices that
-    end up without area or normal get NaN values and flags (see :mod:`meshcurv.flags`).
+    curvature; they are flagged ``BOUNDARY``. Degenerate faces contribute no area, normal or
+    cotangent weight (only their limit angles), faces with a repeated index and duplicate faces
+    are ignored; vertices that end up without area or normal get NaN values and flags (see
+    :mod:`meshcurv.flags`). A vertex whose ``flags`` are 0 has only finite values.
 
     Examples
     --------
@@ -481,3 +490,4 @@ def warmup() -> None:
     F = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]])
     compute_curvatures(V, F)
     adjacency_from_checked_faces(F, 4).edges  # noqa: B018 - compiles the edge tables
+    orient_faces(V, F)
