@@ -205,11 +205,11 @@ def orient_faces(vertices, faces) -> Orientation:
     --------
     >>> import numpy as np
     >>> V = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
-    >>> F = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [2, 1, 3]]   # outward tetrahedron ...
-    >>> F[3] = [2, 3, 1]                                   # ... with one face wound the wrong way
+    >>> F = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]   # outward tetrahedron ...
+    >>> F[3] = [1, 3, 2]                                   # ... with one face wound the wrong way
     >>> o = orient_faces(V, F)
-    >>> o.flipped.tolist(), o.orientable, o.faces[3].tolist()
-    ([False, False, False, True], True, [2, 1, 3])
+    >>> o.flipped.tolist(), o.orientable, o.faces[3].tolist(), o.component_volume.round(4)
+    ([False, False, False, True], True, [1, 2, 3], array([0.1667]))
     """
     V, F = check_mesh(vertices, faces)
     adj = adjacency_from_checked_faces(F, V.shape[0])
