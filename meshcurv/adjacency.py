@@ -370,7 +370,7 @@ class MeshAdjacency:
         return int(self.edges.shape[0])
 
 
-def build_adjacency(faces, n_vertices: int) -> MeshAdjacency:
+def build_adjacency(faces, n_vertices: int, *, ignore_unusable: bool = True) -> MeshAdjacency:
     """Build the CSR connectivity of a triangle mesh (the C++ ``build_adjacency``).
 
     Parameters
@@ -379,6 +379,11 @@ def build_adjacency(faces, n_vertices: int) -> MeshAdjacency:
         Triangles as vertex indices (validated; not modified).
     n_vertices : int
         Number of vertices; vertices that no face uses are *isolated*.
+    ignore_unusable : bool, default True
+        Leave faces that repeat a vertex index or duplicate an earlier face out of every list
+        (:mod:`meshcurv.topology`). False lists every face, as the C++ reference does
+        (:mod:`meshcurv.compat` needs that); ``face_repeated`` and ``duplicate_of`` then mark
+        nothing.
 
     Returns
     -------
@@ -395,13 +400,26 @@ def build_adjacency(faces, n_vertices: int) -> MeshAdjacency:
     n_vertices = int(n_vertices)
     if n_vertices <= 0:
         raise ValueError(f"n_vertices must be positive; got {n_vertices}")
+    if not isinstance(ignore_unusable, (bool, np.bool_)):
+        raise TypeError(f"ignore_unusable must be True or False; got {ignore_unusable!r}")
     F = check_faces(faces, n_vertices)
-    return adjacency_from_checked_faces(F if F is not faces else F.copy(), n_vertices)
+    return adjacency_from_checked_faces(
+        F if F is not faces else F.copy(), n_vertices, ignore_unusable=ignore_unusable
+    )
 
 
-def adjacency_from_checked_faces(F: np.ndarray, n_vertices: int) -> MeshAdjacency:
-    """Build the adjacency of faces already validated as C-contiguous int64 (kept, not copied)."""
-    repeated, duplicate_of = face_status_kernel(F, n_vertices)
+def adjacency_from_checked_faces(
+    F: np.ndarray, n_vertices: int, *, ignore_unusable: bool = True
+) -> MeshAdjacency:
+    """Build the adjacency of faces already validated as C-contiguous int64 (kept, not copied).
+
+    See :func:`build_adjacency` for ``ignore_unusable``.
+    """
+    if ignore_unusable:
+        repeated, duplicate_of = face_status_kernel(F, n_vertices)
+    else:
+        repeated = np.zeros(F.shape[0], dtype=np.bool_)
+        duplicate_of = np.full(F.shape[0], -1, dtype=np.int64)
     ignored = repeated | (duplicate_of >= 0)
     if ignored.any():  # list the usable faces only, under their input ids
         kept = np.flatnonzero(~ignored)

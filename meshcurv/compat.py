@@ -743,7 +743,7 @@ def _checked(vertices, faces) -> tuple[np.ndarray, np.ndarray, MeshAdjacency]:
     F = check_faces(faces, V.shape[0])
     if F is faces:  # no conversion happened: keep our own copy
         F = F.copy()
-    return V, F, adjacency_from_checked_faces(F, V.shape[0])
+    return V, F, adjacency_from_checked_faces(F, V.shape[0], ignore_unusable=False)
 
 
 def btm_orient_faces(faces, vertices, *, return_flipped: bool = False):
@@ -834,7 +834,8 @@ def btm_curvatures(vertices, faces, *, orient: bool = False) -> BtmCurvatures:
     if orient:
         F, flipped = btm_orient_kernel(V, F, edge_faces, adj.vv_indptr, adj.vv_indices)
         flipped = bool(flipped)
-        adj = adjacency_from_checked_faces(F, V.shape[0])  # corners change; edges do not
+        # corners change; edges do not
+        adj = adjacency_from_checked_faces(F, V.shape[0], ignore_unusable=False)
     vf = adj.vf_indptr, adj.vf_indices, adj.vf_corner
     face_normals, _, angles = btm_face_kernel(V, F)
     normal = btm_vertex_normals_kernel(face_normals, adj.vf_indptr, adj.vf_indices)

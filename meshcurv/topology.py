@@ -183,8 +183,12 @@ def fans_and_orientation_kernel(
         for p in range(vf_indptr[v], vf_indptr[v + 1]):
             f = vf_indices[p]
             c = vf_corner[p]
-            sj = _ring_slot(vv_indptr, vv_indices, v, F[f, (c + 1) % 3])
-            sk = _ring_slot(vv_indptr, vv_indices, v, F[f, (c + 2) % 3])
+            j = F[f, (c + 1) % 3]
+            k = F[f, (c + 2) % 3]
+            if j == v or k == v or j == k:
+                continue  # a repeated index: only in an adjacency built with every face
+            sj = _ring_slot(vv_indptr, vv_indices, v, j)
+            sk = _ring_slot(vv_indptr, vv_indices, v, k)
             departures[sj] += 1
             arrivals[sk] += 1
             rj = _find_root(parent, sj)

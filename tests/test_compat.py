@@ -254,7 +254,7 @@ def test_orientation_volume_test_depends_on_the_origin():
 def test_face_naming_a_vertex_twice():
     V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [3, 3, 3]])
     F = np.array([[0, 1, 2], [1, 3, 2], [4, 4, 3]])
-    adj = meshcurv.build_adjacency(F, 5)
+    adj = meshcurv.build_adjacency(F, 5, ignore_unusable=False)  # the reference keeps it
     _, counts, is_boundary, has_self_edge = btm_edge_table_kernel(F, adj.vv_indptr, adj.vv_indices)
     np.testing.assert_array_equal(has_self_edge, [False, False, False, False, True])
     # edge {3, 4} records face 2 twice, so it is not a boundary edge; the self-edge {4, 4} is

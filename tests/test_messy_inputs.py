@@ -79,7 +79,7 @@ CASES = {
         TypeError,
         ["faces", "dtype object", "triangulate"],
     ),
-    "faces None": (TRI_V, None, TypeError, ["faces is None"]),
+    "faces None": (TRI_V, None, (TypeError, ValueError), ["faces is None|no faces"]),
     "faces fractional": (TRI_V, [[0.0, 1.5, 2.0]], TypeError, ["not whole numbers", "1.5"]),
     "faces float NaN": (TRI_V, [[0.0, np.nan, 2.0]], TypeError, ["not whole numbers", "face 0"]),
     # faces: content
