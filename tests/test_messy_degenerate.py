@@ -298,3 +298,14 @@ def test_cancelling_face_normals_make_the_normal_undefined():
     c = meshcurv.compute_curvatures(V, [[0, 1, 2], [0, 2, 3]])
     assert np.isnan(c.normals[0]).all() and c.flags[0] & fl.NORMAL_UNDEFINED
     assert np.isnan(c.mean[0]) and np.isnan(c.k1[0])
+
+
+def test_adjacency_can_keep_every_face_for_the_reference_mode():
+    F = np.vstack([F_G, [[0, 0, 1]], F_G[[3]]])
+    raw = meshcurv.build_adjacency(F, 49, ignore_unusable=False)
+    usable = meshcurv.build_adjacency(F, 49)
+    assert raw.vf_indices.size == 3 * F.shape[0] and usable.vf_indices.size == 3 * F_G.shape[0]
+    assert not raw.face_ignored.any() and usable.face_ignored.sum() == 2
+    assert raw.fan_count[0] == 1 and raw.edge_face_count.max() == 3  # no crash, counts kept
+    with pytest.raises(TypeError, match="ignore_unusable must be True or False"):
+        meshcurv.build_adjacency(F, 49, ignore_unusable="yes")
