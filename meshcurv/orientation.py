@@ -165,20 +165,49 @@ class Orientation:
         return int(np.count_nonzero(self.flipped))
 
 
-def _signed_volumes(V: np.ndarray, F: np.ndarray, label: np.ndarray, k: int):
-    """Per-label signed volume about the label's mean corner, and the sum of absolute parts."""
-    counts = np.bincount(label, minlength=k).astype(np.float64) * 3.0
-    ref = np.empty((k, 3))
-    corners = V[F]  # (m, 3, 3)
-    for axis in range(3):
-        ref[:, axis] = np.bincount(
-            label, weights=corners[:, :, axis].sum(axis=1), minlength=k
-        ) / np.maximum(counts, 1.0)
-    rel = corners - ref[label][:, None, :]
-    parts = np.einsum("ij,ij->i", rel[:, 0], np.cross(rel[:, 1], rel[:, 2])) / 6.0
-    return np.bincount(label, weights=parts, minlength=k), np.bincount(
-        label, weights=np.abs(parts), minlength=k
-    )
+@kernel
+def signed_volume_kernel(V, F, label, k):
+    """Signed volume of each labelled group of faces about the group's mean corner.
+
+    Parameters
+    ----------
+    V : (n, 3) float64
+    F : (m, 3) int64
+    label : (m,) int64
+        Group of each face, in ``[0, k)``.
+    k : int
+
+    Returns
+    -------
+    volume : (k,) float64
+        ``sum_f (p0 - r) . ((p1 - r) x (p2 - r)) / 6`` with ``r`` the group's mean corner.
+    magnitude : (k,) float64
+        The same sum of absolute values (the scale for "volume is zero").
+    """
+    m = F.shape[0]
+    ref = np.zeros((k, 3))
+    corners = np.zeros(k)
+    for f in range(m):
+        g = label[f]
+        for c in range(3):
+            for d in range(3):
+                ref[g, d] += V[F[f, c], d]
+        corners[g] += 3.0
+    for g in range(k):
+        for d in range(3):
+            ref[g, d] /= max(corners[g], 1.0)
+    volume = np.zeros(k)
+    magnitude = np.zeros(k)
+    for f in range(m):
+        g = label[f]
+        i, j, q = F[f, 0], F[f, 1], F[f, 2]
+        ax, ay, az = V[i, 0] - ref[g, 0], V[i, 1] - ref[g, 1], V[i, 2] - ref[g, 2]
+        bx, by, bz = V[j, 0] - ref[g, 0], V[j, 1] - ref[g, 1], V[j, 2] - ref[g, 2]
+        cx, cy, cz = V[q, 0] - ref[g, 0], V[q, 1] - ref[g, 1], V[q, 2] - ref[g, 2]
+        part = (ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)) / 6
+        volume[g] += part
+        magnitude[g] += abs(part)
+    return volume, magnitude
 
 
 def orient_faces(vertices, faces) -> Orientation:
@@ -232,7 +261,7 @@ def orient_adjacency(V: np.ndarray, adj: MeshAdjacency) -> Orientation:
     oriented = F[kept].copy()
     swap = flip[kept]
     oriented[swap, 1], oriented[swap, 2] = F[kept][swap, 2], F[kept][swap, 1]
-    volume, magnitude = _signed_volumes(V, oriented, label, k)
+    volume, magnitude = signed_volume_kernel(V, oriented, label, k)
     decided = closed & orientable & (np.abs(volume) > VOLUME_RTOL * magnitude)
     n_faces = np.bincount(label, minlength=k)
     n_flips = np.bincount(label, weights=swap, minlength=k)

@@ -211,10 +211,11 @@ def _components(n: int, pairs: np.ndarray, used: np.ndarray) -> tuple[int, np.nd
         (np.ones(pairs.shape[0], dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n)
     )
     _, labels = scipy.sparse.csgraph.connected_components(graph, directed=False)
-    out = np.full(n, -1, dtype=np.int64)
-    if used.any():
-        _, out[used] = np.unique(labels[used], return_inverse=True)
-    return int(out.max()) + 1, out
+    present = np.zeros(int(labels.max()) + 1, dtype=bool)
+    present[labels[used]] = True
+    renumber = np.cumsum(present) - 1  # components of used vertices, numbered 0, 1, ...
+    out = np.where(used, renumber[labels], -1)
+    return int(present.sum()), out
 
 
 def inspect_mesh(vertices, faces) -> MeshReport:
@@ -282,8 +283,12 @@ def inspect_mesh(vertices, faces) -> MeshReport:
     comp_genus = np.where(meaningful, genus_twice // 2, -1)
 
     zero_length = int(np.count_nonzero((V[edges[:, 0]] == V[edges[:, 1]]).all(axis=1)))
-    _, inverse, counts = np.unique(V, axis=0, return_inverse=True, return_counts=True)
-    coincident = int(np.count_nonzero(counts[inverse.ravel()] > 1))
+    order = np.lexsort((V[:, 2], V[:, 1], V[:, 0]))
+    same_as_next = (V[order[1:]] == V[order[:-1]]).all(axis=1)
+    shared = np.zeros(n, dtype=bool)
+    shared[1:] |= same_as_next
+    shared[:-1] |= same_as_next
+    coincident = int(np.count_nonzero(shared))
     extent = V[used].max(axis=0) - V[used].min(axis=0) if used.any() else np.zeros(3)
 
     return MeshReport(
