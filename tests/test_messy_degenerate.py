@@ -309,3 +309,13 @@ def test_adjacency_can_keep_every_face_for_the_reference_mode():
     assert raw.fan_count[0] == 1 and raw.edge_face_count.max() == 3  # no crash, counts kept
     with pytest.raises(TypeError, match="ignore_unusable must be True or False"):
         meshcurv.build_adjacency(F, 49, ignore_unusable="yes")
+
+
+def test_duplicates_are_found_around_a_high_valence_vertex():
+    # 60 faces share their smallest vertex 0: the bucket is sorted by merge sort, not insertion
+    ring = np.arange(1, 62)
+    fan = np.column_stack([np.zeros(60, int), ring[:-1], ring[1:]])
+    F = np.vstack([fan, fan[[40, 3]][:, ::-1], fan[[40]]])
+    adj = meshcurv.build_adjacency(F, 62)
+    assert adj.duplicate_of[60:].tolist() == [40, 3, 40]
+    assert (adj.duplicate_of[:60] == -1).all() and adj.vf_indices.size == 180
