@@ -20,6 +20,8 @@ the exit status is 2 at the end. Anything else is a bug: traceback and status 1.
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import functools
 import math
 import os
 import sys
@@ -41,33 +43,35 @@ from .io import (
     write_fields,
 )
 
-__all__ = ["main", "mesh_summary"]
+__all__ = ["main"]
 
 #: Exceptions that mean "the user's input or environment is wrong", reported without traceback.
 USER_ERRORS = (ValueError, TypeError, OSError, MissingDependencyError)
 
-BASE_QUANTITIES = (
-    "gaussian",
-    "mean",
-    "mean_normal",
-    "normals",
-    "mixed_area",
-    "angle_sum",
-    "angle_defect",
-    "is_boundary",
-    "flags",
-)
-PRINCIPAL_QUANTITIES = (
-    "k1",
-    "k2",
-    "dir1",
-    "dir2",
-    "gaussian_fit",
-    "mean_fit",
-    "shape_index",
-    "curvedness",
-    "shape_class",
-)
+
+@functools.cache
+def _quantity_names(principal: bool) -> tuple[str, ...]:
+    """Names ``compute --quantities`` accepts: the fields of a :class:`meshcurv.Curvatures`.
+
+    Read off a one-vertex placeholder result through :func:`meshcurv.io.curvature_fields` (what
+    ``compute`` writes), so the list follows the dataclass: its array fields, the optional
+    principal ones (annotated ``... | None``) only when ``principal``, and the derived properties.
+    """
+    from .api import Curvatures
+
+    values = {}
+    for f in dataclasses.fields(Curvatures):
+        annotation = str(f.type)
+        if "ndarray" not in annotation or (not principal and "None" in annotation):
+            continue
+        values[f.name] = np.zeros(1)  # only the names matter
+    return tuple(curvature_fields(Curvatures(**values, mean_edge_length=1.0)))
+
+
+def _principal_quantities() -> tuple[str, ...]:
+    """Names that exist only with principal curvatures (k1, dir1, shape_index, ...)."""
+    base = set(_quantity_names(False))
+    return tuple(n for n in _quantity_names(True) if n not in base)
 
 
 class _Reporter:
@@ -152,14 +156,14 @@ def _split_names(values: Sequence[str] | None) -> list[str] | None:
 def _check_quantities(names: list[str] | None, principal: bool) -> None:
     if names is None:
         return
-    known = BASE_QUANTITIES + (PRINCIPAL_QUANTITIES if principal else ())
+    known = _quantity_names(principal)
     unknown = [n for n in names if n not in known]
     if not unknown:
         return
     hint = ""
     if any(Path(n).exists() for n in unknown):
         hint = " (an input file? put --quantities after the input files)"
-    elif not principal and any(n in PRINCIPAL_QUANTITIES for n in unknown):
+    elif not principal and any(n in _principal_quantities() for n in unknown):
         hint = " (principal quantities need principal curvatures: drop --no-principal)"
     raise ValueError(
         f"unknown quantit{'y' if len(unknown) == 1 else 'ies'} {', '.join(unknown)}{hint}; "
@@ -250,83 +254,6 @@ def _cmd_compute(args, reporter: _Reporter) -> int:
 # --------------------------------------------------------------------------------------------
 
 
-def mesh_summary(vertices: np.ndarray, faces: np.ndarray) -> dict:
-    """Topology and degenerate elements of a mesh, as a dict (numbers and short texts).
-
-    TEMPORARY: a stand-in until ``meshcurv.inspect_mesh(V, F)`` exists; ``meshcurv info``
-    should then call that instead, and this function can go.
-
-    Parameters
-    ----------
-    vertices : (n, 3) float64 ndarray
-    faces : (m, 3) int64 ndarray
-
-    Returns
-    -------
-    dict
-        ``vertices faces edges isolated_vertices components boundary_edges boundary_loops
-        nonmanifold_edges euler genus oriented inconsistent_edges repeated_index_faces
-        degenerate_faces duplicate_faces duplicate_positions``.
-    """
-    import scipy.sparse
-    from scipy.sparse.csgraph import connected_components
-
-    from .adjacency import build_adjacency
-    from .api import face_geometry
-
-    V, F = vertices, faces
-    n, m = V.shape[0], F.shape[0]
-    adj = build_adjacency(F, n)
-    edges, efc = adj.edges, adj.edge_face_count
-    E = edges.shape[0]
-    used = ~adj.is_isolated
-    ones = np.ones(E, dtype=np.int8)
-    graph = scipy.sparse.coo_matrix((ones, (edges[:, 0], edges[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
-    components = np.unique(labels[used]).size
-    boundary = efc == 1
-    be = edges[boundary]
-    bgraph = scipy.sparse.coo_matrix((ones[boundary], (be[:, 0], be[:, 1])), shape=(n, n))
-    _, blabels = connected_components(bgraph, directed=False)
-    loops = np.unique(blabels[be.ravel()]).size if be.size else 0
-    chi = int(used.sum()) - E + m
-    # orientation: on a consistently wound edge, its two faces traverse it in opposite directions
-    fe = adj.face_edges
-    a, b = F[:, [1, 2, 0]], F[:, [2, 0, 1]]  # corner c's opposite edge runs F[c+1] -> F[c+2]
-    valid = fe >= 0
-    direction = np.where(a < b, 1, -1)[valid]
-    winding = np.bincount(fe[valid], weights=direction, minlength=E)
-    inconsistent = int(np.count_nonzero((efc == 2) & (np.abs(winding) == 2)))
-    nonmanifold = int(np.count_nonzero(efc >= 3))
-    repeated = int(
-        np.count_nonzero((F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2]))
-    )
-    degenerate = int(np.count_nonzero(face_geometry(V, F).degenerate))
-    duplicate_faces = m - np.unique(np.sort(F, axis=1), axis=0).shape[0]
-    duplicate_positions = int(used.sum()) - np.unique(V[used], axis=0).shape[0]
-    twice_genus = 2 * components - chi - loops
-    manifold = nonmanifold == 0 and inconsistent == 0
-    genus = twice_genus // 2 if manifold and twice_genus >= 0 and twice_genus % 2 == 0 else None
-    return {
-        "vertices": n,
-        "faces": m,
-        "edges": E,
-        "isolated_vertices": int(adj.is_isolated.sum()),
-        "components": int(components),
-        "boundary_edges": int(boundary.sum()),
-        "boundary_loops": int(loops),
-        "nonmanifold_edges": nonmanifold,
-        "euler": chi,
-        "genus": genus,
-        "oriented": inconsistent == 0,
-        "inconsistent_edges": inconsistent,
-        "repeated_index_faces": repeated,
-        "degenerate_faces": degenerate,
-        "duplicate_faces": int(duplicate_faces),
-        "duplicate_positions": int(duplicate_positions),
-    }
-
-
 def _stats_rows(c, interior: np.ndarray) -> list[str]:
     percentiles = (1, 5, 50, 95, 99)
     head = f"  {'':<14}{'n':>8}{'min':>11}" + "".join(f"{f'p{p}':>11}" for p in percentiles)
@@ -344,58 +271,69 @@ def _stats_rows(c, interior: np.ndarray) -> list[str]:
     return rows
 
 
+def _report_lines(report) -> list[str]:
+    """``str(report)``, plus the vertices that share a position (not in ``report.problems``)."""
+    lines = str(report).splitlines()
+    k = report.n_coincident_vertices
+    if k:
+        at = next(i for i, line in enumerate(lines) if line.startswith("problems:"))
+        lines[at] = "problems:"  # was "problems: none" if nothing else is wrong
+        at += 1 + len(report.problems)
+        lines.insert(at, f"  {k} vertices sharing a position (unwelded seams?)")
+    return lines
+
+
+def _gauss_bonnet_lines(c, report) -> list[str]:
+    """Sum of angle defects against ``2 pi chi``, the same way for open and closed meshes.
+
+    ``chi`` is :attr:`MeshReport.euler_characteristic`, over the usable faces (repeated-index and
+    duplicate faces are ignored by the defects too); isolated vertices are in neither. On the
+    boundary the defect is ``pi - angle sum``, the turning of the boundary, so no separate
+    boundary term is needed.
+    """
+    from .flags import ISOLATED
+
+    in_faces = (c.flags & ISOLATED) == 0
+    total = float(np.sum(c.angle_defect[in_faces]))
+    chi = report.euler_characteristic
+    target = 2 * math.pi * chi
+    notes = [f"chi = {chi} over the usable faces"]
+    if report.n_isolated_vertices:
+        notes.append(f"isolated vertices left out: {report.n_isolated_vertices}")
+    if report.n_nonmanifold_vertices:  # pi - angle sum counts a bow-tie vertex's fans as one
+        notes.append(f"not expected to match at {report.n_nonmanifold_vertices} bow-tie vertices")
+    return [
+        "Gauss-Bonnet    sum of angle defects = 2 pi chi  (defect pi - angle sum on the boundary)",
+        f"  {total:.10g} vs {target:.10g}  (difference {total - target:.3g}; {'; '.join(notes)})",
+    ]
+
+
 def _cmd_info(args, reporter: _Reporter) -> int:
-    from .flags import count_flags
+    from .flags import ISOLATED, count_flags
+    from .report import inspect_mesh
 
     path = Path(args.input)
     V, F = _read(path, reporter, weld_stl=not args.no_weld_stl)
-    s = mesh_summary(V, F)
+    report = inspect_mesh(V, F)
     c = _compute(V, F, args)
     say = reporter.say
     lo, hi = V.min(axis=0), V.max(axis=0)
     say(f"{path}")
-    say(f"  vertices        {s['vertices']}  ({s['isolated_vertices']} isolated)")
-    say(f"  faces           {s['faces']}")
-    say(f"  edges           {s['edges']}")
     box = f"{np.array2string(lo, precision=4)} .. {np.array2string(hi, precision=4)}"
     say(f"  bounding box    {box}")
     say(f"  surface area    {np.nansum(c.mixed_area):.6g}")
-    say(f"  mean edge       {c.mean_edge_length:.4g}")
-    say("topology")
-    say(f"  components      {s['components']}")
-    say(f"  boundary loops  {s['boundary_loops']}  ({s['boundary_edges']} boundary edges)")
-    say(f"  Euler char.     {s['euler']}  (V - E + F over the vertices in faces)")
-    genus = s["genus"] if s["genus"] is not None else "n/a (non-manifold or inconsistently wound)"
-    say(f"  genus           {genus}")
-    orient = (
-        "consistent"
-        if s["oriented"]
-        else f"INCONSISTENT on {s['inconsistent_edges']} edges (H, k1, k2 signs unreliable)"
-    )
-    say(f"  orientation     {orient}")
-    say("degenerate elements")
-    for key, text in (
-        ("nonmanifold_edges", "non-manifold edges (3+ faces)"),
-        ("repeated_index_faces", "faces with a repeated vertex"),
-        ("degenerate_faces", "zero-area faces"),
-        ("duplicate_faces", "duplicate faces"),
-        ("duplicate_positions", "vertices sharing a position"),
-        ("isolated_vertices", "isolated vertices"),
-    ):
-        say(f"  {text:<34}{s[key]}")
+    for line in _report_lines(report):
+        say(line)
     flagged = {k: v for k, v in count_flags(c.flags).items() if v}
     say("vertex flags    " + (", ".join(f"{k} {v}" for k, v in flagged.items()) or "none"))
-    interior = ~c.is_boundary
+    if not report.consistently_oriented:
+        say("  (inconsistent orientation: signs of H, k1, k2 are unreliable there)")
+    interior = ~c.is_boundary & ((c.flags & ISOLATED) == 0)
     say(f"curvature over {int(np.count_nonzero(interior))} interior vertices (finite values)")
     for row in _stats_rows(c, interior):
         say(row)
-    total = float(np.nansum(c.angle_defect))
-    target = 2 * math.pi * s["euler"]
-    say("Gauss-Bonnet    sum of angle defects = 2 pi chi")
-    say(
-        f"  {total:.10g} vs {target:.10g}  (difference {total - target:.3g}; "
-        "exact up to rounding unless faces are degenerate)"
-    )
+    for line in _gauss_bonnet_lines(c, report):
+        say(line)
     return 0
 
 
@@ -428,7 +366,7 @@ def _field_values(c, field: str) -> np.ndarray:
 def _cmd_render(args, reporter: _Reporter) -> int:
     from .render import render_field
 
-    if args.field in PRINCIPAL_QUANTITIES and args.no_principal:
+    if args.field in _principal_quantities() and args.no_principal:
         raise ValueError(f"--field {args.field} needs principal curvatures: drop --no-principal")
     path = Path(args.input)
     out = Path(args.output) if args.output else path.with_name(f"{path.stem}_{args.field}.png")
@@ -472,6 +410,7 @@ def _demo_mesh(name: str):
 
 def _cmd_demo(args, reporter: _Reporter) -> int:
     from .api import compute_curvatures
+    from .report import inspect_mesh
 
     say = reporter.say
     mesh = _demo_mesh(args.mesh)
@@ -497,7 +436,7 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
         rms = float(np.sqrt(np.mean(err**2))) if err.size else float("nan")
         say(f"  {name:<10}{rng:>24}{max_err:>14.3e}{rms:>12.3e}{max_err / scale:>9.2%}")
     gb = float(np.nansum(c.angle_defect))
-    chi = mesh_summary(np.asarray(V, np.float64), np.asarray(F, np.int64))["euler"]
+    chi = inspect_mesh(V, F).euler_characteristic  # over the usable faces, as the defects are
     say(
         f"\n  Gauss-Bonnet: sum of angle defects {gb:.10g} vs 2 pi chi = {2 * math.pi * chi:.10g}"
         f" (chi = {chi})"
@@ -574,7 +513,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "-q", "--quantities", nargs="+", metavar="NAME",
         help="fields to write (default: all); names separated by spaces or commas: "
-        + " ".join(BASE_QUANTITIES + PRINCIPAL_QUANTITIES),
+        + " ".join(_quantity_names(True)),
     )  # fmt: skip
     p.add_argument(
         "--format", choices=sorted(f.lstrip(".") for f in OUTPUT_FORMATS),

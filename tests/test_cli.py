@@ -7,7 +7,9 @@ A few run ``python -m meshcurv`` in a subprocess, as a user would; those pay Num
 
 from __future__ import annotations
 
+import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -15,8 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from meshcurv import meshes
-from meshcurv.cli import main, mesh_summary
+from meshcurv import MeshOrientationWarning, compute_curvatures, meshes
+from meshcurv.cli import _quantity_names, main
+from meshcurv.io import curvature_fields
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -150,37 +153,144 @@ def test_usage_errors_exit_2(capsys):
 # info
 
 
+def _info(tmp_path, capsys, V, F, name="mesh.npz") -> str:
+    path = tmp_path / name
+    np.savez(path, vertices=V, faces=F)
+    assert main(["info", str(path)]) == 0
+    return capsys.readouterr().out
+
+
+def _gauss_bonnet(out: str) -> tuple[float, float]:
+    """The two numbers of the Gauss-Bonnet line: sum of angle defects and 2 pi chi."""
+    line = out.split("Gauss-Bonnet")[1].splitlines()[1]
+    total, target = re.match(r"\s*(\S+) vs (\S+)", line).groups()
+    return float(total), float(target)
+
+
 def test_info_reports_topology_stats_and_gauss_bonnet(npz, capsys):
     assert main(["info", str(npz)]) == 0
     out = capsys.readouterr().out
     expected = [
-        "vertices        128",
-        "components      1",
-        "boundary loops  0",
-        "genus           1",
-        "Euler char.     0",
-        "orientation     consistent",
+        "mesh: 128 vertices, 256 faces, 384 edges",
+        "components            1",
+        "boundary              0 loops",
+        "genus                 1",
+        "Euler characteristic  0",
+        "orientation           consistent",
+        "problems: none",
+        "vertex flags    none",
+        "curvature over 128 interior vertices",
         "Gauss-Bonnet",
+        "chi = 0 over the usable faces",
         "p50",
     ]
     for text in expected:
         assert text in out, text
+    assert "degenerate" not in out  # no caveat: zero-area faces contribute their limit angles
+    rows = {ln.split()[0]: ln.split() for ln in out.splitlines() if ln.startswith("  K ")}
+    rows |= {
+        ln.split()[0]: ln.split()
+        for ln in out.splitlines()
+        if ln[:5] in ("  H  ", "  k1 ", "  k2 ")
+    }
+    assert set(rows) == {"K", "H", "k1", "k2"} and all(r[1] == "128" for r in rows.values())
+    total, target = _gauss_bonnet(out)
+    assert target == 0 and abs(total) < 1e-9
 
 
-def test_mesh_summary_open_and_inconsistent_meshes():
+def test_info_gauss_bonnet_ignores_the_faces_meshcurv_ignores(tmp_path, capsys):
+    """Duplicate and repeated-index faces are in neither the defects nor chi: still equal."""
+    m = meshes.icosphere(subdivisions=1)
+    V, F = m.vertices, m.faces
+    a, b = F[0, 0], F[0, 1]
+    messy = np.vstack([F, F[3:4], F[5:6, ::-1], [[a, a, b]]])
+    out = _info(tmp_path, capsys, V, messy)
+    assert "1 face with a repeated vertex index (ignored)" in out
+    assert "2 duplicate faces (ignored)" in out
+    assert "Euler characteristic  2" in out and "genus                 0" in out
+    total, target = _gauss_bonnet(out)
+    assert target == pytest.approx(4 * math.pi) and total == pytest.approx(target, abs=1e-9)
+    # counting every input face (V - E + F with F = 83) would have given chi = 5
+    assert "chi = 2 over the usable faces" in out
+
+
+def test_info_gauss_bonnet_holds_on_open_meshes_and_with_degenerate_faces(tmp_path, capsys):
+    # open meshes: the boundary defect pi - angle sum is the turning, no extra term needed
+    for mesh, chi, loops in (
+        (meshes.height_field("saddle", n=11, jitter=0.2), 1, 1),
+        (meshes.height_field("bowl", n=9), 1, 1),
+        (meshes.cylinder(n_around=16, n_along=6), 0, 2),
+    ):
+        out = _info(tmp_path, capsys, mesh.vertices, mesh.faces)
+        assert (
+            f"Euler characteristic  {chi}" in out and f"boundary              {loops} loop" in out
+        )
+        total, target = _gauss_bonnet(out)
+        assert target == pytest.approx(2 * math.pi * chi)
+        assert total == pytest.approx(target, abs=1e-9)
+    # a zero-area face (a corner at the midpoint of an edge) and an isolated vertex
+    V, F = mesh.vertices, mesh.faces
+    mid = len(V)
+    V = np.vstack([V, 0.5 * (V[F[0, 0]] + V[F[0, 1]]), [[9.0, 9.0, 9.0]]])
+    F = np.vstack([F, [[F[0, 1], F[0, 0], mid]]])
+    out = _info(tmp_path, capsys, V, F)
+    assert "1 zero-area face" in out and "1 isolated vertex" in out
+    assert "isolated vertices left out: 1" in out
+    total, target = _gauss_bonnet(out)
+    assert total == pytest.approx(target, abs=1e-9)
+
+
+def test_info_open_inconsistent_and_several_components(tmp_path, capsys):
     # two triangles sharing an edge, wound the same way round the shared edge (inconsistent)
     V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]])
-    s = mesh_summary(V, np.array([[0, 1, 2], [1, 2, 3]]))
-    assert s["components"] == 1 and s["boundary_loops"] == 1 and s["euler"] == 1
-    assert not s["oriented"] and s["inconsistent_edges"] == 1 and s["genus"] is None
-    s = mesh_summary(V, np.array([[0, 1, 2], [2, 1, 3]]))
-    assert s["oriented"] and s["genus"] == 0 and s["boundary_edges"] == 4
+    with pytest.warns(MeshOrientationWarning):
+        out = _info(tmp_path, capsys, V, np.array([[0, 1, 2], [1, 2, 3]]))
+    assert "components            1" in out and "boundary              1 loop, 4 edges" in out
+    assert "Euler characteristic  1" in out and "orientation           inconsistent" in out
+    assert "1 inconsistently oriented edge" in out and "signs of H, k1, k2 are unreliable" in out
+    out = _info(tmp_path, capsys, V, np.array([[0, 1, 2], [2, 1, 3]]))
+    assert "orientation           consistent" in out and "genus                 0" in out
     # a closed tetrahedron plus a separate triangle and an isolated vertex
     V = np.vstack([np.eye(3), [[0, 0, 0]], [[5, 5, 5], [6, 5, 5], [5, 6, 5], [9, 9, 9]]])
     F = np.array([[0, 1, 2], [0, 3, 1], [1, 3, 2], [2, 3, 0], [4, 5, 6]])
-    s = mesh_summary(V, F)
-    assert s["components"] == 2 and s["isolated_vertices"] == 1
-    assert s["euler"] == 3 and s["boundary_loops"] == 1 and s["genus"] == 0
+    out = _info(tmp_path, capsys, V, F)
+    assert "components            2" in out and "1 isolated vertex" in out
+    assert "Euler characteristic  3" in out and "genus                 0" in out
+    assert "boundary              1 loop" in out
+    total, target = _gauss_bonnet(out)
+    assert target == pytest.approx(6 * math.pi) and total == pytest.approx(target, abs=1e-9)
+
+
+def test_info_reports_coincident_vertices(tmp_path, capsys):
+    # an unwelded seam: the square split into two triangles that do not share vertices
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.0]])
+    out = _info(tmp_path, capsys, V, np.array([[0, 1, 2], [3, 4, 5]]))
+    assert "components            2" in out
+    assert "4 vertices sharing a position" in out and "problems: none" not in out
+
+
+# ---------------------------------------------------------------------------------------------
+# compute --quantities follows meshcurv.Curvatures
+
+
+def test_quantity_names_are_what_compute_writes():
+    m = meshes.icosphere(subdivisions=1)
+    for principal in (True, False):
+        c = compute_curvatures(m.vertices, m.faces, principal=principal)
+        assert _quantity_names(principal) == tuple(curvature_fields(c)), principal
+        assert set(_quantity_names(principal)) == set(c.as_dict()), principal
+    assert {"k1", "dir1", "shape_class"} <= set(_quantity_names(True)) - set(_quantity_names(False))
+
+
+def test_compute_quantities_accepts_every_field_and_hints_at_principal(npz, tmp_path, capsys):
+    names = _quantity_names(True)
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz"), "-q", *names]) == 0
+    with np.load(tmp_path / "o.npz") as data:
+        assert set(names) <= set(data.files)
+    capsys.readouterr()
+    assert main(["compute", str(npz), "--no-principal", "-q", "k1"]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert "need principal curvatures" in line and "shape_class" not in line
 
 
 # ---------------------------------------------------------------------------------------------
@@ -195,7 +305,7 @@ def test_subprocess_compute_info_and_errors(tmp_path, obj):
     assert "bad.stl: could not read" in r.stderr and "Traceback" not in r.stderr
     r = _run("info", obj, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    assert "genus           1" in r.stdout
+    assert "genus                 1" in r.stdout
     r = _run("compute", "missing.stl", cwd=tmp_path)
     assert r.returncode == 2
     assert _one_error_line(r.stderr) == "meshcurv: error: no such file: missing.stl"
