@@ -256,7 +256,10 @@ class _Mesh:
 
     @cached_property
     def gaussian(self) -> tuple[np.ndarray, np.ndarray]:
-        return gaussian_curvature_kernel(self.angle_sum, self.adj.is_boundary, self.mixed_area)
+        adj = self.adj
+        return gaussian_curvature_kernel(
+            self.angle_sum, adj.is_boundary, adj.is_isolated, self.mixed_area
+        )
 
     @cached_property
     def laplacian(self) -> np.ndarray:

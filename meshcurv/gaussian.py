@@ -52,8 +52,11 @@ def angle_sum_kernel(angles, degenerate, vf_indptr, vf_indices, vf_corner):
 
 
 @parallel_kernel
-def gaussian_curvature_kernel(angle_sum, is_boundary, mixed_area):
+def gaussian_curvature_kernel(angle_sum, is_boundary, is_isolated, mixed_area):
     """Angle defect ``delta_v`` and Gaussian curvature ``K_v = delta_v / A_v`` (NaN if ``A_v = 0``).
+
+    An isolated vertex (in no face) has no surface around it: its angle defect is NaN too, so
+    ``nansum(angle_defect)`` still equals ``2 pi chi``.
 
     Returns
     -------
@@ -64,6 +67,10 @@ def gaussian_curvature_kernel(angle_sum, is_boundary, mixed_area):
     angle_defect = np.empty(n)
     gaussian = np.empty(n)
     for v in prange(n):
+        if is_isolated[v]:
+            angle_defect[v] = np.nan
+            gaussian[v] = np.nan
+            continue
         full_angle = math.pi if is_boundary[v] else 2.0 * math.pi
         angle_defect[v] = full_angle - angle_sum[v]
         if mixed_area[v] > 0.0:

@@ -173,15 +173,21 @@ def test_duplicate_face_is_ignored_whatever_its_winding(reverse):
 # --- vertices -----------------------------------------------------------------------------------
 
 
+def clean_defect(V, F):
+    return meshcurv.compute_curvatures(V, F, principal=False).angle_defect
+
+
 def test_isolated_vertices_are_nan_and_flagged_and_change_nothing_else():
     V2 = np.vstack([V_S, [[5.0, 5, 5], [0.0, 0, 0]]])
     messy, compared = mc.assert_unchanged_far_away(V_S, F_S, V2, F_S)
     assert compared.sum() == V_S.shape[0]
     want = fl.ISOLATED | fl.ZERO_AREA | fl.NORMAL_UNDEFINED | fl.FIT_FALLBACK
     assert messy.flags[-2:].tolist() == [want, want]
-    for name in ("gaussian", "mean", "mixed_area", "k1", "k2"):
-        assert np.isnan(getattr(messy, name)[-2:]).all() or name == "mixed_area"
+    for name in ("gaussian", "mean", "angle_defect", "k1", "k2"):
+        assert np.isnan(getattr(messy, name)[-2:]).all(), name
     assert messy.mixed_area[-2:].tolist() == [0.0, 0.0]
+    # no surface, no integrated curvature: Gauss-Bonnet still holds with nansum
+    assert abs(np.nansum(messy.angle_defect) - np.sum(clean_defect(V_S, F_S))) <= 1e-12
     assert np.isnan(messy.normals[-2:]).all() and np.isnan(messy.mean_normal[-2:]).all()
     clean = meshcurv.compute_curvatures(V_S, F_S)
     assert messy.mean_edge_length == clean.mean_edge_length
