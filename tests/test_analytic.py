@@ -94,8 +94,10 @@ def test_height_fields_interior(kind):
     (coarse, coarse_fit), (fine, fine_fit) = errors
     assert fine["K"] <= 2e-3 and fine["H"] <= 2e-3  # measured 1.0e-3/1.4e-3, 6e-4/6e-4
     assert fine["K"] < 0.5 * coarse["K"] and fine["H"] < 0.5 * coarse["H"]
-    assert fine_fit["k1"] <= 0.02 and fine_fit["k2"] <= 0.02
-    assert fine_fit["k1"] < coarse_fit["k1"]
+    # two rings from the boundary: measured 1.6e-3 (saddle), 1.9e-3 / 2.0e-3 (bowl) at 41 x 41
+    assert fine_fit["k1"] <= 4e-3 and fine_fit["k2"] <= 4e-3
+    # second order: 6.4e-3 -> 1.6e-3 (saddle), 7.7e-3 -> 1.9e-3 (bowl)
+    assert fine_fit["k1"] < 0.35 * coarse_fit["k1"] and fine_fit["k2"] < 0.35 * coarse_fit["k2"]
 
 
 def test_cylinder_is_parabolic():
