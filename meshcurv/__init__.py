@@ -25,8 +25,10 @@ from .api import (
 )
 from .compat import BtmCurvatures, btm_curvatures, btm_orient_faces
 from .estimators import ESTIMATORS, estimate_principal
-from .flags import describe_flags
+from .flags import describe_flags, explain_flags
 from .io import MeshConversionWarning, mesh_arrays, read_mesh, write_fields
+from .orientation import MeshOrientationWarning, Orientation, orient_faces
+from .report import MeshReport, inspect_mesh
 
 __version__ = "0.1.0"
 
@@ -37,6 +39,9 @@ __all__ = [
     "FaceGeometry",
     "MeshAdjacency",
     "MeshConversionWarning",
+    "MeshOrientationWarning",
+    "MeshReport",
+    "Orientation",
     "angle_defect",
     "angle_sum",
     "btm_curvatures",
@@ -48,12 +53,15 @@ __all__ = [
     "cotangent_laplacian",
     "describe_flags",
     "estimate_principal",
+    "explain_flags",
     "face_geometry",
     "flags",
     "gaussian_curvature",
+    "inspect_mesh",
     "mean_curvature",
     "mesh_arrays",
     "mixed_area",
+    "orient_faces",
     "principal_curvatures",
     "read_mesh",
     "shape",

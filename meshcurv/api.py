@@ -21,10 +21,12 @@ from ._validate import check_faces, check_vertices
 from .adjacency import MeshAdjacency, adjacency_from_checked_faces
 from .areas import mixed_area_kernel
 from .gaussian import angle_sum_kernel, gaussian_curvature_kernel
-from .geometry import face_geometry_kernel, mean_edge_length_kernel, touches_degenerate_face
+from .geometry import face_geometry_kernel, mean_edge_length_kernel
 from .mean import cotangent_laplacian_kernel, mean_curvature_kernel
 from .normals import WEIGHTINGS, vertex_normals_kernel
+from .orientation import orient_faces, warn_if_inconsistent
 from .principal import principal_curvature_kernel
+from .topology import face_status_kernel, vertex_flags
 
 
 @dataclass(frozen=True, eq=False)
@@ -178,9 +180,9 @@ class _Mesh:
     ):
         self.V = check_vertices(vertices)
         if adjacency is None:
-            # the kernels never write to F, and this adjacency lives only as long as the call (as
-            # V, F may be the caller's own array: no copy)
             self.F = check_faces(faces, self.V.shape[0])
+            if self.F is faces:  # no conversion happened: keep our own copy
+                self.F = self.F.copy()
             self.adj = adjacency_from_checked_faces(self.F, self.V.shape[0])
         else:
             if not isinstance(adjacency, MeshAdjacency):
@@ -254,7 +256,10 @@ class _Mesh:
 
     @cached_property
     def gaussian(self) -> tuple[np.ndarray, np.ndarray]:
-        return gaussian_curvature_kernel(self.angle_sum, self.adj.is_boundary, self.mixed_area)
+        adj = self.adj
+        return gaussian_curvature_kernel(
+            self.angle_sum, adj.is_boundary, adj.is_isolated, self.mixed_area
+        )
 
     @cached_property
     def laplacian(self) -> np.ndarray:
@@ -277,14 +282,7 @@ class _Mesh:
         )
 
     def flags(self) -> np.ndarray:
-        adj = self.adj
-        out = np.zeros(self.V.shape[0], dtype=_flags.FLAG_DTYPE)
-        out[adj.is_isolated] |= _flags.ISOLATED
-        out[adj.is_boundary] |= _flags.BOUNDARY
-        out[adj.on_nonmanifold_edge] |= _flags.NON_MANIFOLD
-        if self.geometry.degenerate.any():
-            near = touches_degenerate_face(self.geometry.degenerate, adj.vf_indptr, adj.vf_indices)
-            out[near] |= _flags.DEGENERATE_FACE_NEARBY
+        out = vertex_flags(self.adj, self.V, self.geometry.degenerate)
         out[~(self.mixed_area > 0)] |= _flags.ZERO_AREA
         n = self.normals  # column by column: 15x faster than np.isfinite(n).all(axis=1)
         finite = np.isfinite(n[:, 0]) & np.isfinite(n[:, 1]) & np.isfinite(n[:, 2])
@@ -356,11 +354,20 @@ def compute_curvatures(
     ValueError, TypeError
         Invalid input, with a message naming the problem (shape, dtype, index range, NaN).
 
+    Warns
+    -----
+    MeshOrientationWarning
+        Once per call when some interior edge is traversed the same way by both of its faces
+        (those vertices are flagged ``INCONSISTENT_ORIENTATION``); :func:`meshcurv.orient_faces`
+        repairs the winding.
+
     Notes
     -----
     Boundary vertices use ``K = (pi - angle_sum) / A``, which is not an estimate of the Gaussian
-    curvature; they are flagged ``BOUNDARY``. Degenerate faces contribute nothing; vertices that
-    end up without area or normal get NaN values and flags (see :mod:`meshcurv.flags`).
+    curvature; they are flagged ``BOUNDARY``. Degenerate faces contribute no area, normal or
+    cotangent weight (only their limit angles), faces with a repeated index and duplicate faces
+    are ignored; vertices that end up without area or normal get NaN values and flags (see
+    :mod:`meshcurv.flags`). A vertex whose ``flags`` are 0 has only finite values.
 
     Examples
     --------
@@ -380,6 +387,7 @@ def compute_curvatures(
     angle_defect, gaussian = mesh.gaussian
     mean_normal, mean = mesh.mean
     flags = mesh.flags()
+    warn_if_inconsistent(mesh.adj)
     k1 = k2 = dir1 = dir2 = None
     if principal:
         k1, k2, dir1, dir2, fallback = _estimators.principal_with_estimator(
@@ -464,7 +472,8 @@ def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     """The cotangent Laplacian as a sparse ``(n, n)`` matrix ``L`` with ``(L @ V)[i] = Delta p_i``.
 
     ``L[i, j] = w_ij = (cot alpha_ij + cot beta_ij) / 2`` off the diagonal and
-    ``L[i, i] = -sum_j w_ij``; symmetric, rows sum to zero. Degenerate faces add nothing.
+    ``L[i, i] = -sum_j w_ij``; symmetric, rows sum to zero. Degenerate, repeated-index and
+    duplicate faces add nothing.
     Divide by the mixed areas for the pointwise Laplace-Beltrami operator.
     """
     V = check_vertices(vertices)
@@ -474,6 +483,8 @@ def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     # corner c's cotangent weighs the edge joining the other two corners
     rows = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])
     cols = np.concatenate([F[:, 2], F[:, 0], F[:, 1]])
+    repeated, duplicate_of = face_status_kernel(F, n)
+    cots = np.where((repeated | (duplicate_of >= 0))[:, None], 0.0, cots)
     w = 0.5 * np.concatenate([cots[:, 0], cots[:, 1], cots[:, 2]])
     off = scipy.sparse.coo_matrix((w, (rows, cols)), shape=(n, n))
     off = off + off.T
@@ -509,3 +520,4 @@ def warmup() -> None:
     F = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]])
     compute_curvatures(V, F)
     adjacency_from_checked_faces(F, 4).edges  # noqa: B018 - compiles the edge tables
+    orient_faces(V, F)

@@ -11,7 +11,9 @@ The angle defect ``delta_v`` is the *integrated* Gaussian curvature around ``v``
 ``sum(delta) = 2 pi chi`` exactly (discrete Gauss-Bonnet). On a boundary vertex ``pi - sum`` is the
 rule of the seed implementation: it measures the geodesic turning of the boundary, not the
 Gaussian curvature of the surface, so boundary values of ``K`` are not estimates of K (they are
-flagged ``BOUNDARY``). Degenerate faces add no angle. Where the mixed area is 0, K is NaN.
+flagged ``BOUNDARY``). Degenerate faces add their limit angles (0, 0, pi; see
+:mod:`meshcurv.geometry`) but no area, so Gauss-Bonnet stays exact on meshes with slivers. Where
+the mixed area is 0, K is NaN.
 
 References
 ----------
@@ -30,7 +32,10 @@ from ._jit import empty_floats, parallel_kernel, prange
 
 @parallel_kernel
 def angle_sum_kernel(angles, degenerate, vf_indptr, vf_indices, vf_corner):
-    """Sum of the corner angles at every vertex, ``Theta_v`` (degenerate faces skipped).
+    """Sum of the corner angles at every vertex, ``Theta_v``, over all its usable faces.
+
+    Degenerate faces are included with their limit angles (``degenerate`` is accepted for the
+    uniform kernel signature and not needed).
 
     Returns
     -------
@@ -41,16 +46,17 @@ def angle_sum_kernel(angles, degenerate, vf_indptr, vf_indices, vf_corner):
     for v in prange(n):
         total = 0.0
         for p in range(vf_indptr[v], vf_indptr[v + 1]):
-            f = vf_indices[p]
-            if not degenerate[f]:
-                total += angles[f, vf_corner[p]]
+            total += angles[vf_indices[p], vf_corner[p]]
         angle_sum[v] = total
     return angle_sum
 
 
 @parallel_kernel
-def gaussian_curvature_kernel(angle_sum, is_boundary, mixed_area):
+def gaussian_curvature_kernel(angle_sum, is_boundary, is_isolated, mixed_area):
     """Angle defect ``delta_v`` and Gaussian curvature ``K_v = delta_v / A_v`` (NaN if ``A_v = 0``).
+
+    An isolated vertex (in no face) has no surface around it: its angle defect is NaN too, so
+    ``nansum(angle_defect)`` still equals ``2 pi chi``.
 
     Returns
     -------
@@ -61,6 +67,10 @@ def gaussian_curvature_kernel(angle_sum, is_boundary, mixed_area):
     angle_defect = empty_floats(n)
     gaussian = empty_floats(n)
     for v in prange(n):
+        if is_isolated[v]:
+            angle_defect[v] = np.nan
+            gaussian[v] = np.nan
+            continue
         full_angle = math.pi if is_boundary[v] else 2.0 * math.pi
         angle_defect[v] = full_angle - angle_sum[v]
         if mixed_area[v] > 0.0:

@@ -21,20 +21,48 @@ Degenerate faces
 ----------------
 A face is *degenerate* when ``2A <= DEGENERATE_FACE_RTOL * (longest edge)^2`` (collinear vertices,
 a zero-length edge, a repeated vertex index). The test is relative, so scaling the mesh never
-changes it. A degenerate face gets normal 0, area 0 and cotangents 0, and every per-vertex stage
-skips it: it contributes no angle, no area, no normal and no cotangent weight. Its corner angles
-are still reported as computed (0 or pi for collinear vertices).
+changes it. A degenerate face gets normal 0, area 0 and cotangents 0: it contributes no area, no
+normal and no cotangent weight, so it cannot make its neighbours' values infinite.
+
+It does contribute its corner angles, which always add up to pi: for collinear corners these are
+the ``atan2`` values (0, 0 and pi at the corner between the other two), the limit of a flattening
+triangle. Keeping them keeps the discrete Gauss-Bonnet theorem exact (the angle defects of a closed
+mesh sum to ``2 pi chi`` with or without degenerate faces) and gives ``K = 0`` at a vertex that lies
+on the straight edge of a flat sliver (dropping the angle pi would give ``K = pi / A`` there).
+Where an edge has length exactly 0 the two angles at its ends are undefined (``atan2(0, 0)``);
+they share what the third angle leaves, ``(pi - theta) / 2`` each (``pi / 3`` each when all three
+corners coincide). Faces with a repeated vertex index never reach this module's consumers: the
+adjacency ignores them (:mod:`meshcurv.topology`).
 """
 
 from __future__ import annotations
 
 import math
 
-from ._jit import empty_bools, empty_floats, empty_vectors, parallel_kernel, prange
+import numpy as np
+
+from ._jit import empty_bools, empty_floats, empty_vectors, kernel, parallel_kernel, prange
 
 #: A face is degenerate when twice its area is at most this fraction of its longest edge squared
 #: (for a sliver this is about the sine of its smallest angle).
 DEGENERATE_FACE_RTOL = 1e-12
+
+
+@kernel
+def norm3(x, y, z):
+    """``sqrt(x^2 + y^2 + z^2)`` without under- or overflow of the squares.
+
+    The vector is divided by its largest component first, so the result is accurate whenever it
+    is representable (a cross product is a length squared: squaring it again would underflow for
+    edges below ~1e-77 and overflow above ~1e77).
+    """
+    big = max(abs(x), abs(y), abs(z))
+    if not big > 0.0 or big == math.inf:
+        return big  # 0, inf or NaN
+    x /= big
+    y /= big
+    z /= big
+    return big * math.sqrt(x * x + y * y + z * z)
 
 
 @parallel_kernel
@@ -55,7 +83,8 @@ def face_geometry_kernel(V, F):
     areas : (m,) float64
         ``|c| / 2``; 0 for degenerate faces.
     angles : (m, 3) float64
-        Interior angle at each corner, ``atan2(|c|, u . w)``.
+        Interior angle at each corner, ``atan2(|c|, u . w)``; at both ends of an edge of length
+        exactly 0, ``(pi - theta) / 2`` with ``theta`` the third angle, so they sum to pi.
     cots : (m, 3) float64
         Cotangent at each corner, ``u . w / |c|``; 0 for degenerate faces.
     degenerate : (m,) bool
@@ -74,7 +103,7 @@ def face_geometry_kernel(V, F):
         bx, by, bz = V[i2, 0] - V[i0, 0], V[i2, 1] - V[i0, 1], V[i2, 2] - V[i0, 2]
         dx, dy, dz = bx - ax, by - ay, bz - az
         cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-        twice_area = math.sqrt(cx * cx + cy * cy + cz * cz)
+        twice_area = norm3(cx, cy, cz)
         aa = ax * ax + ay * ay + az * az
         bb = bx * bx + by * by + bz * bz
         dd = dx * dx + dy * dy + dz * dz
@@ -93,6 +122,17 @@ def face_geometry_kernel(V, F):
                 normals[f, c] = 0.0
                 cots[f, c] = 0.0
             areas[f] = 0.0
+            zero_a = ax == 0.0 and ay == 0.0 and az == 0.0  # p0 == p1
+            zero_b = bx == 0.0 and by == 0.0 and bz == 0.0  # p0 == p2
+            zero_d = dx == 0.0 and dy == 0.0 and dz == 0.0  # p1 == p2
+            if zero_a and zero_b:
+                angles[f, 0] = angles[f, 1] = angles[f, 2] = math.pi / 3.0
+            elif zero_a:
+                angles[f, 0] = angles[f, 1] = 0.5 * (math.pi - angles[f, 2])
+            elif zero_b:
+                angles[f, 0] = angles[f, 2] = 0.5 * (math.pi - angles[f, 1])
+            elif zero_d:
+                angles[f, 1] = angles[f, 2] = 0.5 * (math.pi - angles[f, 0])
             continue
         normals[f, 0] = cx / twice_area
         normals[f, 1] = cy / twice_area
@@ -126,9 +166,8 @@ def mean_edge_length_kernel(V, vv_indptr, vv_indices):
 def touches_degenerate_face(degenerate, vf_indptr, vf_indices):
     """Flag each vertex that has at least one degenerate incident face."""
     n = vf_indptr.shape[0] - 1
-    out = empty_bools(n)
+    out = np.zeros(n, np.bool_)
     for v in prange(n):
-        out[v] = False
         for p in range(vf_indptr[v], vf_indptr[v + 1]):
             if degenerate[vf_indices[p]]:
                 out[v] = True

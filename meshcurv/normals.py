@@ -12,7 +12,10 @@ with ``w_f`` the corner angle of ``f`` at ``v`` (``"angle"``, the default: Thür
 ``sin(theta) / (|u| |w|)`` with ``u, w`` the two edges of ``f`` leaving ``v`` (``"max"``: Max 1999;
 exact for any mesh whose vertices lie on a sphere, which is why the principal fit uses it).
 Degenerate faces are skipped. Where the sum vanishes (an isolated vertex, all faces degenerate,
-or normals that cancel) the normal is NaN and the vertex is flagged ``NORMAL_UNDEFINED``.
+or normals that cancel) the normal is NaN and the vertex is flagged ``NORMAL_UNDEFINED``. "Vanishes"
+is relative: ``|sum w_f n_f| <= NORMAL_CANCEL_RTOL * sum w_f``, so a direction that is only rounding
+noise left over from opposite face normals (a folded or wrongly wound fan) is not reported, and the
+test does not depend on the mesh scale.
 
 References
 ----------
@@ -30,6 +33,11 @@ import numpy as np
 
 from ._jit import empty_vectors, kernel, parallel_kernel, prange
 from .adjacency import other_vertices
+from .geometry import norm3
+
+#: The vertex normal is undefined when the length of the weighted sum of face normals is at most
+#: this fraction of the sum of the weights (all weights are positive and scale with the mesh).
+NORMAL_CANCEL_RTOL = 1e-12
 
 #: Codes for the ``weighting`` argument of :func:`vertex_normals_kernel`.
 WEIGHTINGS = {"angle": 0, "area": 1, "uniform": 2, "max": 3}
@@ -64,6 +72,7 @@ def vertex_normals_kernel(
         sx = 0.0
         sy = 0.0
         sz = 0.0
+        total_weight = 0.0
         for p in range(vf_indptr[v], vf_indptr[v + 1]):
             f = vf_indices[p]
             if degenerate[f]:
@@ -81,12 +90,13 @@ def vertex_normals_kernel(
                 for d in range(3):
                     uu += (V[j, d] - V[v, d]) ** 2
                     ww += (V[k, d] - V[v, d]) ** 2
-                w = 2.0 * areas[f] / (uu * ww)
+                w = 2.0 * areas[f] / uu / ww  # no length^4 product: it under/overflows
             sx += w * face_normals[f, 0]
             sy += w * face_normals[f, 1]
             sz += w * face_normals[f, 2]
-        length = math.sqrt(sx * sx + sy * sy + sz * sz)
-        if length > 0.0:
+            total_weight += w
+        length = norm3(sx, sy, sz)
+        if length > NORMAL_CANCEL_RTOL * total_weight and length < math.inf:
             normals[v, 0] = sx / length
             normals[v, 1] = sy / length
             normals[v, 2] = sz / length
