@@ -21,6 +21,10 @@ Stages (what a row of the table times):
     cotangent Laplacian and the mean curvature.
 ``principal``
     the least-squares fit: k1, k2, dir1, dir2.
+``flags``
+    the per-vertex flags with the checks behind them (bow-tie fans, face orientation,
+    coincident neighbours, degenerate faces; :mod:`meshcurv.topology`), on a fresh adjacency
+    (their results are cached on it).
 ``end to end``
     ``compute_curvatures(V, F)``: all of the above plus input checks, flags and the mean edge
     length; ``K + H only`` is ``principal=False``; ``adjacency reused`` passes ``adjacency=``.
@@ -35,6 +39,7 @@ from common import describe_case, machine_info, make_case, ms, repeats_for, time
 
 import meshcurv
 from meshcurv import api
+from meshcurv.adjacency import adjacency_from_checked_faces
 
 PER_VERTEX_STAGES = ("normals + areas", "K", "H", "principal")
 
@@ -71,6 +76,16 @@ def stages(V, F):
         "principal": (
             lambda: _mesh(V, adj, geometry=geometry, normals=normals, fit_normals=fit_normals),
             lambda m: m.principal(),
+        ),
+        "flags": (
+            lambda: _mesh(
+                V,
+                adjacency_from_checked_faces(adj.faces, n),
+                geometry=geometry,
+                mixed_area=mixed_area,
+                normals=normals,
+            ),
+            lambda m: m.flags(),
         ),
         "end to end": (None, lambda _: meshcurv.compute_curvatures(V, F)),
         "end to end, K + H only": (
