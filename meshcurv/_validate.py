@@ -4,8 +4,10 @@
 ``TypeError`` (wrong kind of value) or ``ValueError`` (right kind, wrong content) whose message
 names the argument, the problem and the fix.
 
-What comes out is always a *fresh* array: C-contiguous, writable, native-endian float64
-``(n, 3)`` vertices and int64 ``(m, 3)`` faces that share no memory with the caller's input. So
+What comes out is C-contiguous, writable, native-endian float64 ``(n, 3)`` vertices and a
+*fresh* int64 ``(m, 3)`` face array that shares no memory with the caller's input (vertices that
+already are a writable C float64 array are used as they are: no kernel writes to them and no
+result keeps them; this saves a copy of the largest input). So
 
 * the caller's arrays are never modified, and later changes to them do not leak into a cached
   adjacency;
@@ -81,7 +83,10 @@ def _check_kind(A: np.ndarray, name: str, what: str) -> None:
 
 
 def check_vertices(vertices) -> np.ndarray:
-    """Return ``vertices`` as a fresh C-contiguous ``(n, 3)`` float64 array, or raise.
+    """Return ``vertices`` as a writable C-contiguous ``(n, 3)`` float64 array, or raise.
+
+    The input itself is returned when it already is one (meshcurv never writes to it);
+    anything else is converted into a new array.
 
     Raises
     ------
@@ -112,7 +117,12 @@ def check_vertices(vertices) -> np.ndarray:
         elif V.shape[1] == 4:
             hint = "; homogeneous coordinates? divide by the 4th column and drop it"
         raise ValueError(f"vertices must have shape (n, 3) (x, y, z columns); got {V.shape}{hint}")
-    V = _fresh(np.ascontiguousarray(V, dtype=np.float64), vertices)
+    # Not copied when already a writable C float64 array: no kernel writes to the vertices and
+    # nothing keeps them (faces are always copied: a MeshAdjacency keeps its faces). Read-only
+    # arrays are copied, since Numba would compile a second specialisation for them.
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    if not V.flags.writeable:
+        V = V.copy()
     if not np.isfinite(V).all():  # whole-array reductions first: row-wise ones are slow
         bad = np.flatnonzero(~np.isfinite(V).all(axis=1))
         raise ValueError(
@@ -214,7 +224,7 @@ def check_faces(faces, n_vertices: int) -> np.ndarray:
 
 
 def check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
-    """Validate a mesh and return ``(V, F)`` as fresh float64 ``(n, 3)`` and int64 ``(m, 3)``.
+    """Validate a mesh and return ``(V, F)`` as float64 ``(n, 3)`` and fresh int64 ``(m, 3)``.
 
     See :func:`check_vertices` and :func:`check_faces` for the errors raised.
     """

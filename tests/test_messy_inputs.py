@@ -215,3 +215,14 @@ def test_inputs_are_never_modified_and_results_do_not_alias_them():
         assert not np.shares_memory(out, F) and not np.shares_memory(out, V)
     F[0] = [0, 0, 0]  # a later change by the caller does not leak into the adjacency
     assert not np.array_equal(adj.faces[0], [0, 0, 0])
+
+
+def test_vertices_already_in_kernel_form_are_not_copied_and_stay_untouched():
+    V = MESH.vertices.copy()
+    V_before = V.copy()
+    V_checked, F_checked = meshcurv.check_mesh(V, MESH.faces)
+    assert V_checked is V  # no copy of the largest input
+    assert not np.shares_memory(F_checked, MESH.faces)  # faces are always copied
+    c = meshcurv.compute_curvatures(V, MESH.faces)
+    np.testing.assert_array_equal(V, V_before)
+    assert not any(np.shares_memory(a, V) for a in c.as_dict().values())
