@@ -20,7 +20,7 @@ import numpy as np
 
 from ._jit import empty_int8s, empty_int32s, empty_ints, kernel, parallel_kernel, prange
 from ._validate import check_faces
-from .topology import face_status_kernel, fans_and_orientation_kernel
+from .topology import face_status_kernel, fans_and_orientation_kernel, find_in_row
 
 
 @kernel
@@ -199,22 +199,6 @@ def vertex_edge_flags(vv_indptr, vv_face_count):
             elif vv_face_count[p] >= 3:
                 on_nonmanifold[v] = True
     return on_boundary, on_nonmanifold
-
-
-@kernel
-def find_in_row(indptr, indices, v, w):
-    """Position of ``w`` in the sorted row ``v`` of a CSR array, or -1 (binary search)."""
-    lo = indptr[v]
-    hi = indptr[v + 1]
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if indices[mid] < w:
-            lo = mid + 1
-        else:
-            hi = mid
-    if lo < indptr[v + 1] and indices[lo] == w:
-        return lo
-    return -1
 
 
 @kernel

@@ -110,17 +110,17 @@ def face_status_kernel(F, n_vertices):
 
 
 @kernel
-def _ring_slot(vv_indptr, vv_indices, v, w):
-    """Position of ``w`` in the sorted one-ring of ``v`` (binary search), or -1."""
-    lo = vv_indptr[v]
-    hi = vv_indptr[v + 1]
+def find_in_row(indptr, indices, v, w):
+    """Position of ``w`` in the sorted row ``v`` of a CSR array, or -1 (binary search)."""
+    lo = indptr[v]
+    hi = indptr[v + 1]
     while lo < hi:
         mid = (lo + hi) // 2
-        if vv_indices[mid] < w:
+        if indices[mid] < w:
             lo = mid + 1
         else:
             hi = mid
-    if lo < vv_indptr[v + 1] and vv_indices[lo] == w:
+    if lo < indptr[v + 1] and indices[lo] == w:
         return lo
     return -1
 
@@ -187,8 +187,8 @@ def fans_and_orientation_kernel(
             k = F[f, (c + 2) % 3]
             if j == v or k == v or j == k:
                 continue  # a repeated index: only in an adjacency built with every face
-            sj = _ring_slot(vv_indptr, vv_indices, v, j)
-            sk = _ring_slot(vv_indptr, vv_indices, v, k)
+            sj = find_in_row(vv_indptr, vv_indices, v, j)
+            sk = find_in_row(vv_indptr, vv_indices, v, k)
             departures[sj] += 1
             arrivals[sk] += 1
             rj = _find_root(parent, sj)
