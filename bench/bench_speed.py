@@ -38,15 +38,15 @@ import numba
 from common import describe_case, machine_info, make_case, ms, repeats_for, time_calls, write_json
 
 import meshcurv
-from meshcurv import api
 from meshcurv.adjacency import adjacency_from_checked_faces
+from meshcurv.pipeline import MeshPipeline
 
 PER_VERTEX_STAGES = ("normals + areas", "K", "H", "principal")
 
 
 def _mesh(V, adj, **cached):
-    """A fresh ``_Mesh`` (the API's stage cache) with some stages already filled in."""
-    mesh = api._Mesh(V, adj.faces, adj, "angle")
+    """A fresh ``MeshPipeline`` with some stages already filled in."""
+    mesh = MeshPipeline(V, adj.faces, adj, "angle")
     mesh.__dict__.update(cached)  # cached_property values live in the instance dict
     return mesh
 

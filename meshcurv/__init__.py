@@ -28,6 +28,7 @@ from .estimators import ESTIMATORS, estimate_principal
 from .flags import describe_flags, explain_flags
 from .io import MeshConversionWarning, mesh_arrays, read_mesh, write_fields
 from .orientation import MeshOrientationWarning, Orientation, orient_faces
+from .pipeline import MeshPipeline
 from .report import MeshReport, inspect_mesh
 
 __version__ = "0.1.0"
@@ -38,6 +39,7 @@ __all__ = [
     "Curvatures",
     "FaceGeometry",
     "MeshAdjacency",
+    "MeshPipeline",
     "MeshConversionWarning",
     "MeshOrientationWarning",
     "MeshReport",

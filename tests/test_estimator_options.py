@@ -11,21 +11,21 @@ from hypothesis import strategies as st
 
 import meshcurv
 from meshcurv import flags, meshes
-from meshcurv.api import _Mesh
 from meshcurv.estimators import (
     ESTIMATORS,
     curvature_tensors,
     estimate_principal,
     tensor_principal_kernel,
 )
-from meshcurv.geometry import mean_edge_length_kernel
-from meshcurv.meshes import icosphere, torus
-from meshcurv.neighbourhoods import (
+from meshcurv.estimators.neighbourhoods import (
     ball_neighbourhood,
     edge_neighbourhood,
     ring_neighbourhood,
     segment_fraction_in_ball,
 )
+from meshcurv.geometry import mean_edge_length_kernel
+from meshcurv.meshes import icosphere, torus
+from meshcurv.pipeline import MeshPipeline
 
 SMALL_TORUS = torus(16, 8, jitter=0.2, seed=3)
 
@@ -169,7 +169,7 @@ def test_smoothing_with_a_different_tensor_frame_is_the_same():
 
 def _noisy_torus(noise, seed=7):
     mesh = torus(48, 24)
-    m = _Mesh(mesh.vertices, mesh.faces, None, "angle")
+    m = MeshPipeline(mesh.vertices, mesh.faces, None, "angle")
     h = float(mean_edge_length_kernel(mesh.vertices, m.adj.vv_indptr, m.adj.vv_indices))
     z = np.random.default_rng(seed).standard_normal(mesh.n_vertices)
     return mesh, mesh.vertices + (noise * h * z)[:, None] * m.normals, h
@@ -218,7 +218,7 @@ def test_default_is_unchanged_and_explicit_lsq_matches():
     explicit = meshcurv.compute_curvatures(
         mesh.vertices, mesh.faces, estimator="lsq", rings=1, smooth_iterations=0
     )
-    direct = _Mesh(mesh.vertices, mesh.faces, None, "angle").principal()
+    direct = MeshPipeline(mesh.vertices, mesh.faces, None, "angle").principal()
     for name, ref in zip(("k1", "k2", "dir1", "dir2"), direct[:4], strict=True):
         assert np.array_equal(getattr(default, name), ref)
         assert np.array_equal(getattr(explicit, name), ref)
@@ -226,7 +226,7 @@ def test_default_is_unchanged_and_explicit_lsq_matches():
 
 def test_tensor_path_reproduces_the_lsq_fit():
     mesh = SMALL_TORUS
-    m = _Mesh(mesh.vertices, mesh.faces, None, "angle")
+    m = MeshPipeline(mesh.vertices, mesh.faces, None, "angle")
     k1, k2, d1, _, _ = m.principal()
     t1, t2, e1, _, _ = tensor_principal_kernel(curvature_tensors(m, "lsq", 1, None), m.normals)
     assert np.allclose(t1, k1, rtol=1e-12) and np.allclose(t2, k2, rtol=1e-12)

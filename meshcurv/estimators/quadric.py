@@ -1,7 +1,7 @@
 r"""Principal curvatures from a least-squares quadric height function over a neighbourhood.
 
 In the local frame ``(t1, t2, n)`` of vertex ``v`` (origin at ``p_v``), every neighbour ``j``
-(the 2-ring by default, see :mod:`meshcurv.neighbourhoods`) gives a sample
+(the 2-ring by default, see :mod:`meshcurv.estimators.neighbourhoods`) gives a sample
 ``(x_j, y_j, z_j) = ((p_j - p_v) . t1, (p_j - p_v) . t2, (p_j - p_v) . n)`` of a height function,
 fitted in the least-squares sense by
 
@@ -48,8 +48,8 @@ import math
 
 import numpy as np
 
-from ._jit import parallel_kernel, prange
-from .normals import tangent_frame
+from .._jit import parallel_kernel, prange
+from ..normals import tangent_frame
 
 #: Smallest pivot, relative to the largest diagonal entry of the scaled normal equations, for
 #: which the quadric fit is trusted.

@@ -3,7 +3,7 @@ r"""Curvature tensors built from the edges: normal cycles and normal-jump tensor
 On a triangle mesh the normal is constant on each face and jumps across the edges, so all of
 the bending sits on the edges. Both estimators here add up, edge by edge, how much the normal
 turns across the edge and in which direction, over a neighbourhood ``B`` of the vertex (see
-:mod:`meshcurv.neighbourhoods`: the edges at ``v`` for ``rings=1``, clipped at a ball for
+:mod:`meshcurv.estimators.neighbourhoods`: the edges at ``v`` for ``rings=1``, clipped at a ball for
 ``radius=r``), and divide by the area of ``B``.
 
 Per-edge quantities
@@ -79,8 +79,8 @@ import math
 
 import numpy as np
 
-from ._jit import parallel_kernel, prange
-from .normals import tangent_frame
+from .._jit import parallel_kernel, prange
+from ..normals import tangent_frame
 
 
 @parallel_kernel

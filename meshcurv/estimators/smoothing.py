@@ -36,8 +36,8 @@ import math
 
 import numpy as np
 
-from ._jit import parallel_kernel, prange
-from .normals import tangent_frame
+from .._jit import parallel_kernel, prange
+from ..normals import tangent_frame
 
 
 @parallel_kernel

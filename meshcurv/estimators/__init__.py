@@ -4,7 +4,7 @@ Every estimator produces, at each vertex ``v``, a symmetric 2x2 *curvature tenso
 tangent frame ``(t1, t2)`` of the vertex normal (:func:`meshcurv.normals.tangent_frame`); its
 eigenvalues are ``k1 >= k2`` and its eigenvectors, mapped to 3D as ``cos(phi) t1 + sin(phi) t2``,
 the directions ``dir1`` and ``dir2 = n x dir1``. Optionally the tensors are smoothed over the
-one-ring first (:mod:`meshcurv.smoothing`).
+one-ring first (:mod:`meshcurv.estimators.smoothing`).
 
 =========================  =================================================================
 ``estimator``              tensor (module)
@@ -12,19 +12,19 @@ one-ring first (:mod:`meshcurv.smoothing`).
 ``"lsq"`` (default)        least-squares fit of ``dn = S dp`` to neighbour normals
                            (:mod:`meshcurv.principal`)
 ``"normal_cycle"``         ``sum beta(e) |e ∩ B| e e^T / |B|``, eigenvalues swapped
-                           (Cohen-Steiner and Morvan 2003; :mod:`meshcurv.edge_tensors`)
+                           (Cohen-Steiner and Morvan 2003; :mod:`meshcurv.estimators.edge_tensors`)
 ``"edge_tensor"``          ``sum |e ∩ B| sym(dn_e ⊗ d_e) / |B|``: normal jump across the edge
-                           (:mod:`meshcurv.edge_tensors`)
+                           (:mod:`meshcurv.estimators.edge_tensors`)
 ``"edge_tensor_literal"``  the same with the edge direction ``t_e`` in place of ``d_e``, as
                            the source article writes it; does not converge (teaching only)
 ``"normal_covariance"``    area-weighted covariance of face normals: ``|k|`` magnitudes and
-                           directions, **unsigned** (:mod:`meshcurv.normal_covariance`)
+                           directions, **unsigned** (:mod:`meshcurv.estimators.normal_covariance`)
 ``"quadric"``              curvature of a least-squares quadric height function
-                           (:mod:`meshcurv.quadric`; libigl's ``principal_curvature``)
+                           (:mod:`meshcurv.estimators.quadric`; libigl's ``principal_curvature``)
 =========================  =================================================================
 
-Neighbourhoods (:mod:`meshcurv.neighbourhoods`)
------------------------------------------------
+Neighbourhoods (:mod:`meshcurv.estimators.neighbourhoods`)
+---------------------------------------------------------
 ``rings=k`` uses the k-ring; ``radius=r`` the part of the mesh connected to ``v`` inside the
 Euclidean ball of radius ``r`` (in the units of the vertices; scale it with the mesh). At most
 one of them may be given; with neither, the estimator's default ring count
@@ -47,7 +47,10 @@ import numbers
 import numba
 import numpy as np
 
-from ._jit import parallel_kernel, prange
+from .._jit import parallel_kernel, prange
+from ..normals import tangent_frame
+from ..pipeline import MeshPipeline
+from ..principal import principal_curvature_kernel, symmetric_eigen_2x2
 from .edge_tensors import edge_bending_kernel, normal_cycle_tensor_kernel, normal_jump_tensor_kernel
 from .neighbourhoods import (
     ball_neighbourhood,
@@ -56,8 +59,6 @@ from .neighbourhoods import (
     ring_neighbourhood,
 )
 from .normal_covariance import normal_covariance_tensor_kernel
-from .normals import tangent_frame
-from .principal import principal_curvature_kernel, symmetric_eigen_2x2
 from .quadric import quadric_tensor_kernel
 from .smoothing import smooth_tensors
 
@@ -298,7 +299,7 @@ def estimate_principal(
     radius : float, optional
         Neighbourhood as the Euclidean ball of this radius (instead of ``rings``).
     smooth_iterations : int, default 0
-        Steps of transported one-ring tensor smoothing (:mod:`meshcurv.smoothing`).
+        Steps of transported one-ring tensor smoothing (:mod:`meshcurv.estimators.smoothing`).
     normal_weighting : {"angle", "area", "uniform"}, default "angle"
         Vertex normals that define the tangent planes.
     adjacency : MeshAdjacency, optional
@@ -320,9 +321,7 @@ def estimate_principal(
     >>> round(float(k1.mean()), 1), round(float(k2.mean()), 1)
     (0.5, 0.5)
     """
-    from .api import _Mesh  # the API imports this module
-
-    mesh = _Mesh(vertices, faces, adjacency, normal_weighting)
+    mesh = MeshPipeline(vertices, faces, adjacency, normal_weighting)
     k1, k2, dir1, dir2, _ = principal_with_estimator(
         mesh, estimator, rings, radius, smooth_iterations
     )

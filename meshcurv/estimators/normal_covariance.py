@@ -1,7 +1,8 @@
 r"""Principal directions and unsigned curvature magnitudes from the covariance of face normals.
 
 Over the faces ``f`` of a neighbourhood of ``v`` (the faces at ``v`` for ``rings=1``; see
-:mod:`meshcurv.neighbourhoods`) with areas ``A_f``, unit normals ``n_f`` and centroids ``c_f``,
+:mod:`meshcurv.estimators.neighbourhoods`) with areas ``A_f``, unit normals ``n_f`` and
+centroids ``c_f``,
 the source article's normal covariance is
 
 .. math::
@@ -59,8 +60,8 @@ import math
 
 import numpy as np
 
-from ._jit import kernel, parallel_kernel, prange
-from .normals import tangent_frame
+from .._jit import kernel, parallel_kernel, prange
+from ..normals import tangent_frame
 
 #: Smallest normalised spread ``det M / (tr M)^2`` of the face centroids for which the estimate is
 #: trusted (the isotropic maximum is 0.25).

@@ -1,0 +1,155 @@
+"""The result types: :class:`Curvatures` (per vertex) and :class:`FaceGeometry` (per face).
+
+Frozen dataclasses of NumPy arrays; the derived descriptors (shape index, curvedness, shape
+class) are computed on first access from ``k1`` and ``k2``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from functools import cached_property
+
+import numpy as np
+
+from . import flags as _flags
+from . import shape as _shape
+
+__all__ = ["Curvatures", "FaceGeometry"]
+
+
+@dataclass(frozen=True, eq=False)
+class FaceGeometry:
+    """Per-face quantities (see :mod:`meshcurv.geometry`).
+
+    Attributes
+    ----------
+    normals : (m, 3) float64
+        Unit face normals (0 for degenerate faces).
+    areas : (m,) float64
+        Face areas (0 for degenerate faces).
+    angles : (m, 3) float64
+        Corner angles in radians; ``angles[f, c]`` is at vertex ``faces[f, c]``.
+    cots : (m, 3) float64
+        Corner cotangents (0 for degenerate faces).
+    degenerate : (m,) bool
+        Zero area relative to the longest edge (``geometry.DEGENERATE_FACE_RTOL``).
+    """
+
+    normals: np.ndarray
+    areas: np.ndarray
+    angles: np.ndarray
+    cots: np.ndarray
+    degenerate: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Curvatures:
+    """Per-vertex curvature of a triangle mesh, as returned by :func:`compute_curvatures`.
+
+    Attributes
+    ----------
+    gaussian : (n,) float64
+        Gaussian curvature ``K``: angle defect over mixed area.
+    mean : (n,) float64
+        Mean curvature ``H = <Hn, n>`` (sphere with outward winding: ``+1/r``).
+    mean_normal : (n, 3) float64
+        Mean-curvature normal ``Hn = -Delta p / (2 A)``.
+    normals : (n, 3) float64
+        Unit vertex normals (weighting as requested).
+    mixed_area : (n,) float64
+        Mixed Voronoi area (Meyer et al. 2003); they sum to the surface area.
+    angle_sum : (n,) float64
+        Sum of incident corner angles.
+    angle_defect : (n,) float64
+        ``2 pi - angle_sum`` (``pi - angle_sum`` on the boundary): the integrated ``K``.
+    is_boundary : (n,) bool
+        The vertex lies on an edge with exactly one face.
+    flags : (n,) uint16
+        Bit field of :mod:`meshcurv.flags`; 0 means every value of the vertex is finite and
+        computed by the plain formulas.
+    k1, k2 : (n,) float64 or None
+        Principal curvatures, ``k1 >= k2`` (None when ``principal=False``).
+    dir1, dir2 : (n, 3) float64 or None
+        Unit principal directions, orthogonal to each other and to ``normals``.
+    mean_edge_length : float
+        Mean edge length of the mesh (the length scale for ``shape_class``).
+    flat_tolerance : float
+        ``|k| * mean_edge_length`` at or below which a curvature counts as zero in
+        ``shape_class``.
+    """
+
+    gaussian: np.ndarray
+    mean: np.ndarray
+    mean_normal: np.ndarray
+    normals: np.ndarray
+    mixed_area: np.ndarray
+    angle_sum: np.ndarray
+    angle_defect: np.ndarray
+    is_boundary: np.ndarray
+    flags: np.ndarray
+    k1: np.ndarray | None = None
+    k2: np.ndarray | None = None
+    dir1: np.ndarray | None = None
+    dir2: np.ndarray | None = None
+    mean_edge_length: float = field(default=float("nan"))
+    flat_tolerance: float = _shape.DEFAULT_FLAT_TOLERANCE
+
+    @property
+    def n_vertices(self) -> int:
+        """Number of vertices."""
+        return int(self.gaussian.shape[0])
+
+    def _principal(self) -> tuple[np.ndarray, np.ndarray]:
+        if self.k1 is None or self.k2 is None:
+            raise ValueError(
+                "principal curvatures were not computed; call compute_curvatures(..., "
+                "principal=True)"
+            )
+        return self.k1, self.k2
+
+    @cached_property
+    def gaussian_fit(self) -> np.ndarray:
+        """``k1 * k2`` from the fit (compare with the angle-defect ``gaussian``)."""
+        k1, k2 = self._principal()
+        return k1 * k2
+
+    @cached_property
+    def mean_fit(self) -> np.ndarray:
+        """``(k1 + k2) / 2`` from the fit (compare with the cotangent ``mean``)."""
+        k1, k2 = self._principal()
+        return 0.5 * (k1 + k2)
+
+    @cached_property
+    def shape_index(self) -> np.ndarray:
+        """Koenderink's shape index in ``[-1, 1]`` (see :mod:`meshcurv.shape`)."""
+        return _shape.shape_index(*self._principal())
+
+    @cached_property
+    def curvedness(self) -> np.ndarray:
+        """Koenderink's curvedness ``sqrt((k1^2 + k2^2) / 2)``."""
+        return _shape.curvedness(*self._principal())
+
+    @cached_property
+    def shape_class(self) -> np.ndarray:
+        """``(n,)`` int8 class codes of :mod:`meshcurv.shape` (PLANAR, PARABOLIC, ELLIPTIC, ...).
+
+        A curvature counts as zero when ``|k| <= flat_tolerance / mean_edge_length``.
+        """
+        tolerance = self.flat_tolerance / self.mean_edge_length
+        return _shape.shape_class(*self._principal(), tolerance)
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        """Every per-vertex array that was computed, by name (derived quantities included)."""
+        out = {
+            f.name: getattr(self, f.name)
+            for f in fields(self)
+            if isinstance(getattr(self, f.name), np.ndarray)
+        }
+        if self.k1 is not None:
+            for name in ("gaussian_fit", "mean_fit", "shape_index", "curvedness", "shape_class"):
+                out[name] = getattr(self, name)
+        return out
+
+    def describe_flags(self, vertex: int) -> str:
+        """The flags of one vertex as text, e.g. ``'BOUNDARY|FIT_FALLBACK'``."""
+        return _flags.describe_flags(self.flags[vertex])
