@@ -1,0 +1,66 @@
+"""Mesh files in, per-vertex fields out, and arrays from other libraries' mesh objects.
+
+Reading and writing go through `meshio <https://github.com/nschloe/meshio>`_ (the optional
+``io`` extra: ``pip install "meshcurv[io]"``), so every format meshio knows (OBJ, PLY, OFF, STL,
+VTK/VTU, Gmsh, ...) can be read without a hand-written parser here. Only ``.npz`` is handled
+with NumPy alone, both ways, and ``.csv`` output needs nothing but NumPy.
+
+What reading guarantees
+-----------------------
+* **Vertex order and count are the file's.** Nothing is merged, removed or reordered: vertex
+  ``i`` of the result is the ``i``-th vertex record of the file, including duplicates and
+  vertices that no face uses. Face order is the file's too (a triangulated polygon's triangles
+  take its place in the list).
+* **STL has no vertex records**, only three corner coordinates per facet. meshio joins corners
+  whose coordinates are bit-for-bit equal (no tolerance) and numbers the joined vertices in the
+  order in which they first appear in the facet list; this is what makes the facets a connected
+  surface, so it is the default here. ``read_mesh(path, weld_stl=False)`` instead gives the raw
+  facet corners: ``3 m`` vertices in file order, face ``f`` = ``(3f, 3f + 1, 3f + 2)`` (a
+  triangle soup, in which every vertex is a boundary vertex).
+* **Quads and polygons are triangulated** (quads along their 0-2 diagonal, polygons as a fan
+  from their first corner), higher-order triangles and quads keep their corner nodes, and cells
+  that are not surfaces (points, lines, tetrahedra, ...) are skipped. Each of these is reported
+  with a :class:`MeshConversionWarning` saying how many cells were affected.
+
+What writing produces
+---------------------
+:func:`write_fields` picks the format from the suffix:
+
+========  ==============================================================================
+``.ply``  binary PLY; every field is an extra ``vertex`` property (MeshLab, CloudCompare,
+          Blender). Vectors are split into components: ``normals`` -> ``nx ny nz`` (the
+          names those tools read as normals), any other ``name`` -> ``name_x name_y name_z``.
+``.vtu``  VTK XML unstructured grid with point data (ParaView); vectors stay ``(n, 3)``.
+``.vtk``  legacy VTK, the same content.
+``.npz``  NumPy archive: ``vertices``, ``faces`` and one array per field, dtypes unchanged.
+``.csv``  one row per vertex: ``vertex, x, y, z`` then the fields (vectors split as for PLY);
+          booleans as 0/1, floats with 17 significant digits (exact round trip), NaN as ``nan``.
+========  ==============================================================================
+
+Booleans become ``uint8`` in PLY and VTK (neither has a boolean type). Every file is written to a
+temporary file in the destination folder and renamed into place, so an interrupted run never
+leaves a truncated file under the final name.
+"""
+
+from .convert import (
+    MeshConversionWarning,
+    MissingDependencyError,
+    cells_to_triangles,
+    mesh_arrays,
+)
+from .read import input_format, read_mesh
+from .write import OUTPUT_FORMATS, atomic_path, curvature_fields, output_format, write_fields
+
+__all__ = [
+    "OUTPUT_FORMATS",
+    "MeshConversionWarning",
+    "MissingDependencyError",
+    "atomic_path",
+    "cells_to_triangles",
+    "curvature_fields",
+    "input_format",
+    "mesh_arrays",
+    "output_format",
+    "read_mesh",
+    "write_fields",
+]
