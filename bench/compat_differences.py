@@ -93,7 +93,7 @@ def measure(mesh: meshes.ExampleMesh) -> dict[str, str]:
     shift = np.array([3.0 * np.ptp(V[:, 0]), 0.0, 0.0])
     V2 = np.concatenate([V, V + shift])
     F2 = np.concatenate([F, F[:, [0, 2, 1]] + V.shape[0]])
-    oriented = btm_orient_faces(F2, V2)
+    oriented = btm_orient_faces(V2, F2)
     inverted = ~(oriented == np.concatenate([F, F + V.shape[0]])).all(axis=1)
     cell["orient"] = f"{pct(inverted)}"
     cell["degenerate"] = "-"

@@ -182,10 +182,10 @@ def test_sign_gauss_threshold():
 @pytest.mark.parametrize("name", NAMES)
 def test_orientation_pass_reproduces_reference_faces(name):
     ref = load(name)
-    faces, flipped = btm_orient_faces(ref["faces_input"], ref["vertices"], return_flipped=True)
+    faces, flipped = btm_orient_faces(ref["vertices"], ref["faces_input"], return_flipped=True)
     np.testing.assert_array_equal(faces, ref["faces"])
     assert flipped == bool(INDEX[name]["flipped_by_volume_test"][0])
-    assert isinstance(btm_orient_faces(ref["faces_input"], ref["vertices"]), np.ndarray)
+    assert isinstance(btm_orient_faces(ref["vertices"], ref["faces_input"]), np.ndarray)
 
 
 @pytest.mark.parametrize("name", ["saddle_21_jitter", "degenerate_test", "two_components"])
@@ -220,14 +220,14 @@ TWO = meshes.two_spheres(1, offset=3.0)
 def test_orientation_repairs_random_flips_of_a_closed_mesh(flip):
     F = SPHERE.faces.copy()
     F[flip] = F[flip][:, [0, 2, 1]]
-    np.testing.assert_array_equal(btm_orient_faces(F, SPHERE.vertices), SPHERE.faces)
+    np.testing.assert_array_equal(btm_orient_faces(SPHERE.vertices, F), SPHERE.faces)
 
 
 @given(st.lists(st.booleans(), min_size=TWO.faces.shape[0], max_size=TWO.faces.shape[0]))
 def test_orientation_leaves_components_face_0_cannot_reach(flip):
     F = TWO.faces.copy()
     F[flip] = F[flip][:, [0, 2, 1]]
-    oriented = btm_orient_faces(F, TWO.vertices)
+    oriented = btm_orient_faces(TWO.vertices, F)
     first = TWO.faces.shape[0] // 2  # faces of the first sphere, which holds face 0
     assert consistently_oriented(oriented[:first])
     # the second sphere keeps its (random) windings, up to the one global flip
@@ -243,9 +243,9 @@ def test_orientation_volume_test_depends_on_the_origin():
     F = bowl.faces
     # z = (x^2 + y^2)/2 wound with the normal up: p . n = (z - x z_x - y z_y) / W < 0, so the
     # signed volume about the origin is negative and the reference flips the normal down...
-    np.testing.assert_array_equal(btm_orient_faces(F, bowl.vertices), F[:, [0, 2, 1]])
+    np.testing.assert_array_equal(btm_orient_faces(bowl.vertices, F), F[:, [0, 2, 1]])
     # ...but with the origin 10 below the bowl p . n > 0 and the same mesh keeps its winding
-    np.testing.assert_array_equal(btm_orient_faces(F, bowl.vertices + [0.0, 0.0, 10.0]), F)
+    np.testing.assert_array_equal(btm_orient_faces(bowl.vertices + [0.0, 0.0, 10.0], F), F)
 
 
 # --- faces that name a vertex twice (reproduced from the reference's source) ---------------------
@@ -373,7 +373,7 @@ def test_inputs_are_not_modified_and_any_dtype_works(results):
     F = ref["faces"].astype(np.int32)
     V0, F0 = V.copy(), F.copy()
     got = btm_curvatures(V, F, orient=True)
-    btm_orient_faces(F, V)
+    btm_orient_faces(V, F)
     np.testing.assert_array_equal(V, V0)
     np.testing.assert_array_equal(F, F0)
     assert got.faces.dtype == np.int64 and got.gaussian.dtype == np.float64
@@ -392,9 +392,17 @@ def test_bad_input_raises():
     with pytest.raises(ValueError, match="faces must have shape"):
         btm_curvatures(V, [[0, 1, 2, 0]])
     with pytest.raises(ValueError, match="vertices must have shape"):
-        btm_orient_faces([[0, 1, 2]], np.zeros((3, 2)))
+        btm_orient_faces(np.zeros((3, 2)), [[0, 1, 2]])
     with pytest.raises(ValueError, match="index 3"):
-        btm_orient_faces([[0, 1, 3]], V)
+        btm_orient_faces(V, [[0, 1, 3]])
+
+
+def test_orient_faces_old_argument_order_warns_and_still_works():
+    V = SPHERE.vertices
+    F = SPHERE.faces[:, [0, 2, 1]]
+    with pytest.warns(DeprecationWarning, match=r"\(vertices, faces\)"):
+        old = btm_orient_faces(F, V)
+    np.testing.assert_array_equal(old, btm_orient_faces(V, F))
 
 
 @pytest.mark.skipif(
