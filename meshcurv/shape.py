@@ -11,7 +11,7 @@ with outward normals has ``k > 0``): ``S = +1`` a cap (convex umbilic), ``+1/2``
 carries the size (units 1/length). Where ``k1 = k2 = 0`` the shape index is undefined; atan2
 returns 0 there, and the shape class says ``PLANAR``.
 
-The shape class follows the seed article's table, with a tolerance ``tol`` below which a
+The shape class follows the table of the btm-framework curvature-module article, with a tolerance ``tol`` below which a
 principal curvature counts as zero:
 
 ==========  ======================================
@@ -24,7 +24,10 @@ HYPERBOLIC  both beyond ``tol``, opposite signs (K < 0)
 References
 ----------
 J. J. Koenderink, A. J. van Doorn, "Surface shape and curvature scales", Image and Vision
-Computing 10(8), 1992. doi:10.1016/0262-8856(92)90076-F
+Computing 10(8), 1992. doi:10.1016/0262-8856(92)90076-F --
+btm-framework, "Curvature Estimation on Triangle Meshes: From Theory to Implementation" (the
+article describing the C++ module ``include/mesh/curvature.h``), section on surface
+classification.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Curvature of sampled smooth surfaces against the exact values (issue 2 and 3 bounds).
+"""Curvature of sampled smooth surfaces against the exact values with error bounds.
 
 Errors are relative RMS over the comparable vertices (``ExampleMesh.interior``). Measured values
 at the time of writing are in the comments; bounds keep a margin above them.

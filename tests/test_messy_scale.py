@@ -9,7 +9,7 @@ import pytest
 import meshcurv
 from meshcurv import meshes
 
-# the brief's 1e-6 and 1e6, a power of two (exact scaling), and the ends of the accepted range
+# 1e-6 and 1e6, a power of two (exact scaling), and the ends of the accepted range
 # (validation: extent >= 1e-130, |coordinate| <= 1e60)
 SCALES = [1e-6, 1e6, 2.0**-40, 1e-125, 1e55]
 
