@@ -11,8 +11,8 @@ with outward normals has ``k > 0``): ``S = +1`` a cap (convex umbilic), ``+1/2``
 carries the size (units 1/length). Where ``k1 = k2 = 0`` the shape index is undefined; atan2
 returns 0 there, and the shape class says ``PLANAR``.
 
-The shape class follows the table of the btm-framework curvature-module article, with a tolerance ``tol`` below which a
-principal curvature counts as zero:
+The shape class follows the table of the curvature-theory article (below), with a tolerance
+``tol`` below which a principal curvature counts as zero:
 
 ==========  ======================================
 PLANAR      ``|k1| <= tol`` and ``|k2| <= tol``
@@ -25,9 +25,9 @@ References
 ----------
 J. J. Koenderink, A. J. van Doorn, "Surface shape and curvature scales", Image and Vision
 Computing 10(8), 1992. doi:10.1016/0262-8856(92)90076-F --
-btm-framework, "Curvature Estimation on Triangle Meshes: From Theory to Implementation" (the
-article describing the C++ module ``include/mesh/curvature.h``), section on surface
-classification.
+"Curvature on Surfaces: Theoretical Foundations for Discrete Curvature on Triangle Meshes" (the
+curvature-theory article accompanying the btm-framework curvature module), table of local
+surface types.
 """
 
 from __future__ import annotations
