@@ -207,7 +207,7 @@ def check_faces(faces, n_vertices: int) -> np.ndarray:
     if lo < 0:
         where = np.argwhere(F < 0)[0]
         raise ValueError(
-            f"faces contains a negative index {int(lo)} (first at face {where[0]}); "
+            f"faces contains a negative index {_index_text(lo)} (first at face {where[0]}); "
             f"vertex indices must be in [0, {n_vertices - 1}] (negative indices are not "
             "allowed, not even Python-style from the end)"
         )
@@ -217,10 +217,18 @@ def check_faces(faces, n_vertices: int) -> np.ndarray:
         if int(hi) == n_vertices and int(lo) >= 1:
             hint = "; the indices look 1-based (as in OBJ files): subtract 1"
         raise ValueError(
-            f"faces contains index {int(hi)} (first out-of-range at face {where[0]}) but there "
-            f"are only {n_vertices} vertices; indices must be in [0, {n_vertices - 1}]{hint}"
+            f"faces contains index {_index_text(hi)} (first out-of-range at face {where[0]}) "
+            f"but there are only {n_vertices} vertices; indices must be in "
+            f"[0, {n_vertices - 1}]{hint}"
         )
     return _fresh(np.ascontiguousarray(F, dtype=np.int64), faces)
+
+
+def _index_text(value) -> str:
+    """An index for a message: integers exactly, huge floats as ``1e+300`` (not 301 digits)."""
+    if isinstance(value, (int, np.integer)) or abs(float(value)) < 1e15:
+        return str(int(value))
+    return f"{float(value):.3g}"
 
 
 def check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:

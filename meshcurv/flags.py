@@ -82,18 +82,42 @@ FLAG_DTYPE = np.uint16
 def describe_flags(value: int) -> str:
     """Return the names of the bits set in ``value``, joined by ``|`` ("OK" when none is set).
 
+    ``value`` is one entry of a ``flags`` array: an integer from 0 to 65535 (``uint16``). Bits
+    that this version does not define are shown as ``UNKNOWN(0x....)``.
+
+    Raises
+    ------
+    TypeError
+        for a value that is not an integer (a float, a string, an array).
+    ValueError
+        for a negative integer or one above 65535.
+
     Examples
     --------
     >>> describe_flags(BOUNDARY | FIT_FALLBACK)
     'BOUNDARY|FIT_FALLBACK'
     >>> describe_flags(0)
     'OK'
+    >>> describe_flags(0x8002)
+    'BOUNDARY|UNKNOWN(0x8000)'
     """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(
+            f"describe_flags takes one flag value (an integer 0..65535, one entry of a flags "
+            f"array); got {type(value).__name__} {value!r}"
+        )
     value = int(value)
+    limit = int(np.iinfo(FLAG_DTYPE).max)
+    if not 0 <= value <= limit:
+        raise ValueError(
+            f"flag value {value} is outside 0..{limit}: flags are {np.dtype(FLAG_DTYPE).name} "
+            "bit sets (a negative number is a sign-extended or wrongly typed value; pass "
+            "int(flags[i]) of the uint16 flags array)"
+        )
     names = [name for bit, name in FLAG_NAMES.items() if value & bit]
     unknown = value & ~sum(FLAG_NAMES)
     if unknown:
-        names.append(f"UNKNOWN(0x{unknown:x})")
+        names.append(f"UNKNOWN(0x{unknown:04x})")
     return "|".join(names) if names else "OK"
 
 

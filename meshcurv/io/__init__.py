@@ -27,19 +27,27 @@ What writing produces
 :func:`write_fields` picks the format from the suffix:
 
 ========  ==============================================================================
+``.vtp``  VTK XML PolyData (ParaView, pyvista, VTK): the triangles as a surface, every field as
+          point data, vectors as 3-component arrays, ``normals`` marked as the point normals;
+          binary (raw appended data), written with NumPy alone. The format to use for ParaView
+          and pyvista.
 ``.ply``  binary PLY; every field is an extra ``vertex`` property (MeshLab, CloudCompare,
           Blender). Vectors are split into components: ``normals`` -> ``nx ny nz`` (the
           names those tools read as normals), any other ``name`` -> ``name_x name_y name_z``.
-``.vtu``  VTK XML unstructured grid with point data (ParaView); vectors stay ``(n, 3)``.
+``.vtu``  VTK XML unstructured grid with point data; vectors stay ``(n, 3)`` (ParaView reads it
+          as a volume grid, not a surface: prefer ``.vtp``).
 ``.vtk``  legacy VTK, the same content.
 ``.npz``  NumPy archive: ``vertices``, ``faces`` and one array per field, dtypes unchanged.
 ``.csv``  one row per vertex: ``vertex, x, y, z`` then the fields (vectors split as for PLY);
-          booleans as 0/1, floats with 17 significant digits (exact round trip), NaN as ``nan``.
+          booleans as 0/1, floats as the shortest text that reads back to the same number
+          (``-0.03783``, not ``-0.037830000000000003``), NaN as ``nan``.
 ========  ==============================================================================
 
-Booleans become ``uint8`` in PLY and VTK (neither has a boolean type). Every file is written to a
-temporary file in the destination folder and renamed into place, so an interrupted run never
-leaves a truncated file under the final name.
+Booleans become ``uint8`` in PLY and VTK (neither has a boolean type). Field names must be
+printable, without white space, commas or quotes, and two fields may not give the same column
+(``nx`` beside ``normals``). Every file is written to a temporary file in the destination folder
+and renamed into place, so an interrupted run never leaves a truncated file under the final
+name; :func:`plan_outputs` decides and checks the targets of a whole batch before it starts.
 """
 
 from .convert import (
@@ -48,19 +56,33 @@ from .convert import (
     cells_to_triangles,
     mesh_arrays,
 )
+from .plan import OutputPlanError, plan_outputs, sweep_temporaries
 from .read import input_format, read_mesh
-from .write import OUTPUT_FORMATS, atomic_path, curvature_fields, output_format, write_fields
+from .write import (
+    OUTPUT_FORMATS,
+    atomic_path,
+    check_writable_target,
+    curvature_fields,
+    output_format,
+    remove_stale_temporaries,
+    write_fields,
+)
 
 __all__ = [
     "OUTPUT_FORMATS",
     "MeshConversionWarning",
     "MissingDependencyError",
+    "OutputPlanError",
     "atomic_path",
     "cells_to_triangles",
+    "check_writable_target",
     "curvature_fields",
     "input_format",
     "mesh_arrays",
     "output_format",
+    "plan_outputs",
     "read_mesh",
+    "remove_stale_temporaries",
+    "sweep_temporaries",
     "write_fields",
 ]
