@@ -2,19 +2,29 @@
 
 Commands
 --------
-``meshcurv compute IN... [-o OUT] [--quantities ...]``
-    per-vertex fields to ``.ply``, ``.vtu``, ``.vtk``, ``.npz`` or ``.csv`` (by the suffix).
-``meshcurv info IN``
+``meshcurv compute IN... [-o OUT] [--quantities ...] [--overwrite]``
+    per-vertex fields to ``.vtp``, ``.ply``, ``.vtu``, ``.vtk``, ``.npz`` or ``.csv`` (by the
+    suffix); one summary line per file.
+``meshcurv info IN [--json]``
     topology, degenerate elements, curvature statistics and the Gauss-Bonnet check.
 ``meshcurv render IN -o picture.png --field mean``
     a picture of one field (needs matplotlib: ``pip install "meshcurv[plot]"``).
 ``meshcurv demo``
     everything on a built-in mesh with known curvature; also what ``meshcurv`` alone runs.
 
-Errors a user can cause (missing file, unknown format, empty or broken mesh, unwritable output,
-missing optional package) print one line ``meshcurv: error: ...`` and exit with status 2;
-``--verbose`` adds the traceback. With several inputs, a bad file is reported and skipped, and
-the exit status is 2 at the end. Anything else is a bug: traceback and status 1.
+Outputs: every target of a ``compute`` run is decided and checked before the first file is read
+(:func:`meshcurv.io.plan_outputs`): an input is never overwritten, an existing file only with
+``--overwrite``, a symbolic link or read-only file never. Files are written to a temporary
+``.NAME.meshcurv-PID-XXXXXXXX.part`` and renamed when complete; SIGTERM (and SIGHUP) remove the
+temporary and exit with 128 + the signal number; temporaries left by a killed run are removed by
+the next run that writes into that folder.
+
+Exit status: 0 success; 2 an error the user can fix (missing or broken file, unknown format,
+empty mesh, refused output, missing optional package, out of memory, usage), printed as one line
+``meshcurv: error: ...``; 1 a bug in meshcurv, printed as one ``meshcurv: internal error: ...``
+line; 130 interrupted (Ctrl-C), 143 terminated (SIGTERM). ``--verbose`` adds the traceback. With
+several inputs a failing file is reported and skipped, and the status at the end is the worst
+one. Warnings print as one line ``meshcurv: warning: ...`` each.
 """
 
 from __future__ import annotations
@@ -22,8 +32,10 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import functools
+import json
 import math
 import os
+import signal
 import sys
 import time
 import traceback
@@ -35,18 +47,22 @@ import numpy as np
 
 from .io import (
     OUTPUT_FORMATS,
-    MeshConversionWarning,
     MissingDependencyError,
     curvature_fields,
-    output_format,
+    plan_outputs,
     read_mesh,
+    sweep_temporaries,
     write_fields,
 )
+from .io.write import ACTIVE_TEMPORARIES
 
 __all__ = ["main"]
 
 #: Exceptions that mean "the user's input or environment is wrong", reported without traceback.
 USER_ERRORS = (ValueError, TypeError, OSError, MissingDependencyError)
+
+#: Where to report bugs (printed with an internal error).
+BUG_HINT = "this is a bug in meshcurv: please report it with the command and its --verbose output"
 
 
 @functools.cache
@@ -74,11 +90,21 @@ def _principal_quantities() -> tuple[str, ...]:
     return tuple(n for n in _quantity_names(True) if n not in base)
 
 
-class _Reporter:
-    """Prints messages, through tqdm's ``write`` while a progress bar is showing."""
+def _one_line(text: object) -> str:
+    return " ".join(str(text).split())
 
-    def __init__(self) -> None:
+
+class _Reporter:
+    """Prints messages (through tqdm's ``write`` while a progress bar is showing).
+
+    Also carries the options of the run (``args``) and the file being processed (``current``),
+    which prefix the warnings of a batch.
+    """
+
+    def __init__(self, args=None) -> None:
         self.bar = None
+        self.args = args
+        self.current: str | None = None
 
     def say(self, message: str, *, err: bool = False) -> None:
         stream = sys.stderr if err else sys.stdout
@@ -87,11 +113,24 @@ class _Reporter:
         else:
             print(message, file=stream, flush=True)
 
-    def error(self, exc: BaseException, verbose: bool, context: str = "") -> None:
+    def _where(self) -> str:
+        return f"{self.current}: " if self.current else ""
+
+    def note(self, message: str) -> None:
+        self.say(f"meshcurv: note: {self._where()}{_one_line(message)}", err=True)
+
+    def warning(self, message, category=None, filename=None, lineno=None, file=None, line=None):
+        """A ``warnings.showwarning`` replacement: one line, no source line."""
+        self.say(f"meshcurv: warning: {self._where()}{_one_line(message)}", err=True)
+
+    def error(self, exc: BaseException, verbose: bool, context: str = "") -> int:
+        """Report ``exc`` in one line (after the traceback with ``verbose``); return the status."""
         if verbose:
             text = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
             self.say(text.rstrip(), err=True)
-        self.say(f"meshcurv: error: {context}{_describe(exc)}", err=True)
+        status, kind, message = _error_line(exc)
+        self.say(f"meshcurv: {kind}: {context}{message}", err=True)
+        return status
 
     def progress(self, items: Sequence, enabled: bool, desc: str) -> Iterable:
         """Iterate ``items`` with a tqdm bar on a terminal (or none, if tqdm is missing)."""
@@ -118,27 +157,121 @@ def _describe(exc: BaseException) -> str:
             text = f"{text}: {exc.filename}"
     else:
         text = str(exc) or type(exc).__name__
-    return " ".join(text.split())
+    return _one_line(text)
+
+
+def _error_line(exc: BaseException) -> tuple[int, str, str]:
+    """The exit status, the kind (``error`` or ``internal error``) and the message of ``exc``."""
+    if isinstance(exc, MemoryError):
+        return (
+            2,
+            "error",
+            (
+                "out of memory: the mesh needs more memory than is free (close other programs, "
+                "use --no-principal or -q to compute less, or split the mesh)"
+            ),
+        )
+    if isinstance(exc, USER_ERRORS):
+        return 2, "error", _describe(exc)
+    detail = _one_line(exc)
+    detail = f"{type(exc).__name__}: {detail}" if detail else type(exc).__name__
+    return 1, "internal error", f"{detail} ({BUG_HINT})"
+
+
+def _read_options(args) -> dict:
+    """Keywords of :func:`meshcurv.read_mesh` from ``--weld`` and ``--no-weld-stl``."""
+    options: dict = {}
+    if args is None:
+        return options
+    if getattr(args, "no_weld_stl", False):
+        options["weld_stl"] = False
+    weld = getattr(args, "weld", None)
+    if weld is not None:
+        import inspect
+
+        if "weld" not in inspect.signature(read_mesh).parameters:
+            raise MissingDependencyError(
+                "--weld is not available in this meshcurv (its read_mesh has no weld= option); "
+                "drop --weld"
+            )
+        options["weld"] = weld
+    return options
 
 
 def _read(path: Path, reporter: _Reporter, weld_stl: bool = True):
-    """Read a mesh and report the conversion notes (triangulated / skipped cells)."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", MeshConversionWarning)
-        V, F = read_mesh(path, weld_stl=weld_stl)
-    for w in caught:
-        if issubclass(w.category, MeshConversionWarning):
-            reporter.say(f"meshcurv: note: {w.message}", err=True)
-        else:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    """Read a mesh with the run's reading options; apply ``--orient``.
+
+    Warnings (conversion notes, orientation) reach the terminal through the run's warning hook,
+    one line each.
+    """
+    args = reporter.args
+    options = _read_options(args)
+    if not weld_stl:
+        options["weld_stl"] = False
+    V, F = read_mesh(path, **options)
+    if getattr(args, "orient", False):
+        from .orientation import orient_faces
+
+        o = orient_faces(V, F)
+        n_flipped = int(np.count_nonzero(o.flipped))
+        reporter.note(f"--orient reversed {n_flipped} of {len(F)} faces")
+        if not o.orientable:
+            warnings.warn(
+                "--orient: some component is not orientable (a Moebius-like strip); its faces "
+                "cannot all agree, signs of H, k1, k2 stay unreliable there",
+                UserWarning,
+                stacklevel=2,
+            )
+        F = o.faces
     return V, F
+
+
+def _mean_edge_length(V: np.ndarray, F: np.ndarray) -> float:
+    """Mean length of the distinct edges of ``F`` (each edge counted once)."""
+    n = np.int64(V.shape[0])
+    a = F[:, [0, 1, 2]].ravel().astype(np.int64)
+    b = F[:, [1, 2, 0]].ravel().astype(np.int64)
+    keys = np.unique(np.minimum(a, b) * n + np.maximum(a, b))
+    i, j = keys // n, keys % n
+    i, j = i[i != j], j[i != j]
+    if i.size == 0:
+        return 0.0
+    return float(np.mean(np.linalg.norm(V[i] - V[j], axis=1)))
+
+
+def _estimator_options(V, F, args) -> dict:
+    """Keywords of :func:`meshcurv.compute_curvatures` from the estimator options."""
+    options: dict = {}
+    if getattr(args, "estimator", None) is not None:
+        options["estimator"] = args.estimator
+    if getattr(args, "rings", None) is not None:
+        options["rings"] = args.rings
+    radius = getattr(args, "radius", None)
+    if radius is not None:
+        value, in_edge_lengths = radius
+        if in_edge_lengths:
+            h = _mean_edge_length(V, F)
+            if not (math.isfinite(h) and h > 0):
+                raise ValueError(
+                    f"--radius {value:g}h: the mean edge length h of this mesh is {h:g}; "
+                    "give an absolute radius instead"
+                )
+            value *= h
+        options["radius"] = value
+    if getattr(args, "smooth", None):
+        options["smooth_iterations"] = args.smooth
+    return options
 
 
 def _compute(V, F, args):
     from .api import compute_curvatures
 
     return compute_curvatures(
-        V, F, principal=not args.no_principal, normal_weighting=args.normal_weighting
+        V,
+        F,
+        principal=not args.no_principal,
+        normal_weighting=args.normal_weighting,
+        **_estimator_options(V, F, args),
     )
 
 
@@ -171,103 +304,104 @@ def _check_quantities(names: list[str] | None, principal: bool) -> None:
     )
 
 
-def _output_paths(inputs: list[Path], output: str | None, fmt: str | None) -> list[Path]:
-    """Where each input's fields go; creates an output folder named with a trailing slash."""
-    ext = "." + (fmt or "ply")
-    if output is not None:
-        out = Path(output)
-        as_folder = output.endswith(("/", os.sep)) or out.is_dir()
-        if not as_folder:
-            if out.suffix.lower() not in OUTPUT_FORMATS:
-                if len(inputs) > 1:
-                    as_folder = True
-                else:
-                    output_format(out)  # raises with the list of formats
-            elif len(inputs) > 1:
-                raise ValueError(
-                    f"-o {output} is one file but there are {len(inputs)} inputs; "
-                    "pass a folder (e.g. -o outdir/)"
-                )
-            elif fmt is not None and out.suffix.lower() != ext:
-                raise ValueError(
-                    f"--format {fmt} contradicts the suffix of -o {output}; drop one of them"
-                )
-            else:
-                return [out]
-        if out.exists() and not out.is_dir():
-            raise ValueError(f"-o {output} is a file, not a folder")
-        out.mkdir(parents=True, exist_ok=True)
-        folder = out
+def _summary(inp: Path, out: Path, V, F, c, fields, seconds: float) -> str:
+    """The line ``compute`` prints for a file: sizes, flagged vertices, the range of H, time."""
+    from .flags import count_flags
+
+    flagged = int(np.count_nonzero(c.flags))
+    parts = [f"{V.shape[0]} vertices, {F.shape[0]} faces"]
+    if flagged:
+        top = sorted(((v, k) for k, v in count_flags(c.flags).items() if v), reverse=True)[:3]
+        parts.append(f"{flagged} flagged ({', '.join(f'{k} {v}' for v, k in top)})")
     else:
-        folder = None
-    stems = [p.stem for p in inputs]
-    paths: list[Path] = []
-    used: set[Path] = set()
-    for p in inputs:
-        base = p.stem if stems.count(p.stem) == 1 else p.name.replace(".", "_")
-        if folder is None:  # beside the input, never over it
-            base, where = p.stem + ".curvatures", p.parent
-        else:
-            where = folder
-        target, k = where / (base + ext), 2
-        while target.resolve() in used or target.resolve() == p.resolve():
-            target, k = where / f"{base}_{k}{ext}", k + 1
-        used.add(target.resolve())
-        paths.append(target)
-    return paths
+        parts.append("0 flagged")
+    usable = c.mean[(c.flags == 0) & np.isfinite(c.mean)]
+    if usable.size:
+        p1, p50, p99 = np.percentile(usable, (1, 50, 99))
+        parts.append(f"H median {p50:.4g}, p1..p99 {p1:.4g}..{p99:.4g}")
+    parts.append(f"{seconds:.2f} s")
+    return f"{inp} -> {out}  ({'; '.join(parts)}; fields: {' '.join(fields)})"
 
 
 def _cmd_compute(args, reporter: _Reporter) -> int:
     quantities = _split_names(args.quantities)
     _check_quantities(quantities, not args.no_principal)
+    _read_options(args)  # --weld available? before anything is read
     inputs = [Path(p) for p in args.inputs]
-    outputs = _output_paths(inputs, args.output, args.format)
+    outputs = plan_outputs(inputs, args.output, args.format, overwrite=args.overwrite)
+    removed = sweep_temporaries(outputs)
+    if removed:
+        names = ", ".join(p.name for p in removed[:3]) + (" ..." if len(removed) > 3 else "")
+        reporter.note(
+            f"removed {len(removed)} temporary file(s) left by an interrupted meshcurv run: {names}"
+        )
+    status = 0
     failures = 0
     for inp, out in reporter.progress(
         list(zip(inputs, outputs, strict=True)), not args.no_progress, "compute"
     ):
+        reporter.current = str(inp) if len(inputs) > 1 else None
+        t0 = time.perf_counter()
         try:
-            V, F = _read(inp, reporter, weld_stl=not args.no_weld_stl)
+            V, F = _read(inp, reporter)
             c = _compute(V, F, args)
             fields = curvature_fields(c, quantities)
-            write_fields(out, V, F, fields)
-        except USER_ERRORS as exc:
+            write_fields(out, V, F, fields, overwrite=args.overwrite)
+        except Exception as exc:  # report, go on with the next file
             failures += 1
-            reporter.error(exc, args.verbose, context=f"{inp}: " if len(inputs) > 1 else "")
+            context = f"{inp}: " if len(inputs) > 1 else ""
+            status = max(status, reporter.error(exc, args.verbose, context=context), key=_rank)
             continue
-        reporter.say(
-            f"{inp} -> {out}  ({V.shape[0]} vertices, {F.shape[0]} faces, "
-            f"fields: {' '.join(fields)})"
-        )
+        finally:
+            reporter.current = None
+        reporter.say(_summary(inp, out, V, F, c, fields, time.perf_counter() - t0))
     reporter.close()
-    if failures:
-        if len(inputs) > 1:
-            reporter.say(
-                f"meshcurv: {failures} of {len(inputs)} input files failed (see above)", err=True
-            )
-        return 2
-    return 0
+    if failures and len(inputs) > 1:
+        reporter.say(
+            f"meshcurv: {failures} of {len(inputs)} input files failed (see above)", err=True
+        )
+    return status
+
+
+def _rank(status: int) -> int:
+    """Order of exit statuses by severity: 0 < 2 (user error) < 1 (bug)."""
+    return {0: 0, 2: 1, 1: 2}.get(status, 3)
 
 
 # --------------------------------------------------------------------------------------------
 # info
 # --------------------------------------------------------------------------------------------
 
+_PERCENTILES = (1, 5, 50, 95, 99)
+_STAT_FIELDS = (("gaussian", "K"), ("mean", "H"), ("k1", "k1"), ("k2", "k2"))
 
-def _stats_rows(c, interior: np.ndarray) -> list[str]:
-    percentiles = (1, 5, 50, 95, 99)
-    head = f"  {'':<14}{'n':>8}{'min':>11}" + "".join(f"{f'p{p}':>11}" for p in percentiles)
-    rows = [head + f"{'max':>11}"]
-    for name, label in (("gaussian", "K"), ("mean", "H"), ("k1", "k1"), ("k2", "k2")):
+
+def _stats(c, interior: np.ndarray) -> dict[str, dict | None]:
+    """Per quantity: count, min, percentiles, max of the finite interior values (None if none)."""
+    out: dict[str, dict | None] = {}
+    for name, label in _STAT_FIELDS:
         values = getattr(c, name, None)
         if values is None:
             continue
         v = values[interior & np.isfinite(values)]
         if v.size == 0:
+            out[label] = None
+            continue
+        q = np.percentile(v, (0, *_PERCENTILES, 100))
+        keys = ["min", *(f"p{p}" for p in _PERCENTILES), "max"]
+        out[label] = {"n": int(v.size), **{k: float(x) for k, x in zip(keys, q, strict=True)}}
+    return out
+
+
+def _stats_rows(c, interior: np.ndarray) -> list[str]:
+    head = f"  {'':<14}{'n':>8}{'min':>11}" + "".join(f"{f'p{p}':>11}" for p in _PERCENTILES)
+    rows = [head + f"{'max':>11}"]
+    for label, s in _stats(c, interior).items():
+        if s is None:
             rows.append(f"  {label:<14}{0:>8}   (no finite interior values)")
             continue
-        q = np.percentile(v, (0, *percentiles, 100))
-        rows.append(f"  {label:<14}{v.size:>8}" + "".join(f"{x:>11.4g}" for x in q))
+        q = [v for k, v in s.items() if k != "n"]
+        rows.append(f"  {label:<14}{s['n']:>8}" + "".join(f"{x:>11.4g}" for x in q))
     return rows
 
 
@@ -283,7 +417,7 @@ def _report_lines(report) -> list[str]:
     return lines
 
 
-def _gauss_bonnet_lines(c, report) -> list[str]:
+def _gauss_bonnet(c, report) -> tuple[float, float, int, list[str]]:
     """Sum of angle defects against ``2 pi chi``, the same way for open and closed meshes.
 
     ``chi`` is :attr:`MeshReport.euler_characteristic`, over the usable faces (repeated-index and
@@ -302,10 +436,68 @@ def _gauss_bonnet_lines(c, report) -> list[str]:
         notes.append(f"isolated vertices left out: {report.n_isolated_vertices}")
     if report.n_nonmanifold_vertices:  # pi - angle sum counts a bow-tie vertex's fans as one
         notes.append(f"not expected to match at {report.n_nonmanifold_vertices} bow-tie vertices")
+    return total, target, chi, notes
+
+
+def _gauss_bonnet_lines(c, report) -> list[str]:
+    total, target, _, notes = _gauss_bonnet(c, report)
     return [
         "Gauss-Bonnet    sum of angle defects = 2 pi chi  (defect pi - angle sum on the boundary)",
         f"  {total:.10g} vs {target:.10g}  (difference {total - target:.3g}; {'; '.join(notes)})",
     ]
+
+
+def _jsonable(value):
+    """``value`` as JSON data: arrays as lists, NumPy scalars as numbers, NaN and inf as None."""
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    return str(value)
+
+
+def _report_dict(report) -> dict:
+    """Every field and property of a :class:`meshcurv.MeshReport`."""
+    out = {f.name: getattr(report, f.name) for f in dataclasses.fields(report)}
+    for name in dir(type(report)):
+        if not name.startswith("_") and isinstance(getattr(type(report), name), property):
+            out[name] = getattr(report, name)
+    return out
+
+
+def _info_json(path, V, F, c, report) -> dict:
+    from .flags import ISOLATED, count_flags
+
+    interior = ~c.is_boundary & ((c.flags & ISOLATED) == 0)
+    total, target, chi, notes = _gauss_bonnet(c, report)
+    return _jsonable(
+        {
+            "file": str(path),
+            "n_vertices": int(V.shape[0]),
+            "n_faces": int(F.shape[0]),
+            "bounding_box": {"min": V.min(axis=0), "max": V.max(axis=0)},
+            "surface_area": float(np.nansum(c.mixed_area)),
+            "mesh": _report_dict(report),
+            "vertex_flags": count_flags(c.flags),
+            "n_interior_vertices": int(np.count_nonzero(interior)),
+            "curvature": _stats(c, interior),
+            "gauss_bonnet": {
+                "sum_angle_defects": total,
+                "two_pi_chi": target,
+                "difference": total - target,
+                "euler_characteristic": chi,
+                "notes": notes,
+            },
+        }
+    )
 
 
 def _cmd_info(args, reporter: _Reporter) -> int:
@@ -313,10 +505,13 @@ def _cmd_info(args, reporter: _Reporter) -> int:
     from .report import inspect_mesh
 
     path = Path(args.input)
-    V, F = _read(path, reporter, weld_stl=not args.no_weld_stl)
+    V, F = _read(path, reporter)
     report = inspect_mesh(V, F)
     c = _compute(V, F, args)
     say = reporter.say
+    if getattr(args, "json", False):
+        say(json.dumps(_info_json(path, V, F, c, report), indent=2, allow_nan=False))
+        return 0
     lo, hi = V.min(axis=0), V.max(axis=0)
     say(f"{path}")
     box = f"{np.array2string(lo, precision=4)} .. {np.array2string(hi, precision=4)}"
@@ -466,8 +661,66 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
 # --------------------------------------------------------------------------------------------
 
 
+class _UsageError(Exception):
+    """A command line that argparse rejects; reported as one ``meshcurv: error:`` line."""
+
+    def __init__(self, message: str, prog: str) -> None:
+        super().__init__(message)
+        self.prog = prog
+
+
+class _ArgumentParser(argparse.ArgumentParser):
+    """argparse, raising :class:`_UsageError` instead of printing the usage and exiting."""
+
+    def error(self, message: str):  # noqa: D102
+        raise _UsageError(message, self.prog)
+
+
+def _parse_radius(text: str) -> tuple[float, bool]:
+    """``--radius``: ``3h`` (3 mean edge lengths) or ``0.02`` (a length in the mesh's units)."""
+    t = text.strip().lower()
+    relative = t.endswith("h")
+    try:
+        value = float(t[:-1] if relative else t)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--radius must be a length (0.02) or a multiple of the mean edge length (3h); "
+            f"got {text!r}"
+        ) from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"--radius must be positive and finite; got {text!r}")
+    return value, relative
+
+
+def _parse_count(name: str, minimum: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be an integer; got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{name} must be >= {minimum}; got {value}")
+        return value
+
+    return parse
+
+
+def _parse_tolerance(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--weld must be a number (a tolerance relative to the bounding box, e.g. 1e-6); "
+            f"got {text!r}"
+        ) from None
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"--weld must be >= 0 and finite; got {text!r}")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
     from . import __version__
+    from .estimators import ESTIMATORS
 
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument(
@@ -487,8 +740,35 @@ def _parser() -> argparse.ArgumentParser:
         "--no-weld-stl", action="store_true",
         help="STL: keep every facet corner as its own vertex instead of joining identical ones",
     )  # fmt: skip
+    mesh_opts.add_argument(
+        "--weld", type=_parse_tolerance, metavar="TOL",
+        help="join vertices closer than TOL times the bounding-box diagonal (any format; "
+        "default: exact duplicates of STL corners only)",
+    )  # fmt: skip
+    mesh_opts.add_argument(
+        "--orient", action="store_true",
+        help="orient the faces consistently (outward on closed parts) before computing",
+    )  # fmt: skip
+    mesh_opts.add_argument(
+        "--estimator", choices=ESTIMATORS, default=None,
+        help="principal-curvature estimator (default: lsq; see meshcurv.estimators)",
+    )  # fmt: skip
+    hood = mesh_opts.add_mutually_exclusive_group()
+    hood.add_argument(
+        "--rings", type=_parse_count("--rings", 1), metavar="K",
+        help="neighbourhood of the estimator: K rings of neighbours (default: the estimator's)",
+    )  # fmt: skip
+    hood.add_argument(
+        "--radius", type=_parse_radius, metavar="R",
+        help="neighbourhood as a ball instead: R in mean edge lengths with a trailing h (3h), "
+        "or a length in the mesh's units (0.02)",
+    )  # fmt: skip
+    mesh_opts.add_argument(
+        "--smooth", type=_parse_count("--smooth", 0), default=0, metavar="N",
+        help="N steps of one-ring smoothing of the curvature tensors (default: 0)",
+    )  # fmt: skip
 
-    parser = argparse.ArgumentParser(
+    parser = _ArgumentParser(
         prog="meshcurv",
         description="Discrete curvature of triangle meshes. Without a command: run the demo.",
         epilog="Reading mesh files needs meshio (pip install 'meshcurv[io]'); pictures need "
@@ -501,8 +781,10 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "compute", parents=[common, mesh_opts], help="write per-vertex curvature fields",
         description="Compute per-vertex curvature and write it with the mesh. The format "
-        "follows the suffix of -o: .ply (extra vertex properties), .vtu/.vtk (point data), "
-        ".npz, .csv (one row per vertex).",
+        "follows the suffix of -o: .vtp (VTK PolyData: ParaView, pyvista), .ply (extra vertex "
+        "properties: MeshLab, CloudCompare, Blender), .vtu/.vtk (VTK grids), .npz (NumPy), "
+        ".csv (one row per vertex). Existing files are kept unless --overwrite is given; an "
+        "input is never overwritten.",
     )  # fmt: skip
     p.add_argument("inputs", nargs="+", metavar="IN", help="mesh file(s): .stl .obj .ply .off ...")
     p.add_argument(
@@ -517,7 +799,12 @@ def _parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     p.add_argument(
         "--format", choices=sorted(f.lstrip(".") for f in OUTPUT_FORMATS),
-        help="output format when -o is a folder or not given (default: ply)",
+        help="output format when -o is a folder or not given (default: ply; vtp for "
+        "ParaView/pyvista)",
+    )  # fmt: skip
+    p.add_argument(
+        "--overwrite", action="store_true",
+        help="replace output files that exist (never an input, a link or a read-only file)",
     )  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_compute)
@@ -526,6 +813,7 @@ def _parser() -> argparse.ArgumentParser:
         "info", parents=[common, mesh_opts], help="summary: topology, defects, curvature stats",
     )  # fmt: skip
     p.add_argument("input", metavar="IN", help="mesh file")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_cmd_info)
 
     p = sub.add_parser(
@@ -568,6 +856,37 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _on_signal(signum, frame) -> None:  # pragma: no cover - runs in a killed process
+    """SIGTERM/SIGHUP: remove the temporaries being written, exit with 128 + signum."""
+    for tmp in list(ACTIVE_TEMPORARIES):
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+    try:
+        name = signal.Signals(signum).name
+        sys.stderr.write(f"meshcurv: terminated by {name}; no partial output left\n")
+        sys.stderr.flush()
+        sys.stdout.flush()
+    except Exception:
+        pass
+    os._exit(128 + signum)
+
+
+def _install_signal_handlers() -> dict:
+    """Handle SIGTERM and SIGHUP (main thread only); return the previous handlers."""
+    previous = {}
+    for name in ("SIGTERM", "SIGHUP"):
+        signum = getattr(signal, name, None)
+        if signum is None:
+            continue
+        try:
+            previous[signum] = signal.signal(signum, _on_signal)
+        except (ValueError, OSError):  # not the main thread, or not allowed here
+            pass
+    return previous
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status (0 ok, 2 user error, 1 bug).
 
@@ -584,26 +903,45 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not argv:
         print("meshcurv: no command given, running the demo (see meshcurv --help)")
         argv = ["demo"]
-    parser = _parser()
+    verbose = "-v" in argv or "--verbose" in argv
     try:
+        parser = _parser()
         args = parser.parse_args(argv)
-    except SystemExit as exc:  # --help, --version, usage errors (status 2)
+    except SystemExit as exc:  # --help, --version
         return int(exc.code or 0) if not isinstance(exc.code, str) else 2
+    except _UsageError as exc:
+        print(
+            f"meshcurv: error: {_one_line(exc)} (see {exc.prog} --help)",
+            file=sys.stderr,
+            flush=True,
+        )
+        return 2
+    except Exception as exc:  # the parser itself failed: a bug
+        return _Reporter().error(exc, verbose)
     if args.command is None:
         parser.print_help()
         return 2
-    reporter = _Reporter()
+    reporter = _Reporter(args)
     func: Callable = args.func
+    previous = _install_signal_handlers()
     try:
-        return int(func(args, reporter))
+        with warnings.catch_warnings():
+            warnings.simplefilter("default")
+            warnings.showwarning = reporter.warning
+            return int(func(args, reporter))
     except BrokenPipeError:  # e.g. meshcurv info part.stl | head
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
-    except USER_ERRORS as exc:
-        reporter.close()
-        reporter.error(exc, args.verbose)
-        return 2
     except KeyboardInterrupt:
         reporter.close()
         print("meshcurv: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:
+        reporter.close()
+        return reporter.error(exc, args.verbose)
+    finally:
+        for signum, handler in previous.items():
+            try:
+                signal.signal(signum, handler)
+            except (ValueError, OSError, TypeError):
+                pass

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from meshcurv import MeshOrientationWarning, compute_curvatures, meshes
+from meshcurv import compute_curvatures, meshes
 from meshcurv.cli import _quantity_names, main
 from meshcurv.io import curvature_fields
 
@@ -110,17 +110,24 @@ def test_compute_error_cases_exit_2_with_one_line(tmp_path, npz, capsys):
         "format": (["compute", str(_touch(tmp_path / "a.xyz"))], "unknown mesh format '.xyz'"),
         "empty": (["compute", str(_npz_empty(tmp_path))], "empty"),
         "no dir": (["compute", str(npz), "-o", str(tmp_path / "no" / "o.npz")], "does not exist"),
-        "file dir": (["compute", str(npz), "-o", str(npz) + "/o.npz"], "does not exist"),
+        "file dir": (["compute", str(npz), "-o", str(npz) + "/o.npz"], "not a folder"),
         "out fmt": (["compute", str(npz), "-o", str(tmp_path / "o.txt")], "unknown output format"),
         "quantity": (["compute", str(npz), "-q", "bogus"], "unknown quantity bogus"),
-        "two to one": (["compute", str(npz), str(npz), "-o", str(tmp_path / "o.npz")], "folder"),
-    }
+        "two to one": (["compute", str(npz), str(_copy(npz, tmp_path / "t2.npz")), "-o",
+                        str(tmp_path / "o.npz")], "folder"),
+        "twice": (["compute", str(npz), str(tmp_path / "." / "torus.npz")], "same file"),
+    }  # fmt: skip
     for name, (argv, message) in cases.items():
         if name == "format":
             pytest.importorskip("meshio")
         assert main(argv) == 2, name
         line = _one_error_line(capsys.readouterr().err)
         assert message in line, (name, line)
+
+
+def _copy(src, dst):
+    dst.write_bytes(src.read_bytes())
+    return dst
 
 
 def _touch(path, text="x"):
@@ -243,8 +250,13 @@ def test_info_gauss_bonnet_holds_on_open_meshes_and_with_degenerate_faces(tmp_pa
 def test_info_open_inconsistent_and_several_components(tmp_path, capsys):
     # two triangles sharing an edge, wound the same way round the shared edge (inconsistent)
     V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]])
-    with pytest.warns(MeshOrientationWarning):
-        out = _info(tmp_path, capsys, V, np.array([[0, 1, 2], [1, 2, 3]]))
+    path = tmp_path / "inconsistent.npz"
+    np.savez(path, vertices=V, faces=np.array([[0, 1, 2], [1, 2, 3]]))
+    assert main(["info", str(path)]) == 0
+    out, err = capsys.readouterr()
+    warning_lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(warning_lines) == 1 and warning_lines[0].startswith("meshcurv: warning: ")
+    assert "orient" in warning_lines[0]
     assert "components            1" in out and "boundary              1 loop, 4 edges" in out
     assert "Euler characteristic  1" in out and "orientation           inconsistent" in out
     assert "1 inconsistently oriented edge" in out and "signs of H, k1, k2 are unreliable" in out

@@ -262,10 +262,8 @@ def check_writable_target(path: str | os.PathLike, *, overwrite: bool = True) ->
     path = Path(path)
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
-        what = "is a file" if parent.exists() else "does not exist"
-        raise FileNotFoundError(
-            f"cannot write {path}: the folder {parent} {what} (create the folder first)"
-        )
+        what = "is a file, not a folder" if parent.exists() else "does not exist (create it first)"
+        raise FileNotFoundError(f"cannot write {path}: the folder {parent} {what}")
     if path.is_symlink():
         raise FileExistsError(
             f"cannot write {path}: it is a symbolic link (to {os.readlink(path)}); meshcurv "
@@ -275,7 +273,7 @@ def check_writable_target(path: str | os.PathLike, *, overwrite: bool = True) ->
     if path.is_dir():
         raise IsADirectoryError(f"cannot write {path}: it is a folder; name a file")
     if path.exists():
-        if not os.access(path, os.W_OK):
+        if not os.access(path, os.W_OK) or not os.stat(path).st_mode & stat.S_IWUSR:
             raise PermissionError(
                 f"cannot write {path}: the file is read-only; meshcurv does not replace "
                 "write-protected files (chmod u+w it, or choose another name)"
