@@ -12,6 +12,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -344,3 +345,296 @@ def test_demo_without_matplotlib_or_meshio_says_how_to_get_a_picture(tmp_path, m
     out = capsys.readouterr().out
     assert "no picture" in out and "pip install 'meshcurv[plot]'" in out
     assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------------------------------------
+# every exception that reaches the command line: one line, the right status
+
+
+def _lines(err: str) -> list[str]:
+    assert "Traceback" not in err
+    return [ln for ln in err.splitlines() if ln.strip()]
+
+
+def test_a_bug_is_one_internal_error_line_with_status_1(npz, tmp_path, monkeypatch, capsys):
+    import meshcurv.api
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("float division by zero")
+
+    monkeypatch.setattr(meshcurv.api, "compute_curvatures", broken)
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz")]) == 1
+    (line,) = _lines(capsys.readouterr().err)
+    assert line.startswith("meshcurv: internal error: ZeroDivisionError: float division by zero")
+    assert "bug" in line and "--verbose" in line
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz"), "--verbose"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" in err and err.rstrip().splitlines()[-1].startswith("meshcurv: internal")
+    assert main(["info", str(npz)]) == 1
+    assert _lines(capsys.readouterr().err)[0].startswith("meshcurv: internal error:")
+    assert not (tmp_path / "o.npz").exists()
+
+
+def test_a_batch_goes_on_past_a_bug_and_reports_the_worst_status(npz, tmp_path, monkeypatch,
+                                                                 capsys):  # fmt: skip
+    import meshcurv.api
+
+    real = meshcurv.api.compute_curvatures
+    calls = []
+
+    def first_call_fails(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 1:
+            raise RuntimeError("boom")
+        return real(*args, **kwargs)
+
+    other = _copy(npz, tmp_path / "other.npz")
+    bad = _touch(tmp_path / "bad.npz", "not a zip")
+    monkeypatch.setattr(meshcurv.api, "compute_curvatures", first_call_fails)
+    argv = ["compute", str(npz), str(bad), str(other), "-o", str(tmp_path / "out") + "/"]
+    assert main([*argv, "--format", "npz"]) == 1
+    err = capsys.readouterr().err
+    lines = _lines(err)
+    assert lines[0].startswith(f"meshcurv: internal error: {npz}: RuntimeError: boom")
+    assert lines[1].startswith(f"meshcurv: error: {bad}: could not read")
+    assert "2 of 3 input files failed" in lines[2]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["other.npz"]
+
+
+def test_out_of_memory_is_a_user_error(npz, tmp_path, monkeypatch, capsys):
+    import meshcurv.api
+
+    def no_memory(*args, **kwargs):
+        raise MemoryError()
+
+    monkeypatch.setattr(meshcurv.api, "compute_curvatures", no_memory)
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz")]) == 2
+    (line,) = _lines(capsys.readouterr().err)
+    assert line.startswith("meshcurv: error: out of memory")
+
+
+def test_usage_errors_are_one_line_with_a_hint(capsys):
+    cases = {
+        ("render",): "the following arguments are required: IN (see meshcurv render --help)",
+        ("compute",): "(see meshcurv compute --help)",
+        ("frobnicate",): "invalid choice: 'frobnicate'",
+        ("compute", "a.npz", "--rings", "0"): "--rings must be >= 1",
+        ("compute", "a.npz", "--rings", "2", "--radius", "3h"): "not allowed with argument",
+        ("compute", "a.npz", "--radius", "-1"): "--radius must be positive",
+        ("compute", "a.npz", "--radius", "wide"): "--radius must be a length (0.02)",
+        ("compute", "a.npz", "--estimator", "magic"): "invalid choice: 'magic'",
+        ("compute", "a.npz", "--weld", "x"): "--weld must be a number",
+        ("info", "a.npz", "--bogus"): "unrecognized arguments: --bogus",
+    }
+    for argv, message in cases.items():
+        assert main(list(argv)) == 2, argv
+        out, err = capsys.readouterr()
+        (line,) = _lines(err)
+        assert line.startswith("meshcurv: error: ") and message in line, (argv, line)
+        assert "usage:" not in out + err
+
+
+def test_help_and_version_exit_0(capsys):
+    assert main(["compute", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "--overwrite" in out and "--estimator" in out and ".vtp" in out
+    assert main(["--version"]) == 0
+
+
+def test_describe_flags_rejects_values_that_are_not_uint16():
+    from meshcurv.flags import BOUNDARY, describe_flags
+
+    with pytest.raises(ValueError, match=r"outside 0\.\.65535"):
+        describe_flags(-1)
+    with pytest.raises(ValueError, match=r"outside 0\.\.65535"):
+        describe_flags(1 << 16)
+    with pytest.raises(TypeError, match="integer"):
+        describe_flags(2.0)
+    assert describe_flags(np.uint16(0xFFFF)).endswith("UNKNOWN(0xfc00)")
+    assert describe_flags(np.int64(BOUNDARY)) == "BOUNDARY"
+    assert describe_flags(0x8002) == "BOUNDARY|UNKNOWN(0x8000)"
+
+
+def test_huge_face_index_message_is_short(tmp_path, capsys):
+    path = tmp_path / "huge.npz"
+    np.savez(path, vertices=np.eye(3), faces=np.array([[0.0, 1.0, 1e300]]))
+    assert main(["compute", str(path), "-o", str(tmp_path / "o.npz")]) == 2
+    (line,) = _lines(capsys.readouterr().err)
+    assert "index 1e+300" in line and len(line) < 200
+
+
+# ---------------------------------------------------------------------------------------------
+# options of the library on the command line
+
+
+def _written(path) -> dict:
+    with np.load(path) as data:
+        return {k: data[k] for k in data.files}
+
+
+def test_estimator_options_equal_the_library(npz, tmp_path, torus, capsys):
+    from meshcurv.cli import _mean_edge_length
+
+    V, F = torus.vertices, torus.faces
+    default = tmp_path / "default.npz"
+    assert main(["compute", str(npz), "-o", str(default)]) == 0
+    explicit = tmp_path / "explicit.npz"
+    assert main(["compute", str(npz), "-o", str(explicit), "--estimator", "lsq"]) == 0
+    for name, value in _written(default).items():  # pinned default
+        np.testing.assert_array_equal(_written(explicit)[name], value, err_msg=name)
+    h = _mean_edge_length(V, F)
+    lib = compute_curvatures(V, F)
+    assert h == pytest.approx(lib.mean_edge_length, rel=1e-12)
+    cases = [
+        (["--estimator", "quadric", "--rings", "2"], {"estimator": "quadric", "rings": 2}),
+        (["--estimator", "normal_cycle", "--radius", "2.5h"],
+         {"estimator": "normal_cycle", "radius": 2.5 * h}),
+        (["--radius", "0.7"], {"radius": 0.7}),
+        (["--smooth", "2"], {"smooth_iterations": 2}),
+    ]  # fmt: skip
+    for k, (options, kwargs) in enumerate(cases):
+        out = tmp_path / f"o{k}.npz"
+        assert main(["compute", str(npz), "-o", str(out), *options]) == 0, options
+        got = _written(out)
+        want = compute_curvatures(V, F, **kwargs)
+        for name in ("k1", "k2", "dir1"):
+            np.testing.assert_array_equal(got[name], getattr(want, name), err_msg=str(options))
+        assert not np.array_equal(got["k1"], _written(default)["k1"]), options
+    capsys.readouterr()
+
+
+def _cyclic_min(F):
+    """Each face rotated to start at its smallest index: the same winding compares equal."""
+    k = np.argmin(F, axis=1)
+    return np.stack([F[np.arange(len(F)), (k + j) % 3] for j in range(3)], axis=1)
+
+
+def test_orient_option_writes_the_oriented_faces(tmp_path, capsys):
+    m = meshes.icosphere(subdivisions=2)
+    F = m.faces.copy()
+    F[:7] = F[:7, ::-1]
+    path = tmp_path / "flipped.npz"
+    np.savez(path, vertices=m.vertices, faces=F)
+    assert main(["compute", str(path), "-o", str(tmp_path / "o.npz"), "--orient"]) == 0
+    out, err = capsys.readouterr()
+    assert "meshcurv: note: --orient reversed 7 of 320 faces" in err
+    assert "warning" not in err
+    got = _written(tmp_path / "o.npz")
+    np.testing.assert_array_equal(_cyclic_min(got["faces"]), _cyclic_min(m.faces))
+    assert np.all(got["mean"] > 0) and np.all(got["flags"] == 0)
+    assert main(["compute", str(path), "-o", str(tmp_path / "p.npz")]) == 0
+    (line,) = _lines(capsys.readouterr().err)  # without --orient: a one-line warning
+    assert line.startswith("meshcurv: warning: ") and "orient" in line
+
+
+def test_weld_option_reaches_read_mesh_or_says_it_is_missing(npz, tmp_path, monkeypatch, capsys):
+    import meshcurv.cli as cli
+
+    seen = {}
+    real = cli.read_mesh
+
+    def with_weld(path, *, weld=0.0, weld_stl=True):
+        seen["weld"] = weld
+        return real(path)
+
+    def without_weld(path, *, weld_stl=True):
+        return real(path)
+
+    monkeypatch.setattr(cli, "read_mesh", with_weld)
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz"), "--weld", "1e-6"]) == 0
+    assert seen == {"weld": 1e-6}
+    assert main(["info", str(npz)]) == 0 and seen == {"weld": 0.0}  # not passed: the default
+    monkeypatch.setattr(cli, "read_mesh", without_weld)
+    assert main(["compute", str(npz), "-o", str(tmp_path / "p.npz"), "--weld", "1e-6"]) == 2
+    (line,) = _lines(capsys.readouterr().err)
+    assert "--weld is not available" in line
+    assert not (tmp_path / "p.npz").exists()
+
+
+def test_compute_prints_one_summary_line_per_file(npz, tmp_path, capsys):
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.vtp"), "-q", "mean", "flags"]) == 0
+    (line,) = [ln for ln in capsys.readouterr().out.splitlines() if ln.strip()]
+    assert line.startswith(f"{npz} -> {tmp_path / 'o.vtp'}  (128 vertices, 256 faces; 0 flagged;")
+    assert "H median" in line and line.endswith("fields: mean flags)")
+
+
+def test_info_json(npz, capsys):
+    import json
+
+    assert main(["info", str(npz), "--json"]) == 0
+    out, err = capsys.readouterr()
+    data = json.loads(out)
+    assert data["n_vertices"] == 128 and data["n_faces"] == 256
+    assert data["mesh"]["genus"] == 1 and data["mesh"]["problems"] == []
+    assert data["mesh"]["component_faces"] == [256]
+    assert data["vertex_flags"]["BOUNDARY"] == 0
+    assert set(data["curvature"]) == {"K", "H", "k1", "k2"}
+    assert data["curvature"]["H"]["n"] == 128
+    assert data["curvature"]["K"]["min"] <= data["curvature"]["K"]["p50"]
+    assert (
+        data["gauss_bonnet"]["two_pi_chi"] == 0 and abs(data["gauss_bonnet"]["difference"]) < 1e-9
+    )
+    assert len(data["bounding_box"]["min"]) == 3
+
+
+# ---------------------------------------------------------------------------------------------
+# signals: no temporary left, the usual exit status
+
+
+def _grid_npz(path, n):
+    x, y = np.meshgrid(np.linspace(0, 1, n), np.linspace(0, 1, n))
+    V = np.column_stack([x.ravel(), y.ravel(), 0.1 * np.sin(3 * x.ravel()) * y.ravel()])
+    idx = np.arange(n * n).reshape(n, n)
+    a, b, c, d = (
+        idx[:-1, :-1].ravel(),
+        idx[:-1, 1:].ravel(),
+        idx[1:, :-1].ravel(),
+        idx[1:, 1:].ravel(),
+    )
+    F = np.concatenate([np.column_stack([a, b, d]), np.column_stack([a, d, c])])
+    np.savez(path, vertices=V, faces=F)
+    return path
+
+
+def _start_and_wait_for_part(argv, cwd, out_dir, timeout=240):
+    env = dict(os.environ, PYTHONPATH=str(ROOT), NUMBA_NUM_THREADS="1")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "meshcurv", *map(str, argv)],
+        cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if list(out_dir.glob(".*.part")) or proc.poll() is not None:
+            break
+        time.sleep(0.02)
+    return proc
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_sigterm_during_a_write_leaves_no_temporary_and_exits_143(tmp_path):
+    import signal
+
+    big = _grid_npz(tmp_path / "big.npz", 400)  # 160000 vertices: the CSV takes seconds
+    out = tmp_path / "out"
+    out.mkdir()
+    argv = ["compute", big, "-o", out / "big.csv", "--no-principal"]
+    proc = _start_and_wait_for_part(argv, tmp_path, out)
+    assert proc.poll() is None, proc.communicate()
+    time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    assert "terminated by SIGTERM" in err and "Traceback" not in err
+    assert list(out.iterdir()) == []
+    # SIGKILL cannot be handled: the temporary stays, and the next run into the folder removes it
+    proc = _start_and_wait_for_part(argv, tmp_path, out)
+    assert proc.poll() is None
+    proc.kill()
+    proc.communicate(timeout=60)
+    (left,) = out.glob(".*.part")
+    assert left.name.startswith(".big.csv.meshcurv-")
+    r = _run("compute", big, "-o", out / "small.npz", "--no-principal", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "removed 1 temporary file(s)" in r.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["small.npz"]
