@@ -40,6 +40,8 @@ import sys
 import time
 import traceback
 import warnings
+import zipfile
+import zlib
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
@@ -60,6 +62,9 @@ __all__ = ["main"]
 
 #: Exceptions that mean "the user's input or environment is wrong", reported without traceback.
 USER_ERRORS = (ValueError, TypeError, OSError, MissingDependencyError)
+
+#: Exceptions of the standard library's decoders that only a damaged file raises.
+CORRUPT_FILE_ERRORS = (EOFError, zipfile.BadZipFile, zlib.error)
 
 #: Where to report bugs (printed with an internal error).
 BUG_HINT = "this is a bug in meshcurv: please report it with the command and its --verbose output"
@@ -173,6 +178,9 @@ def _error_line(exc: BaseException) -> tuple[int, str, str]:
         )
     if isinstance(exc, USER_ERRORS):
         return 2, "error", _describe(exc)
+    if isinstance(exc, CORRUPT_FILE_ERRORS):
+        detail = _one_line(exc) or type(exc).__name__
+        return 2, "error", f"the file is damaged or truncated ({type(exc).__name__}: {detail})"
     detail = _one_line(exc)
     detail = f"{type(exc).__name__}: {detail}" if detail else type(exc).__name__
     return 1, "internal error", f"{detail} ({BUG_HINT})"
@@ -925,8 +933,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     func: Callable = args.func
     previous = _install_signal_handlers()
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("default")
+        with warnings.catch_warnings():  # Python's filters; only the printing changes
             warnings.showwarning = reporter.warning
             return int(func(args, reporter))
     except BrokenPipeError:  # e.g. meshcurv info part.stl | head

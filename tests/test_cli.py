@@ -638,3 +638,19 @@ def test_sigterm_during_a_write_leaves_no_temporary_and_exits_143(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "removed 1 temporary file(s)" in r.stderr
     assert sorted(p.name for p in out.iterdir()) == ["small.npz"]
+
+
+def test_decoder_errors_of_a_damaged_file_are_user_errors(npz, tmp_path, monkeypatch, capsys):
+    import zipfile
+
+    import meshcurv.cli as cli
+
+    def damaged(path, **kwargs):
+        raise zipfile.BadZipFile("File is not a zip file")
+
+    monkeypatch.setattr(cli, "read_mesh", damaged)
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz")]) == 2
+    (line,) = _lines(capsys.readouterr().err)
+    assert line == (
+        "meshcurv: error: the file is damaged or truncated (BadZipFile: File is not a zip file)"
+    )
