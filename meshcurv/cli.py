@@ -927,7 +927,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # the parser itself failed: a bug
         return _Reporter().error(exc, verbose)
     if args.command is None:
-        parser.print_help()
+        print("meshcurv: error: no command given (see meshcurv --help)", file=sys.stderr)
         return 2
     reporter = _Reporter(args)
     func: Callable = args.func

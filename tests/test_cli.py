@@ -425,6 +425,7 @@ def test_usage_errors_are_one_line_with_a_hint(capsys):
         ("compute", "a.npz", "--estimator", "magic"): "invalid choice: 'magic'",
         ("compute", "a.npz", "--weld", "x"): "--weld must be a number",
         ("info", "a.npz", "--bogus"): "unrecognized arguments: --bogus",
+        ("-v",): "no command given (see meshcurv --help)",
     }
     for argv, message in cases.items():
         assert main(list(argv)) == 2, argv
@@ -654,3 +655,13 @@ def test_decoder_errors_of_a_damaged_file_are_user_errors(npz, tmp_path, monkeyp
     assert line == (
         "meshcurv: error: the file is damaged or truncated (BadZipFile: File is not a zip file)"
     )
+
+
+def test_conversion_warnings_are_one_line_each(tmp_path, capsys):
+    pytest.importorskip("meshio")
+    path = tmp_path / "quads.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\nf 1 2 3 4\nf 2 5 6 3\n")
+    assert main(["compute", str(path), "-o", str(tmp_path / "o.npz")]) == 0
+    out, err = capsys.readouterr()
+    (line,) = _lines(err)
+    assert line.startswith("meshcurv: warning: ") and "triangulated" in line
