@@ -350,8 +350,8 @@ def _move_no_clobber(tmp: str, path: Path) -> None:
 # Formats written without meshio
 # --------------------------------------------------------------------------------------------
 
-#: Rows of CSV formatted at a time (bounds the memory of the text to a few tens of MB).
-_CSV_CHUNK = 65536
+#: Rows of CSV formatted at a time (bounds the text held in memory to some tens of MB).
+_CSV_CHUNK = 16384
 
 
 def _csv_text(col: np.ndarray) -> list[str]:
