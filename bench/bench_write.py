@@ -3,8 +3,9 @@
 For CSV the shortest round-tripping text (Python's ``repr`` of each double, what
 ``write_fields`` writes) is timed against ``numpy.savetxt`` with ``%.17g`` (17 significant digits,
 which also round-trips but writes ``-0.037830000000000003`` for ``-0.03783``) on the same columns,
-in alternation, in the same process. Reported: median wall time of each, their ratio, and the
-bytes written. Run ``python bench/bench_write.py [--case torus-1M] [--repeats 3] [--out f.json]``.
+in alternation, in the same process. Reported: median wall and CPU time of each, the median of
+the pairwise wall-time ratios, and the bytes written (CPU time is the steadier figure on a shared
+machine). Run ``python bench/bench_write.py [--case torus-1M] [--repeats 3] [--out f.json]``.
 """
 
 from __future__ import annotations
@@ -32,12 +33,16 @@ def _savetxt_17g(path: Path, V: np.ndarray, columns: dict) -> None:
         np.savetxt(fh, table, fmt=fmts, delimiter=",", header=",".join(names), comments="")
 
 
-def _time(fn, repeats: int) -> list[float]:
+def _time(fn, repeats: int, cpu: list | None = None) -> list[float]:
+    """Wall times of ``repeats`` calls; their process CPU times are appended to ``cpu``."""
     out = []
     for _ in range(repeats):
+        c0 = time.process_time()
         t0 = time.perf_counter()
         fn()
         out.append(time.perf_counter() - t0)
+        if cpu is not None:
+            cpu.append(time.process_time() - c0)
     return out
 
 
@@ -57,15 +62,17 @@ def main() -> dict:
         columns = _columns(
             {k: np.asarray(v) for k, v in c.as_dict().items() if v is not None}
         )  # the columns write_fields writes for c.as_dict()
-        new_t, old_t = [], []
+        new_t, old_t, new_cpu, old_cpu = [], [], [], []
         for _ in range(args.repeats):  # alternate, so drift hits both alike
-            new_t += _time(lambda: write_fields(csv_new, V, F, c.as_dict()), 1)
-            old_t += _time(lambda: _savetxt_17g(csv_old, V, columns), 1)
+            new_t += _time(lambda: write_fields(csv_new, V, F, c.as_dict()), 1, new_cpu)
+            old_t += _time(lambda: _savetxt_17g(csv_old, V, columns), 1, old_cpu)
         results["csv"] = {
             "columns": 4 + len(columns),
             "shortest_repr_median_s": float(np.median(new_t)),
             "savetxt_17g_median_s": float(np.median(old_t)),
             "ratio_repr_over_savetxt": float(np.median(np.array(new_t) / np.array(old_t))),
+            "shortest_repr_median_cpu_s": float(np.median(new_cpu)),
+            "savetxt_17g_median_cpu_s": float(np.median(old_cpu)),
             "shortest_repr_bytes": csv_new.stat().st_size,
             "savetxt_17g_bytes": csv_old.stat().st_size,
             "all_s": {"shortest_repr": new_t, "savetxt_17g": old_t},
