@@ -355,6 +355,7 @@ def _cmd_compute(args, reporter: _Reporter) -> int:
             c = _compute(V, F, args)
             fields = curvature_fields(c, quantities)
             write_fields(out, V, F, fields, overwrite=args.overwrite)
+            line = _summary(inp, out, V, F, c, fields, time.perf_counter() - t0)
         except Exception as exc:  # report, go on with the next file
             failures += 1
             context = f"{inp}: " if len(inputs) > 1 else ""
@@ -362,7 +363,7 @@ def _cmd_compute(args, reporter: _Reporter) -> int:
             continue
         finally:
             reporter.current = None
-        reporter.say(_summary(inp, out, V, F, c, fields, time.perf_counter() - t0))
+        reporter.say(line)
     reporter.close()
     if failures and len(inputs) > 1:
         reporter.say(
