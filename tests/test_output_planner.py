@@ -252,3 +252,24 @@ def test_remove_stale_temporaries_ignores_the_running_process(tmp_path):
     assert remove_stale_temporaries(tmp_path) == []
     assert remove_stale_temporaries(tmp_path / "missing") == []
     assert mine.exists()
+
+
+def test_plan_outputs_option_errors(tmp_path, mesh):
+    a = _npz(tmp_path / "a.npz", mesh)
+    b = _npz(tmp_path / "b.npz", mesh)
+    with pytest.raises(OutputPlanError, match="contradicts"):
+        plan_outputs([a], str(tmp_path / "o.csv"), "vtp")
+    with pytest.raises(OutputPlanError, match="one file but there are 2 inputs"):
+        plan_outputs([a, b], str(tmp_path / "o.csv"))
+    with pytest.raises(ValueError, match="unknown output format"):
+        plan_outputs([a], str(tmp_path / "o.txt"))
+    with pytest.raises(ValueError, match="unknown output format"):
+        plan_outputs([a], fmt="xyz")
+    with pytest.raises(OutputPlanError, match="no input"):
+        plan_outputs([])
+    assert issubclass(OutputPlanError, ValueError)
+    # a name without an output suffix is a folder when there are several inputs
+    assert plan_outputs([a, b], str(tmp_path / "results"), "csv") == [
+        tmp_path / "results" / "a.csv", tmp_path / "results" / "b.csv",
+    ]  # fmt: skip
+    assert plan_outputs([a], str(tmp_path / "o.VTP")) == [tmp_path / "o.VTP"]
