@@ -394,6 +394,8 @@ def _vtk_array(arr: np.ndarray) -> np.ndarray:
         arr = arr.astype(np.uint8)
     if arr.dtype == np.float16:
         arr = arr.astype(np.float32)
+    if arr.dtype.kind == "f" and arr.dtype.itemsize > 8:  # long double: VTK has no such type
+        arr = arr.astype(np.float64)
     return np.ascontiguousarray(arr, dtype=arr.dtype.newbyteorder("<"))
 
 
