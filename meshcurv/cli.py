@@ -682,6 +682,11 @@ class _ArgumentParser(argparse.ArgumentParser):
     """argparse, raising :class:`_UsageError` instead of printing the usage and exiting."""
 
     def error(self, message: str):  # noqa: D102
+        head, sep, rest = message.partition(": ")
+        if head.startswith("argument ") and sep:  # "argument --rings: --rings must be >= 1"
+            names = head[len("argument ") :].split("/")
+            if any(name in rest for name in names):
+                message = rest
         raise _UsageError(message, self.prog)
 
 
