@@ -331,7 +331,13 @@ def _summary(inp: Path, out: Path, V, F, c, fields, seconds: float) -> str:
     return f"{inp} -> {out}  ({'; '.join(parts)}; fields: {' '.join(fields)})"
 
 
-def _cmd_compute(args, reporter: _Reporter) -> int:
+def _plan_compute(args, reporter: _Reporter) -> tuple[list[Path], list[Path], list | None]:
+    """Everything ``compute`` checks before reading: options, quantities, every target.
+
+    Returns the inputs, their targets (:func:`meshcurv.io.plan_outputs`) and the quantities;
+    removes stale temporaries in the target folders (with a note). A batch runner calls this
+    once, then :func:`_compute_file` per pair.
+    """
     quantities = _split_names(args.quantities)
     _check_quantities(quantities, not args.no_principal)
     _read_options(args)  # --weld available? before anything is read
@@ -343,19 +349,29 @@ def _cmd_compute(args, reporter: _Reporter) -> int:
         reporter.note(
             f"removed {len(removed)} temporary file(s) left by an interrupted meshcurv run: {names}"
         )
+    return inputs, outputs, quantities
+
+
+def _compute_file(inp: Path, out: Path, args, reporter: _Reporter, quantities) -> str:
+    """Read, compute and write one file; return its summary line (exceptions propagate)."""
+    t0 = time.perf_counter()
+    V, F = _read(inp, reporter)
+    c = _compute(V, F, args)
+    fields = curvature_fields(c, quantities)
+    write_fields(out, V, F, fields, overwrite=args.overwrite)
+    return _summary(inp, out, V, F, c, fields, time.perf_counter() - t0)
+
+
+def _cmd_compute(args, reporter: _Reporter) -> int:
+    inputs, outputs, quantities = _plan_compute(args, reporter)
     status = 0
     failures = 0
     for inp, out in reporter.progress(
         list(zip(inputs, outputs, strict=True)), not args.no_progress, "compute"
     ):
         reporter.current = str(inp) if len(inputs) > 1 else None
-        t0 = time.perf_counter()
         try:
-            V, F = _read(inp, reporter)
-            c = _compute(V, F, args)
-            fields = curvature_fields(c, quantities)
-            write_fields(out, V, F, fields, overwrite=args.overwrite)
-            line = _summary(inp, out, V, F, c, fields, time.perf_counter() - t0)
+            line = _compute_file(inp, out, args, reporter, quantities)
         except Exception as exc:  # report, go on with the next file
             failures += 1
             context = f"{inp}: " if len(inputs) > 1 else ""
