@@ -1,0 +1,2 @@
+def render_html(*a, **k):
+    raise NotImplementedError

@@ -1,0 +1,514 @@
+"""Static pictures of a field: several depth-correct views, a colour bar or legend, a histogram.
+
+Each view is scan-converted with a z-buffer (:func:`meshcurv.render.view.rasterize`) at twice
+the output resolution and averaged down (smooth edges). A pixel of a continuous field shows the
+field interpolated linearly over the face from its usable corners; a pixel whose nearest corner is
+undefined or excluded shows that status's grey, and a categorical field shows the category of the
+nearest corner (categories are never blended). Faces are lit by a head light (flat shading, so
+facets stay visible); back sides of faces, seen on open or inconsistently wound meshes, are
+hatched. matplotlib (the optional ``plot`` extra) only lays out the images, text, colour bar and
+histogram; it is imported when a picture is drawn, never by ``import meshcurv``.
+
+The picture is as tall as its content: the views fill the width at one common scale, and the
+colour bar, histogram and notes follow directly below them.
+"""
+
+from __future__ import annotations
+
+import os
+import textwrap
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._validate import check_mesh
+from ..io import MissingDependencyError, atomic_path
+from . import style as _style
+from .view import VIEWS, camera, choose_up, closed_outward, cluster_decimate, rasterize
+
+__all__ = ["render_curvatures", "render_field"]
+
+_SUPERSAMPLE = 2
+_BACKGROUND = np.array([1.0, 1.0, 1.0])
+
+
+def _import_matplotlib():
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise MissingDependencyError(
+            "rendering needs the optional package matplotlib: pip install 'meshcurv[plot]'"
+        ) from None
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    return Figure, FigureCanvasAgg
+
+
+def _check_views(views: Sequence[str]) -> list[str]:
+    views = list(views)
+    unknown = [v for v in views if v not in VIEWS]
+    if unknown or not 1 <= len(views) <= 4:
+        raise ValueError(
+            f"views must be 1 to 4 names from {', '.join(VIEWS)}; got {', '.join(views) or 'none'}"
+        )
+    return views
+
+
+class _Scene:
+    """The mesh as drawn: up axis, optional decimation, culling rule, face normals."""
+
+    def __init__(self, V, F, style, up: str, max_faces: int | None):
+        self.up, self.up_reason = choose_up(V, F, up)
+        self.cull, self.topology = closed_outward(V, F)
+        self.m_original = F.shape[0]
+        budget = F.shape[0] if max_faces is None else int(max_faces)
+        keep, faces, self.cell = cluster_decimate(V, F, budget)
+        self.decimated = faces.shape[0] < F.shape[0] and self.cell > 0
+        self.keep = keep
+        self.V = V[keep]
+        self.F = faces
+        self.values = style.values[keep]
+        self.status = style.status[keep]
+        self.directions = None if style.directions is None else style.directions[keep]
+        n = np.cross(
+            self.V[faces[:, 1]] - self.V[faces[:, 0]], self.V[faces[:, 2]] - self.V[faces[:, 0]]
+        )
+        length = np.linalg.norm(n, axis=1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            self.normals = np.where(length > 0, n / length, 0.0)
+
+    def notes(self) -> list[str]:
+        out = [f"up axis {self.up} ({self.up_reason}; --up x|y|z to change)"]
+        if self.cull:
+            out.append("closed surface: faces turned away from the viewer are culled")
+        else:
+            out.append(f"{self.topology} surface: hatched pixels show the back side of faces")
+        if self.decimated:
+            out.append(
+                f"drawn: {len(self.F):,} of {self.m_original:,} faces, decimated by vertex "
+                f"clustering (grid cell {self.cell:.3g}); each drawn vertex is an original one"
+            )
+        return out
+
+
+def _project(scene: _Scene, view: str):
+    right, up, toward = camera(view, scene.up)
+    centre = 0.5 * (scene.V.min(axis=0) + scene.V.max(axis=0))
+    rel = scene.V - centre
+    return rel @ right, rel @ up, rel @ toward, (right, up, toward)
+
+
+def _shade_view(scene: _Scene, style, view: str, scale: float, box):
+    """RGBA image of one view (final resolution) and the z-buffer data used for ticks."""
+    X, Y, Z, (right, up, toward) = _project(scene, view)
+    xmin, xmax, ymin, ymax = box
+    ss = _SUPERSAMPLE
+    w = max(int(np.ceil((xmax - xmin) * scale)), 1)
+    h = max(int(np.ceil((ymax - ymin) * scale)), 1)
+    px = (X - xmin) * scale * ss
+    py = (ymax - Y) * scale * ss
+    facing = scene.normals @ toward
+    draw = facing > 0 if scene.cull else np.ones(len(scene.F), dtype=bool)
+    zbuf = np.full((h * ss, w * ss), -np.inf)
+    fid = np.full((h * ss, w * ss), -1, dtype=np.int64)
+    bary = np.zeros((h * ss, w * ss, 2))
+    rasterize(px, py, Z, scene.F, draw, zbuf, fid, bary)
+
+    rgb = np.tile(_BACKGROUND, (h * ss, w * ss, 1))
+    hit = fid >= 0
+    f = fid[hit]
+    corners = scene.F[f]  # (k, 3)
+    b = np.stack([bary[hit, 0], bary[hit, 1], 1.0 - bary[hit, 0] - bary[hit, 1]], axis=1)
+    nearest = corners[np.arange(len(f)), np.argmax(b, axis=1)]
+    status = scene.status[nearest]
+    if style.kind == "continuous":
+        usable = scene.status[corners] == _style.VALUE
+        wts = np.where(usable, b, 0.0)
+        vals = np.where(usable, scene.values[corners], 0.0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            v = (wts * vals).sum(axis=1) / wts.sum(axis=1)
+        colour = style.value_rgb(np.nan_to_num(v))
+    elif style.kind == "categorical":
+        colour = style.value_rgb(scene.values[nearest])
+    else:
+        colour = np.tile(np.array([0.93, 0.93, 0.91]), (len(f), 1))
+    colour[status == _style.UNDEFINED] = _style.UNDEFINED_RGB
+    colour[status == _style.EXCLUDED] = _style.EXCLUDED_RGB
+    light = toward + 0.4 * up - 0.3 * right
+    light /= np.linalg.norm(light)
+    shade = 0.55 + 0.45 * np.abs(scene.normals[f] @ light)
+    colour = colour * shade[:, None]
+    back = facing[f] < 0
+    if back.any():
+        jj, ii = np.nonzero(hit)
+        stripe = ((ii + jj) // (3 * ss)) % 2 == 0
+        colour[back & stripe] *= 0.55
+    rgb[hit] = colour
+    alpha = hit.astype(np.float64)
+    # average ss x ss blocks: antialiased edges
+    rgb = rgb.reshape(h, ss, w, ss, 3).mean(axis=(1, 3))
+    alpha = alpha.reshape(h, ss, w, ss).mean(axis=(1, 3))
+    image = np.concatenate([rgb, alpha[..., None]], axis=2)
+    return image, (px / ss, py / ss, Z, zbuf, scale, right, up)
+
+
+def _ticks(scene: _Scene, style, raster, shape):
+    """Segments (k, 2, 2) in pixel coordinates and their colouring values, visible vertices."""
+    px, py, Z, zbuf, scale, right, up = raster
+    h, w = shape
+    ss = _SUPERSAMPLE
+    ok = scene.status == _style.VALUE
+    i = np.clip((px * ss).astype(np.int64), 0, w * ss - 1)
+    j = np.clip((py * ss).astype(np.int64), 0, h * ss - 1)
+    finite = np.isfinite(zbuf)
+    depth_range = float(np.ptp(zbuf[finite])) if finite.any() else 1.0
+    tol = 0.01 * depth_range + 3.0 / scale
+    visible = ok & (zbuf[j, i] - Z <= tol)
+    g = max(8.0, max(w, h) / 45.0)  # one tick per g x g pixel cell
+    cells = (py // g).astype(np.int64) * (int(w // g) + 2) + (px // g).astype(np.int64)
+    centre_dist = np.hypot(px % g - g / 2, py % g - g / 2)
+    idx = np.nonzero(visible)[0]
+    if idx.size == 0:
+        return np.zeros((0, 2, 2)), np.zeros(0)
+    order = idx[np.lexsort((centre_dist[idx], cells[idx]))]
+    first = np.ones(order.size, dtype=bool)
+    first[1:] = cells[order][1:] != cells[order][:-1]
+    chosen = order[first]
+    half = 0.42 * g / scale  # world length of half a tick
+    d = scene.directions[chosen]
+    dx, dy = (d @ right) * half * scale, -(d @ up) * half * scale
+    p = np.stack([px[chosen], py[chosen]], axis=1)
+    delta = np.stack([dx, dy], axis=1)
+    return np.stack([p - delta, p + delta], axis=1), scene.values[chosen]
+
+
+def render_curvatures(
+    vertices: Any,
+    faces: Any,
+    curvatures: Any,
+    path: str | os.PathLike,
+    *,
+    field: str = "mean",
+    clip: float = 2.0,
+    **kwargs: Any,
+) -> Path:
+    """Draw one field of a :class:`meshcurv.Curvatures` result, with the rules of the fields.
+
+    The shape index is undefined grey where the curvedness is at or below the flat tolerance of
+    ``shape_class``; ``dir1``/``dir2`` are drawn as ticks coloured by ``k1``/``k2`` (undefined at
+    umbilics); boundary and flagged vertices are dark grey and left out of the limits and the
+    histogram; ``shape_class``, ``flags`` and ``is_boundary`` get a legend of categories (see
+    :mod:`meshcurv.render.style`).
+
+    Parameters
+    ----------
+    vertices, faces : array_like
+        The mesh the result was computed on.
+    curvatures : meshcurv.Curvatures
+    path : str or path-like
+        Output picture (PNG recommended; any format matplotlib writes, by suffix). Atomic.
+    field : str
+        A scalar field, ``shape_class``/``flags``/``is_boundary``, or ``dir1``/``dir2``.
+    clip : float
+        Percent of usable values cut at each end for the colour limits.
+    **kwargs
+        ``title``, ``views``, ``up``, ``max_faces``, ``size``, ``dpi`` of :func:`render_field`.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    V, F = check_mesh(vertices, faces)
+    _check_clip(clip)
+    style = _style.curvature_style(curvatures, field, clip=clip)
+    if style.values.shape[0] != V.shape[0]:
+        raise ValueError(
+            f"curvatures has {style.values.shape[0]} vertices but the mesh has {V.shape[0]}"
+        )
+    return _draw(V, F, style, path, **kwargs)
+
+
+def _check_clip(clip: float) -> None:
+    if not 0 <= clip < 50:
+        raise ValueError(f"clip must be a percentage in [0, 50); got {clip}")
+
+
+def render_field(
+    vertices: Any,
+    faces: Any,
+    values: Any,
+    path: str | os.PathLike,
+    *,
+    field: str = "",
+    title: str | None = None,
+    views: Sequence[str] = ("iso", "front", "top"),
+    up: str = "auto",
+    max_faces: int | None = None,
+    clip: float = 2.0,
+    signed: bool | None = None,
+    undefined: Any = None,
+    excluded: Any = None,
+    categories: dict[int, str] | None = None,
+    size: tuple[int, int | None] = (1500, None),
+    dpi: int = 100,
+) -> Path:
+    """Draw the mesh coloured by a per-vertex field, with a histogram, and save it as PNG.
+
+    Parameters
+    ----------
+    vertices : (n, 3) array_like
+    faces : (m, 3) array_like of int
+    values : (n,) array_like
+        The per-vertex field (category codes when ``categories`` is given). NaN vertices are
+        drawn "undefined" grey and left out of the limits and the histogram.
+    path : str or path-like
+        Output picture (any format matplotlib writes, by suffix; PNG recommended). Atomic.
+    field : str
+        Name of the field (``"mean"``, ``"gaussian"``, ...), for the labels and the default of
+        ``signed``.
+    title : str, optional
+        Heading of the picture.
+    views : sequence of str
+        One to four names from :data:`meshcurv.render.VIEWS`.
+    up : {"auto", "x", "y", "z"}
+        The mesh's vertical axis, which names the views (see :mod:`meshcurv.render.view`).
+    max_faces : int, optional
+        Face budget: above it the mesh is decimated by vertex clustering (noted on the picture).
+        Default: draw every face (the z-buffer's cost is linear in the faces).
+    clip : float
+        Percent of usable values cut at each end for the colour limits (0 <= clip < 50).
+    signed : bool, optional
+        Diverging colour map centred on 0. Default: True for the fields in
+        :data:`meshcurv.render.SIGNED_FIELDS` and for any field with values of both signs.
+    undefined : (n,) bool array_like, optional
+        Vertices where the field is undefined: drawn grey, out of the limits and histogram.
+    excluded : (n,) bool array_like, optional
+        Vertices whose values are not estimates (boundary, flagged): dark grey, out of the limits
+        and histogram.
+    categories : dict of int to str, optional
+        Draw ``values`` as category codes with these names (discrete colours and a legend).
+    size : (int, int or None)
+        Width and height in pixels; height None (the default) makes the picture as tall as its
+        content.
+    dpi : int
+        Resolution used to lay out text; the pixel size is ``size`` whatever ``dpi`` is.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        for a wrong shape of ``values``, an unknown view or up axis, or bad
+        ``clip``/``size``/``max_faces``.
+    MissingDependencyError
+        if matplotlib is not installed.
+    """
+    V, F = check_mesh(vertices, faces)
+    values = np.asarray(values, dtype=np.float64)
+    if values.shape != (V.shape[0],):
+        raise ValueError(
+            f"values must have shape ({V.shape[0]},), one per vertex; got {values.shape}"
+            + ("; pick one component of a vector field" if values.ndim == 2 else "")
+        )
+    _check_clip(clip)
+    style = _style.field_style(
+        field, values, clip=clip, signed=signed, undefined=undefined, excluded=excluded,
+        categories=categories,
+        undefined_reason="no value (NaN)" if undefined is None else "undefined",
+        excluded_reason="excluded (not an estimate)",
+    )  # fmt: skip
+    return _draw(V, F, style, path, title=title, views=views, up=up, max_faces=max_faces,
+                 size=size, dpi=dpi)  # fmt: skip
+
+
+def _draw(
+    V, F, style, path, *, title=None, views=("iso", "front", "top"), up="auto",
+    max_faces=None, size=(1500, None), dpi=100,
+) -> Path:  # fmt: skip
+    views = _check_views(views)
+    if max_faces is not None and int(max_faces) < 1:
+        raise ValueError(f"max_faces must be at least 1; got {max_faces}")
+    width, height = size
+    width = int(width)
+    height = None if height is None else int(height)
+    if width < 200 or (height is not None and height < 200):
+        raise ValueError(f"size must be at least 200 x 200 pixels; got {width} x {height}")
+    if up not in ("auto", "x", "y", "z"):
+        raise ValueError(f"up must be one of auto, x, y, z; got {up!r}")
+    Figure, FigureCanvasAgg = _import_matplotlib()
+    from matplotlib.colors import LinearSegmentedColormap, Normalize
+    from matplotlib.patches import Patch
+
+    scene = _Scene(V, F, style, up, max_faces)
+
+    # ---- layout in pixels -------------------------------------------------------------------
+    small = float(np.clip(width / 150, 7, 10))  # points
+    line = small * dpi / 72.0 * 1.45  # pixels per text line
+    boxes = []
+    for name in views:
+        X, Y, _, _ = _project(scene, name)
+        boxes.append((X.min(), X.max(), Y.min(), Y.max()))
+    ext_x = np.array([max(b[1] - b[0], 1e-300) for b in boxes])
+    ext_y = max(max(b[3] - b[2], 1e-300) for b in boxes)
+    margin, gap = 0.02 * width, 0.03 * width
+    s_width = (width - 2 * margin - gap * (len(views) - 1)) / ext_x.sum()
+    notes = scene.notes() + style.notes
+    note_lines = sum(len(textwrap.wrap(t, int(width / (small * 0.62)))) for t in notes)
+    title_h = 2.4 * line
+    view_title_h = 1.5 * line
+    legend_h = 4.2 * line
+    notes_h = (note_lines + 0.6) * line
+    hist_min = max(7.5 * line, 0.13 * width)
+    fixed = title_h + view_title_h + legend_h + notes_h
+    if height is None:
+        scale = s_width
+        if scale * ext_y > 0.75 * width:
+            scale = 0.75 * width / ext_y
+        views_h = scale * ext_y
+        hist_h = hist_min
+        height = int(np.ceil(fixed + views_h + hist_h))
+    else:
+        scale = min(s_width, max(height - fixed - hist_min, 20.0) / ext_y)
+        views_h = scale * ext_y
+        hist_h = height - fixed - views_h
+
+    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+    FigureCanvasAgg(fig)
+    heading = title or f"{style.label} on {V.shape[0]} vertices, {F.shape[0]} faces"
+    fig.text(0.5, 1 - 0.55 * title_h / height, heading, ha="center", va="center",
+             fontsize=small + 3)  # fmt: skip
+
+    def axes(x0, top, w, h):  # pixel box (left, top, width, height) -> axes
+        return fig.add_axes([x0 / width, 1 - (top + h) / height, w / width, h / height])
+
+    row_w = scale * ext_x.sum() + gap * (len(views) - 1)
+    x = 0.5 * (width - row_w)
+    top = title_h + view_title_h
+    cmap_mpl = None
+    if style.cmap is not None:
+        cmap_mpl = LinearSegmentedColormap.from_list(style.cmap.name, style.cmap.table)
+    for name, box, ex in zip(views, boxes, ext_x):
+        image, raster = _shade_view(scene, style, name, scale, box)
+        h_img, w_img = image.shape[:2]
+        ax = axes(x, top + 0.5 * (views_h - h_img), w_img, h_img)
+        ax.imshow(image, extent=(0, w_img, h_img, 0), interpolation="nearest")
+        ax.set_xlim(0, w_img)
+        ax.set_ylim(h_img, 0)
+        ax.set_axis_off()
+        fig.text((x + 0.5 * w_img) / width, 1 - (top - 0.3 * line) / height, f"{name} view",
+                 ha="center", va="bottom", fontsize=small + 1)  # fmt: skip
+        if style.kind == "directions":
+            segs, tick_values = _ticks(scene, style, raster, (h_img, w_img))
+            from matplotlib.collections import LineCollection
+
+            colours = style.value_rgb(tick_values)
+            ax.add_collection(LineCollection(segs, colors="0.1", linewidths=2.4))
+            ax.add_collection(LineCollection(segs, colors=colours, linewidths=1.3))
+        x += scale * ex + gap
+
+    # ---- colour bar / legend ----------------------------------------------------------------
+    top = title_h + view_title_h + views_h + 0.3 * line
+    handles = [Patch(facecolor=c, edgecolor="0.4", label=t) for c, t in style.legend]
+    if style.kind == "categorical":
+        handles = [
+            Patch(facecolor=c, edgecolor="0.4", label=f"{n} ({count})")
+            for _code, n, c, count in style.categories
+        ] + handles
+        lax = axes(margin, top, width - 2 * margin, legend_h - 0.6 * line)
+        lax.set_axis_off()
+        lax.legend(handles=handles, loc="center", ncol=min(len(handles), 5), frameon=False,
+                   fontsize=small, title=style.label, title_fontsize=small)  # fmt: skip
+    else:
+        bar_w = 0.58 * width if handles else width - 2 * margin
+        cax = axes(margin, top + 0.3 * line, bar_w, 0.9 * line)
+        from matplotlib.cm import ScalarMappable
+
+        norm = Normalize(style.lo, style.hi)
+        usable = style.usable_values()
+        usable = usable[np.isfinite(usable)]
+        bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap_mpl), cax=cax,
+                           orientation="horizontal", extend="both")  # fmt: skip
+        n_low = int(np.count_nonzero(usable < style.lo))
+        n_high = int(np.count_nonzero(usable > style.hi))
+        bar_label = FIELD_BAR.get(style.name, style.label)
+        bar.set_label(f"{bar_label}   ({style.limit_text}; {n_low} below, {n_high} above)",
+                      fontsize=small, labelpad=2)  # fmt: skip
+        cax.tick_params(labelsize=small - 1)
+        if handles:
+            lax = axes(margin + bar_w + 0.02 * width, top, width - bar_w - 0.02 * width - margin,
+                       legend_h - 0.6 * line)  # fmt: skip
+            lax.set_axis_off()
+            lax.legend(handles=handles, loc="center left", frameon=False, fontsize=small)
+
+    # ---- histogram --------------------------------------------------------------------------
+    top = title_h + view_title_h + views_h + legend_h + 1.3 * line
+    hax = axes(0.07 * width, top, 0.9 * width, hist_h - 3.0 * line)
+    _histogram(hax, style, cmap_mpl, small)
+
+    # ---- notes ------------------------------------------------------------------------------
+    wrapped = []
+    for t in notes:
+        wrapped.extend(textwrap.wrap(t, int(width / (small * 0.62))))
+    fig.text(0.01, 0.3 * line / height, "\n".join(wrapped), fontsize=small, color="0.25",
+             va="bottom", ha="left", linespacing=1.3)  # fmt: skip
+
+    path = Path(path)
+    suffix = path.suffix.lstrip(".").lower() or "png"
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=suffix, dpi=dpi)
+    return path
+
+
+FIELD_BAR = {"dir1": "k1 (tick colour)", "dir2": "k2 (tick colour)"}
+
+
+def _histogram(hax, style, cmap_mpl, small: float) -> None:
+    n_excl = int(np.count_nonzero(style.status == _style.EXCLUDED))
+    n_und = int(np.count_nonzero(style.status == _style.UNDEFINED))
+    left_out = []
+    if n_excl:
+        ex = style.values[(style.status == _style.EXCLUDED) & np.isfinite(style.values)]
+        rng = f", range {ex.min():.3g} … {ex.max():.3g}" if ex.size else ""
+        left_out.append(f"{n_excl} boundary/flagged left out{rng}")
+    if n_und:
+        left_out.append(f"{n_und} undefined left out")
+    tail = ("; " + "; ".join(left_out)) if left_out else ""
+    if style.kind == "categorical":
+        names = [c[1] for c in style.categories]
+        counts = [c[3] for c in style.categories]
+        xs = np.arange(len(names))
+        hax.bar(xs, counts, color=[c[2] for c in style.categories], edgecolor="0.4")
+        hax.set_xticks(xs, names, fontsize=small - 1, rotation=15 if len(names) > 4 else 0)
+        hax.set_title(f"vertices per category{tail}", fontsize=small)
+    else:
+        fin = style.usable_values()
+        fin = fin[np.isfinite(fin)]
+        if fin.size:
+            lo, hi = style.lo, style.hi
+            span = hi - lo
+            edges = np.linspace(lo - 0.25 * span, hi + 0.25 * span, 81)
+            counts, _ = np.histogram(np.clip(fin, edges[0], edges[-1]), bins=edges)
+            mids = 0.5 * (edges[:-1] + edges[1:])
+            hax.bar(mids, counts, width=np.diff(edges), color=style.value_rgb(mids),
+                    edgecolor="none")  # fmt: skip
+            for xv in (lo, hi):
+                hax.axvline(xv, color="0.3", lw=0.8, ls="--")
+            if style.signed:
+                hax.axvline(0.0, color="0.1", lw=0.8)
+            q = np.percentile(fin, [0, 50, 100])
+            hax.set_title(
+                f"{fin.size} usable values: min {q[0]:.3g}, median {q[1]:.3g}, max {q[2]:.3g} "
+                f"(end bins hold all beyond){tail}",
+                fontsize=small,
+            )
+        else:
+            hax.text(0.5, 0.5, f"no usable values{tail}", ha="center", va="center",
+                     transform=hax.transAxes)  # fmt: skip
+    hax.set_ylabel("vertices", fontsize=small)
+    hax.tick_params(labelsize=small - 1)
