@@ -7,7 +7,8 @@ Commands
 ``meshcurv info IN``
     topology, degenerate elements, curvature statistics and the Gauss-Bonnet check.
 ``meshcurv render IN -o picture.png --field mean``
-    a picture of one field (needs matplotlib: ``pip install "meshcurv[plot]"``).
+    a picture of one field (needs matplotlib: ``pip install "meshcurv[plot]"``); with
+    ``-o view.html`` an interactive view of every field (needs plotly: ``"meshcurv[html]"``).
 ``meshcurv demo``
     everything on a built-in mesh with known curvature; also what ``meshcurv`` alone runs.
 
@@ -342,51 +343,76 @@ def _cmd_info(args, reporter: _Reporter) -> int:
 # --------------------------------------------------------------------------------------------
 
 
-def _parse_size(text: str) -> tuple[int, int]:
+def _parse_size(text: str) -> tuple[int, int | None]:
     try:
-        w, h = (int(x) for x in text.lower().split("x"))
+        parts = [int(x) for x in text.lower().split("x")]
+        if len(parts) == 1:
+            return parts[0], None
+        w, h = parts
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"--size must look like 1500x1000 (width x height in pixels); got {text!r}"
+            f"--size must look like 1500x1000 or 1500 (width x height in pixels; width alone: "
+            f"as tall as the content); got {text!r}"
         ) from None
     return w, h
 
 
 def _field_values(c, field: str) -> np.ndarray:
+    """Check that ``field`` can be drawn (a scalar, a category, or dir1/dir2 as ticks)."""
+    from .render.style import drawable_fields
+
     fields = curvature_fields(c)
+    drawable = drawable_fields(c)
     if field not in fields:
-        scalar = [k for k, v in fields.items() if v.ndim == 1]
-        raise ValueError(f"unknown --field {field!r}; choose from: {' '.join(scalar)}")
-    values = fields[field]
-    if values.ndim != 1:
-        raise ValueError(f"--field {field} is a vector field; pick a scalar field")
-    return values
+        raise ValueError(f"unknown --field {field!r}; choose from: {' '.join(drawable)}")
+    if field not in drawable:
+        raise ValueError(
+            f"--field {field} is a vector field; pick a scalar field or dir1/dir2 (ticks): "
+            + " ".join(drawable)
+        )
+    return fields[field]
 
 
 def _cmd_render(args, reporter: _Reporter) -> int:
-    from .render import render_field
-
     if args.field in _principal_quantities() and args.no_principal:
         raise ValueError(f"--field {args.field} needs principal curvatures: drop --no-principal")
     path = Path(args.input)
     out = Path(args.output) if args.output else path.with_name(f"{path.stem}_{args.field}.png")
     if out.is_dir():
         out = out / f"{path.stem}_{args.field}.png"
-    from .render import _import_matplotlib
+    html = out.suffix.lower() in (".html", ".htm")
+    if html:
+        from .render.html import DEFAULT_HTML_FACES, _plotly_js
 
-    _import_matplotlib()  # fail before the computation if matplotlib is missing
+        _plotly_js()  # fail before the computation if plotly is missing
+    else:
+        from .render import _import_matplotlib
+
+        _import_matplotlib()  # fail before the computation if matplotlib is missing
     V, F = _read(path, reporter, weld_stl=not args.no_weld_stl)
     c = _compute(V, F, args)
-    values = _field_values(c, args.field)
+    _field_values(c, args.field)
+    if html:
+        from .render import render_html
+
+        max_faces = DEFAULT_HTML_FACES if args.max_faces is None else args.max_faces
+        title = args.title or f"{path.name} ({V.shape[0]:,} vertices, {F.shape[0]:,} faces)"
+        render_html(V, F, c, out, field=args.field, title=title, up=args.up,
+                    max_faces=max_faces, clip=args.clip)  # fmt: skip
+        reporter.say(f"wrote {out}  (open it in a web browser; it needs no network)")
+        return 0
+    from .render import render_curvatures
+
     title = args.title or f"{path.name}: {args.field} ({V.shape[0]} vertices, {F.shape[0]} faces)"
-    render_field(
+    render_curvatures(
         V,
         F,
-        values,
+        c,
         out,
         field=args.field,
         title=title,
         views=args.views,
+        up=args.up,
         max_faces=args.max_faces,
         clip=args.clip,
         size=args.size,
@@ -443,8 +469,11 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
     )
     if args.no_picture:
         return 0
+    out = Path(args.output)
+    html_out = Path(args.html) if args.html else out.with_suffix(".html")
+    title = f"meshcurv demo: mean curvature H on a {args.mesh}"
     try:
-        from .render import _import_matplotlib, render_field
+        from .render import _import_matplotlib, render_curvatures
 
         _import_matplotlib()
     except MissingDependencyError:
@@ -452,12 +481,24 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
             "\nno picture: matplotlib is not installed. Get it with "
             "pip install 'meshcurv[plot]', then run: meshcurv demo"
         )
+    else:
+        render_curvatures(V, F, c, out, field="mean", title=title)
+        say(f"\nwrote {out}  (meshcurv render FILE -o picture.png does this for a file)")
+    try:
+        from .render.html import _plotly_js, render_html
+
+        _plotly_js()
+    except MissingDependencyError:
+        say(
+            "no interactive view: plotly is not installed. Get it with "
+            "pip install 'meshcurv[html]', then run: meshcurv demo"
+        )
         return 0
-    out = Path(args.output)
-    render_field(
-        V, F, c.mean, out, field="mean", title=f"meshcurv demo: mean curvature H on a {args.mesh}"
+    render_html(V, F, c, html_out, field="mean", title=f"meshcurv demo: a {args.mesh}")
+    say(
+        f"wrote {html_out}  (open it in a web browser: rotate, hover, choose the field; "
+        "meshcurv render FILE -o view.html does this for a file)"
     )
-    say(f"\nwrote {out}  (meshcurv render FILE -o picture.png --field mean does this for a file)")
     return 0
 
 
@@ -529,39 +570,65 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_info)
 
     p = sub.add_parser(
-        "render", parents=[common, mesh_opts], help="draw the mesh coloured by a field (PNG)",
-        description="Draw the mesh coloured by one field, in several views, with a colour bar "
-        "(limits from robust percentiles) and a histogram. Needs matplotlib.",
+        "render", parents=[common, mesh_opts],
+        help="draw the mesh coloured by a field (PNG, or an interactive .html view)",
+        description="Draw the mesh coloured by one field, in several depth-correct views, with a "
+        "colour bar (limits from robust percentiles of the usable vertices) and a histogram "
+        "(needs matplotlib); or, with -o NAME.html, write one self-contained interactive view "
+        "with every field, a field selector and hover (needs plotly). Boundary and flagged "
+        "vertices are drawn dark grey and left out of the limits; undefined values (shape index "
+        "on flat parts, directions at umbilics) grey.",
     )  # fmt: skip
     p.add_argument("input", metavar="IN", help="mesh file")
-    p.add_argument("-o", "--output", metavar="PNG", help="picture (default: IN_FIELD.png)")
-    p.add_argument("-f", "--field", default="mean", help="scalar field to show (default: mean)")
+    p.add_argument(
+        "-o", "--output", metavar="OUT",
+        help="picture (.png, or .html for the interactive view; default: IN_FIELD.png)",
+    )  # fmt: skip
+    p.add_argument(
+        "-f", "--field", default="mean",
+        help="field to show (default: mean): a scalar, shape_class/flags/is_boundary "
+        "(categories), or dir1/dir2 (direction ticks)",
+    )  # fmt: skip
+    p.add_argument(
+        "--up", choices=("auto", "x", "y", "z"), default="auto",
+        help="vertical axis of the mesh, which names the views (default: auto, from a flat "
+        "base; most OBJ models are y, CAD and STL z)",
+    )  # fmt: skip
     p.add_argument(
         "--views", nargs="+", default=["iso", "front", "top"],
         choices=("iso", "front", "side", "top", "back", "bottom"),
         help="one to four views (default: iso front top)",
     )  # fmt: skip
     p.add_argument(
-        "--max-faces", type=int, default=200_000,
-        help="draw a uniform random sample of this many faces above it (default: 200000)",
+        "--max-faces", type=int, default=None,
+        help="face budget: above it the mesh is decimated by vertex clustering (default: "
+        "every face for PNG, 200000 for HTML)",
     )  # fmt: skip
     p.add_argument(
         "--clip", type=float, default=2.0,
         help="percent cut at each end for the colour limits (default: 2)",
     )  # fmt: skip
-    p.add_argument("--size", type=_parse_size, default=(1500, 1000), help="WIDTHxHEIGHT pixels")
+    p.add_argument(
+        "--size", type=_parse_size, default=(1500, None),
+        help="WIDTHxHEIGHT or WIDTH pixels (default: 1500 wide, as tall as the content)",
+    )  # fmt: skip
     p.add_argument("--title", help="heading of the picture")
     p.set_defaults(func=_cmd_render)
 
     p = sub.add_parser(
         "demo", parents=[common], help="run everything on a built-in mesh (the default)",
-        description="Compute curvature on a built-in mesh, compare with the exact values and "
-        "draw a picture (if matplotlib is installed).",
+        description="Compute curvature on a built-in mesh, compare with the exact values, "
+        "draw a picture (if matplotlib is installed) and write an interactive HTML view (if "
+        "plotly is installed).",
     )  # fmt: skip
     p.add_argument("--mesh", choices=("torus", "sphere"), default="torus")
     p.add_argument(
         "-o", "--output", default="meshcurv_demo.png", metavar="PNG",
         help="picture to write (default: meshcurv_demo.png)",
+    )  # fmt: skip
+    p.add_argument(
+        "--html", metavar="HTML",
+        help="interactive view to write (default: the picture's name with .html)",
     )  # fmt: skip
     p.add_argument("--no-picture", action="store_true", help="only print the comparison")
     p.set_defaults(func=_cmd_demo)

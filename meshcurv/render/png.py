@@ -393,7 +393,7 @@ def _draw(
     cmap_mpl = None
     if style.cmap is not None:
         cmap_mpl = LinearSegmentedColormap.from_list(style.cmap.name, style.cmap.table)
-    for name, box, ex in zip(views, boxes, ext_x):
+    for name, box, ex in zip(views, boxes, ext_x, strict=True):
         image, raster = _shade_view(scene, style, name, scale, box)
         h_img, w_img = image.shape[:2]
         ax = axes(x, top + 0.5 * (views_h - h_img), w_img, h_img)

@@ -397,7 +397,10 @@ def curvature_style(curvatures: Any, name: str, *, clip: float = 2.0) -> FieldSt
         )
     flags = np.asarray(curvatures.flags)
     tol = float(curvatures.flat_tolerance) / float(curvatures.mean_edge_length)
-    tol_text = f"{tol:.3g} = {curvatures.flat_tolerance:g} / mean edge length"
+    tol_note = (
+        f"undefined where {{}} ≤ {tol:.3g}: the flat tolerance of shape_class "
+        f"({curvatures.flat_tolerance:g} / mean edge length)"
+    )
     if name in _CATEGORICAL_FIELDS:
         if name == "shape_class":
             cats = dict(SHAPE_CLASS_NAMES)
@@ -413,15 +416,18 @@ def curvature_style(curvatures: Any, name: str, *, clip: float = 2.0) -> FieldSt
     exc_reason = exc_reason.replace("|", ", ")
     undefined = None
     und_reason = "no value (NaN)"
+    extra_note = ""
     kwargs: dict[str, Any] = {}
     if name == "shape_index":
         undefined = np.asarray(curvatures.curvedness) <= tol
-        und_reason = f"undefined: curvedness ≤ {tol_text}"
+        und_reason = f"undefined: curvedness ≤ {tol:.3g}"
+        extra_note = tol_note.format("the curvedness")
         kwargs["limits"] = (-1.0, 1.0)
     if name in DIRECTION_FIELDS:
         k1, k2 = np.asarray(curvatures.k1), np.asarray(curvatures.k2)
         undefined = np.abs(k1 - k2) <= tol
-        und_reason = f"undefined: |k1 - k2| ≤ {tol_text} (umbilic)"
+        und_reason = f"undefined: |k1 - k2| ≤ {tol:.3g} (umbilic)"
+        extra_note = tol_note.format("|k1 - k2|")
         kwargs["directions"] = fields[name]
         values = np.asarray(getattr(curvatures, DIRECTION_FIELDS[name]), dtype=np.float64)
         kwargs["signed"] = True
@@ -431,6 +437,6 @@ def curvature_style(curvatures: Any, name: str, *, clip: float = 2.0) -> FieldSt
         name, values, clip=clip, undefined=undefined, undefined_reason=und_reason,
         excluded=excluded, excluded_reason=exc_reason, **kwargs,
     )  # fmt: skip
-    if name in DIRECTION_FIELDS:
-        style.label = FIELD_LABELS[name]
+    if extra_note and np.any(style.status == UNDEFINED):
+        style.notes.append(extra_note + "; drawn grey, left out of the limits and the histogram")
     return style

@@ -5,10 +5,11 @@ Up axis
     the convention of most scanners), ``"y"`` (most OBJ models: Blender, Maya and OpenGL export
     Y-up) or ``"x"``. ``"auto"`` looks for a flat base: the area of faces that face ``-axis``
     (normal within 5 degrees) and lie within 0.5 % of the extent of the lowest point along that
-    axis. An object modelled standing up rests on such a base (the cut bottom of a scan, the foot
-    of a part). The axis with the largest base wins if its base is at least 1.5 times the next one
-    and at least 1 % of the surface area; otherwise (no base, or a box whose faces tie) z is kept.
-    The picture states the axis and why.
+    axis, and that fill at least a quarter of their bounding rectangle (a disc or a plate, not
+    the thin lowest ring of a torus). An object modelled standing up rests on such a base (the
+    cut bottom of a scan, the foot of a part). The axis with the largest base wins if its base is
+    at least 1.5 times the next one and at least 1 % of the surface area; otherwise (no base, or
+    a box whose faces tie) z is kept. The picture states the axis and why.
 
 Depth
     Each view is drawn by z-buffer scan conversion (:func:`rasterize`): every pixel shows the
@@ -19,11 +20,11 @@ Depth
     outside.
 
 Face budget
-    Above a number of faces, the mesh is *decimated by vertex clustering* (:func:`cluster_decimate`):
-    vertices are grouped in a uniform grid, each group is replaced by its member nearest to the
-    group's mean (an original vertex, whose id and values are shown), faces are renumbered and the
-    ones that collapse are dropped. Unlike a face sample this leaves no holes; values of the
-    vertices that were not kept are not drawn.
+    Above a number of faces, the mesh is *decimated by vertex clustering*
+    (:func:`cluster_decimate`): vertices are grouped in a uniform grid, each group is replaced by
+    its member nearest to the group's mean (an original vertex, whose id and values are shown),
+    faces are renumbered and the ones that collapse are dropped. Unlike a face sample this leaves
+    no holes; values of the vertices that were not kept are not drawn.
 """
 
 from __future__ import annotations
@@ -111,7 +112,15 @@ def choose_up(V: np.ndarray, F: np.ndarray, up: str = "auto") -> tuple[str, str]
     for a in range(3):
         faces_down = normals[:, a] <= -cos5
         near_min = centroids[:, a] <= lo[a] + 0.005 * extent
-        base[a] = areas[faces_down & near_min].sum() / total
+        sel = faces_down & near_min
+        if not sel.any():
+            continue
+        other = [c for c in range(3) if c != a]
+        pts = V[F[sel]].reshape(-1, 3)[:, other]
+        box = float(np.prod(pts.max(axis=0) - pts.min(axis=0)))
+        area = float(areas[sel].sum())
+        if box > 0 and area >= 0.25 * box:
+            base[a] = area / total
     order = np.argsort(-base)
     best, second = order[0], order[1]
     name = "xyz"[best]
