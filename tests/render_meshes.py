@@ -49,13 +49,17 @@ def cad_box(length=2.0, width=1.0, height=0.5, fine=24):
     return V, F, V[:, 2] == height, V[:, 2] == 0.0
 
 
-def open_sheet(n=24):
-    """A wavy open square sheet z = 0.2 sin(2x) cos(2y) over [-1, 1]^2, normals up."""
+def open_sheet(n=24, height=None):
+    """An open square sheet z = height(x, y) over [-1, 1]^2, normals up (default: a wavy
+    z = 0.2 sin(2x) cos(2y))."""
+    if height is None:
+
+        def height(x, y):
+            return 0.2 * np.sin(2 * x) * np.cos(2 * y)
+
     t = np.linspace(-1.0, 1.0, n + 1)
     gx, gy = np.meshgrid(t, t, indexing="ij")
-    V = np.column_stack(
-        [gx.ravel(), gy.ravel(), 0.2 * np.sin(2 * gx.ravel()) * np.cos(2 * gy.ravel())]
-    )
+    V = np.column_stack([gx.ravel(), gy.ravel(), height(gx.ravel(), gy.ravel())])
     F = []
     for i in range(n):
         for j in range(n):

@@ -327,8 +327,10 @@ def test_subprocess_no_arguments_runs_the_demo(tmp_path):
 def test_demo_without_matplotlib_or_meshio_says_how_to_get_a_picture(tmp_path, monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     monkeypatch.setitem(sys.modules, "meshio", None)
+    monkeypatch.setitem(sys.modules, "plotly", None)
     monkeypatch.chdir(tmp_path)
     assert main(["demo", "--mesh", "sphere"]) == 0
     out = capsys.readouterr().out
     assert "no picture" in out and "pip install 'meshcurv[plot]'" in out
+    assert "pip install 'meshcurv[html]'" in out
     assert list(tmp_path.iterdir()) == []

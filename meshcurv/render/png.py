@@ -327,10 +327,20 @@ def render_field(
                  size=size, dpi=dpi)  # fmt: skip
 
 
-def _draw(
-    V, F, style, path, *, title=None, views=("iso", "front", "top"), up="auto",
+def _draw(V, F, style, path, *, dpi=100, **kwargs) -> Path:
+    fig = _figure(V, F, style, dpi=dpi, **kwargs)
+    path = Path(path)
+    suffix = path.suffix.lstrip(".").lower() or "png"
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=suffix, dpi=dpi)
+    return path
+
+
+def _figure(
+    V, F, style, *, title=None, views=("iso", "front", "top"), up="auto",
     max_faces=None, size=(1500, None), dpi=100,
-) -> Path:  # fmt: skip
+):  # fmt: skip
+    """Lay out the picture; return the matplotlib figure (not saved)."""
     views = _check_views(views)
     if max_faces is not None and int(max_faces) < 1:
         raise ValueError(f"max_faces must be at least 1; got {max_faces}")
@@ -397,6 +407,7 @@ def _draw(
         image, raster = _shade_view(scene, style, name, scale, box)
         h_img, w_img = image.shape[:2]
         ax = axes(x, top + 0.5 * (views_h - h_img), w_img, h_img)
+        ax.set_gid(f"view:{name}")
         ax.imshow(image, extent=(0, w_img, h_img, 0), interpolation="nearest")
         ax.set_xlim(0, w_img)
         ax.set_ylim(h_img, 0)
@@ -421,12 +432,14 @@ def _draw(
             for _code, n, c, count in style.categories
         ] + handles
         lax = axes(margin, top, width - 2 * margin, legend_h - 0.6 * line)
+        lax.set_gid("legend")
         lax.set_axis_off()
         lax.legend(handles=handles, loc="center", ncol=min(len(handles), 5), frameon=False,
                    fontsize=small, title=style.label, title_fontsize=small)  # fmt: skip
     else:
         bar_w = 0.58 * width if handles else width - 2 * margin
         cax = axes(margin, top + 0.3 * line, bar_w, 0.9 * line)
+        cax.set_gid("colourbar")
         from matplotlib.cm import ScalarMappable
 
         norm = Normalize(style.lo, style.hi)
@@ -443,12 +456,14 @@ def _draw(
         if handles:
             lax = axes(margin + bar_w + 0.02 * width, top, width - bar_w - 0.02 * width - margin,
                        legend_h - 0.6 * line)  # fmt: skip
+            lax.set_gid("legend")
             lax.set_axis_off()
             lax.legend(handles=handles, loc="center left", frameon=False, fontsize=small)
 
     # ---- histogram --------------------------------------------------------------------------
     top = title_h + view_title_h + views_h + legend_h + 1.3 * line
     hax = axes(0.07 * width, top, 0.9 * width, hist_h - 3.0 * line)
+    hax.set_gid("histogram")
     _histogram(hax, style, cmap_mpl, small)
 
     # ---- notes ------------------------------------------------------------------------------
@@ -457,12 +472,7 @@ def _draw(
         wrapped.extend(textwrap.wrap(t, int(width / (small * 0.62))))
     fig.text(0.01, 0.3 * line / height, "\n".join(wrapped), fontsize=small, color="0.25",
              va="bottom", ha="left", linespacing=1.3)  # fmt: skip
-
-    path = Path(path)
-    suffix = path.suffix.lstrip(".").lower() or "png"
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=suffix, dpi=dpi)
-    return path
+    return fig
 
 
 FIELD_BAR = {"dir1": "k1 (tick colour)", "dir2": "k2 (tick colour)"}

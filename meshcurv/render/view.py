@@ -252,9 +252,10 @@ def _cluster(V, F, lo, cell):
     _, unique_rows = np.unique(np.sort(G, axis=1), axis=0, return_index=True)
     G = G[np.sort(unique_rows)]
     kept = np.unique(G)
+    order = np.argsort(rep[kept])  # kept vertices in the order of the input
     remap = np.full(k, -1, dtype=np.int64)
-    remap[kept] = np.arange(kept.size)
-    return rep[kept], remap[G]
+    remap[kept[order]] = np.arange(kept.size)
+    return rep[kept[order]], remap[G]
 
 
 @kernel
