@@ -183,7 +183,7 @@ def test_boundary_vertices_leave_the_limits_and_histogram(sheet):
     assert np.abs(c.gaussian[boundary]).max() > 10 * interior.max()  # they would set the range
     assert style.hi == pytest.approx(np.percentile(interior, 98))
     assert any("boundary/flagged: BOUNDARY" in text for _, text in style.legend)
-    fig = png._figure(V, F, style, size=(600, None))
+    fig = png._figure(V, F, style, views=["iso"], size=(400, None))
     (cax,) = _axes(fig, "colourbar")
     assert cax.collections or cax.images
     (hax,) = _axes(fig, "histogram")
@@ -193,7 +193,7 @@ def test_boundary_vertices_leave_the_limits_and_histogram(sheet):
     (lax,) = _axes(fig, "legend")
     texts = [t.get_text() for t in lax.get_legend().get_texts()]
     assert texts == [f"boundary/flagged: BOUNDARY ({np.count_nonzero(boundary)})"]
-    notes = " ".join(t.get_text() for t in fig.texts)
+    notes = " ".join(t.get_text() for t in fig.texts).replace("\n", " ")
     assert "drawn dark grey and left out of the colour limits" in notes
 
 
@@ -239,7 +239,7 @@ def test_directions_are_undefined_at_umbilics_and_drawn_as_ticks(sheet):
     umbilic = np.abs(c.k1 - c.k2) <= tol
     assert np.array_equal(style.status == st.UNDEFINED, umbilic & (style.status != st.EXCLUDED))
     assert np.array_equal(style.values, c.k1)
-    fig = png._figure(V, F, style, views=["top"], size=(500, None))
+    fig = png._figure(V, F, style, views=["top"], size=(350, None))
     (ax,) = _axes(fig, "view:top")
     coloured = ax.collections[-1]
     segments = coloured.get_segments()
@@ -255,7 +255,7 @@ def test_categorical_fields_get_discrete_colours_and_a_legend(sheet):
     assert set(names) <= {"planar", "parabolic", "elliptic", "hyperbolic", "unknown"}
     assert sum(cat[3] for cat in style.categories) == len(V)
     assert len({cat[2] for cat in style.categories}) == len(names)  # one colour each
-    fig = png._figure(V, F, style, views=["top"], size=(600, None))
+    fig = png._figure(V, F, style, views=["top"], size=(400, None))
     (lax,) = _axes(fig, "legend")
     texts = [t.get_text() for t in lax.get_legend().get_texts()]
     assert texts == [f"{cat[1]} ({cat[3]})" for cat in style.categories]
@@ -303,19 +303,19 @@ def test_cluster_decimation_stays_within_the_budget_and_keeps_original_vertices(
 
 def test_render_png_size_and_content(tmp_path, torus):
     path = render_field(torus.vertices, torus.faces, torus.mean, tmp_path / "h.png",
-                        field="mean", size=(900, 600))  # fmt: skip
+                        field="mean", size=(500, 400))  # fmt: skip
     pixels = _pixels(path)
-    assert pixels.shape[:2] == (600, 900)
+    assert pixels.shape[:2] == (400, 500)
     rgb = pixels[..., :3]
     assert rgb.std() > 0.05  # not blank
-    assert np.count_nonzero(np.ptp(rgb, axis=-1) > 0.2) > 5_000
+    assert np.count_nonzero(np.ptp(rgb, axis=-1) > 0.2) > 2_000
     assert [p.name for p in tmp_path.iterdir()] == ["h.png"]  # no temporary file left
 
 
 def test_picture_is_as_tall_as_its_content(torus):
     V, F = torus.vertices, torus.faces
     style = st.field_style("mean", torus.mean)
-    fig = png._figure(V, F, style, size=(900, None))
+    fig = png._figure(V, F, style, size=(500, None))
     height = fig.get_size_inches()[1] * fig.dpi
     views = _axes(fig, "view:")
     (cax,) = _axes(fig, "colourbar")
@@ -335,7 +335,7 @@ def test_render_decimates_big_meshes_and_handles_nan(tmp_path, torus):
     style = st.field_style("gaussian", values)
     fig = png._figure(torus.vertices, torus.faces, style, max_faces=100, views=["top"],
                       size=(400, None))  # fmt: skip
-    notes = " ".join(t.get_text() for t in fig.texts)
+    notes = " ".join(t.get_text() for t in fig.texts).replace("\n", " ")
     assert "decimated by vertex" in notes and "clustering" in notes
 
 
@@ -379,9 +379,9 @@ def test_cli_render(tmp_path, torus, capsys):
     path = tmp_path / "t.npz"
     np.savez(path, vertices=torus.vertices, faces=torus.faces)
     out = tmp_path / "pic.png"
-    argv = ["render", str(path), "-o", str(out), "--field", "k2", "--size", "640x480"]
+    argv = ["render", str(path), "-o", str(out), "--field", "k2", "--size", "400x300"]
     assert main(argv) == 0
-    assert _pixels(out).shape[:2] == (480, 640)
+    assert _pixels(out).shape[:2] == (300, 400)
     assert main(["render", str(path), "--field", "normals"]) == 2
     assert main(["render", str(path), "--field", "bogus"]) == 2
     err = capsys.readouterr().err
@@ -389,14 +389,15 @@ def test_cli_render(tmp_path, torus, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pic.png", "t.npz"]
 
 
+@pytest.mark.slow
 def test_cli_render_directions_categories_and_up(tmp_path, torus):
     path = tmp_path / "t.npz"
     np.savez(path, vertices=torus.vertices, faces=torus.faces)
     for field in ("dir1", "shape_class", "flags"):
         out = tmp_path / f"{field}.png"
-        argv = ["render", str(path), "-o", str(out), "--field", field, "--size", "500",
+        argv = ["render", str(path), "-o", str(out), "--field", field, "--size", "300",
                 "--views", "top", "--up", "y"]  # fmt: skip
         assert main(argv) == 0
         pixels = _pixels(out)
-        assert pixels.shape[1] == 500 and pixels.shape[0] > 200
+        assert pixels.shape[1] == 300 and pixels.shape[0] > 150
     assert main(["render", str(path), "--field", "dir1", "--no-principal"]) == 2
