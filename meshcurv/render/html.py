@@ -16,6 +16,7 @@ its own id and values. The page says so.
 from __future__ import annotations
 
 import base64
+import dataclasses
 import html as _html
 import json
 import os
@@ -79,11 +80,12 @@ def _ticks(V: np.ndarray, style, faces: np.ndarray) -> dict | None:
 def _field_payload(style, keep: np.ndarray, V: np.ndarray, faces: np.ndarray) -> dict:
     sub_values = style.values[keep]
     sub_status = style.status[keep]
-    sub = _style.FieldStyle(
-        style.name, style.label, style.kind, sub_values, sub_status, style.cmap, style.lo,
-        style.hi, style.limit_text, style.categories, style.legend, style.notes,
-        None if style.directions is None else style.directions[keep],
-    )  # fmt: skip
+    sub = dataclasses.replace(
+        style,
+        values=sub_values,
+        status=sub_status,
+        directions=None if style.directions is None else style.directions[keep],
+    )
     rgb = np.round(255 * np.clip(sub.vertex_rgb(), 0, 1)).astype(np.uint8)
     out: dict[str, Any] = {
         "name": style.name,

@@ -446,7 +446,8 @@ def _figure(
         usable = style.usable_values()
         usable = usable[np.isfinite(usable)]
         bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap_mpl), cax=cax,
-                           orientation="horizontal", extend="both")  # fmt: skip
+                           orientation="horizontal",
+                           extend="neither" if style.bounded else "both")  # fmt: skip
         n_low = int(np.count_nonzero(usable < style.lo))
         n_high = int(np.count_nonzero(usable > style.hi))
         bar_label = FIELD_BAR.get(style.name, style.label)
@@ -501,7 +502,7 @@ def _histogram(hax, style, cmap_mpl, small: float) -> None:
         fin = fin[np.isfinite(fin)]
         if fin.size:
             lo, hi = style.lo, style.hi
-            span = hi - lo
+            span = 0.0 if style.bounded else hi - lo
             edges = np.linspace(lo - 0.25 * span, hi + 0.25 * span, 81)
             counts, _ = np.histogram(np.clip(fin, edges[0], edges[-1]), bins=edges)
             mids = 0.5 * (edges[:-1] + edges[1:])
@@ -512,9 +513,10 @@ def _histogram(hax, style, cmap_mpl, small: float) -> None:
             if style.signed:
                 hax.axvline(0.0, color="0.1", lw=0.8)
             q = np.percentile(fin, [0, 50, 100])
+            beyond = "" if style.bounded else " (end bins hold all beyond)"
             hax.set_title(
-                f"{fin.size} usable values: min {q[0]:.3g}, median {q[1]:.3g}, max {q[2]:.3g} "
-                f"(end bins hold all beyond){tail}",
+                f"{fin.size} usable values: min {q[0]:.3g}, median {q[1]:.3g}, max {q[2]:.3g}"
+                f"{beyond}{tail}",
                 fontsize=small,
             )
         else:

@@ -195,6 +195,7 @@ class FieldStyle:
     legend: list = field(default_factory=list)
     notes: list = field(default_factory=list)
     directions: np.ndarray | None = None
+    bounded: bool = False  # the limits are the field's whole range (no values beyond)
 
     @property
     def signed(self) -> bool:
@@ -344,7 +345,7 @@ def field_style(
     dirs = None if directions is None else np.asarray(directions, dtype=np.float64)
     style = FieldStyle(
         name, label, kind, values, status, DIVERGING if signed else SEQUENTIAL, lo, hi,
-        limit_text, legend=legend, notes=notes, directions=dirs,
+        limit_text, legend=legend, notes=notes, directions=dirs, bounded=limits is not None,
     )  # fmt: skip
     return style
 
