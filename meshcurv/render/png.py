@@ -26,12 +26,19 @@ import numpy as np
 from .._validate import check_mesh
 from ..io import MissingDependencyError, atomic_path
 from . import style as _style
-from .view import VIEWS, camera, choose_up, closed_outward, cluster_decimate, rasterize
+from .view import (
+    VIEWS,
+    camera,
+    choose_up,
+    closed_outward,
+    cluster_decimate,
+    rasterize,
+    shade_pixels,
+)
 
 __all__ = ["render_curvatures", "render_field"]
 
 _SUPERSAMPLE = 2
-_BACKGROUND = np.array([1.0, 1.0, 1.0])
 
 
 def _import_matplotlib():
@@ -73,6 +80,8 @@ class _Scene:
         self.values = style.values[keep]
         self.status = style.status[keep]
         self.directions = None if style.directions is None else style.directions[keep]
+        if style.kind != "continuous":  # categories and the surface under ticks: fixed colours
+            self.vertex_rgb = style.vertex_rgb()[keep]
         n = np.cross(
             self.V[faces[:, 1]] - self.V[faces[:, 0]], self.V[faces[:, 2]] - self.V[faces[:, 0]]
         )
@@ -117,40 +126,21 @@ def _shade_view(scene: _Scene, style, view: str, scale: float, box):
     bary = np.zeros((h * ss, w * ss, 2))
     rasterize(px, py, Z, scene.F, draw, zbuf, fid, bary)
 
-    rgb = np.tile(_BACKGROUND, (h * ss, w * ss, 1))
-    hit = fid >= 0
-    f = fid[hit]
-    corners = scene.F[f]  # (k, 3)
-    b = np.stack([bary[hit, 0], bary[hit, 1], 1.0 - bary[hit, 0] - bary[hit, 1]], axis=1)
-    nearest = corners[np.arange(len(f)), np.argmax(b, axis=1)]
-    status = scene.status[nearest]
-    if style.kind == "continuous":
-        usable = scene.status[corners] == _style.VALUE
-        wts = np.where(usable, b, 0.0)
-        vals = np.where(usable, scene.values[corners], 0.0)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            v = (wts * vals).sum(axis=1) / wts.sum(axis=1)
-        colour = style.value_rgb(np.nan_to_num(v))
-    elif style.kind == "categorical":
-        colour = style.value_rgb(scene.values[nearest])
-    else:
-        colour = np.tile(np.array([0.93, 0.93, 0.91]), (len(f), 1))
-    colour[status == _style.UNDEFINED] = _style.UNDEFINED_RGB
-    colour[status == _style.EXCLUDED] = _style.EXCLUDED_RGB
     light = toward + 0.4 * up - 0.3 * right
     light /= np.linalg.norm(light)
-    shade = 0.55 + 0.45 * np.abs(scene.normals[f] @ light)
-    colour = colour * shade[:, None]
-    back = facing[f] < 0
-    if back.any():
-        jj, ii = np.nonzero(hit)
-        stripe = ((ii + jj) // (3 * ss)) % 2 == 0
-        colour[back & stripe] *= 0.55
-    rgb[hit] = colour
-    alpha = hit.astype(np.float64)
-    # average ss x ss blocks: antialiased edges
-    rgb = rgb.reshape(h, ss, w, ss, 3).mean(axis=(1, 3))
-    alpha = alpha.reshape(h, ss, w, ss).mean(axis=(1, 3))
+    face_shade = 0.55 + 0.45 * np.abs(scene.normals @ light)
+    if style.kind == "continuous":
+        table, vertex_rgb = style.cmap.table, np.zeros((1, 3))
+    else:
+        table, vertex_rgb = np.zeros((2, 3)), scene.vertex_rgb
+    status_rgb = np.array([[0.0, 0.0, 0.0], _style.UNDEFINED_RGB, _style.EXCLUDED_RGB])
+    rgb = np.zeros((h, w, 3))
+    alpha = np.zeros((h, w))
+    shade_pixels(
+        fid, bary, scene.F, scene.values, scene.status, vertex_rgb, style.kind == "continuous",
+        float(style.lo), float(style.hi), table, status_rgb, face_shade, facing < 0, 3 * ss, ss,
+        rgb, alpha,
+    )  # fmt: skip
     image = np.concatenate([rgb, alpha[..., None]], axis=2)
     return image, (px / ss, py / ss, Z, zbuf, scale, right, up)
 

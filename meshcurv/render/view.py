@@ -318,3 +318,93 @@ def rasterize(px, py, depth, faces, draw, zbuf, face_id, bary):  # pragma: no co
                     face_id[j, i] = f
                     bary[j, i, 0] = w0
                     bary[j, i, 1] = w1
+
+
+@kernel
+def shade_pixels(
+    fid, bary, faces, values, status, vertex_rgb, interpolate, lo, hi, table, status_rgb,
+    face_shade, face_back, stripe, ss, rgb, alpha,
+):  # pragma: no cover - njit  # fmt: skip
+    """Colour the pixels of a z-buffer and average ``ss x ss`` blocks into the output image.
+
+    A sample inside face ``f`` with barycentric weights ``w`` takes, when ``interpolate``, the
+    field interpolated over the corners whose ``status`` is 0 (usable), ``sum w_i v_i / sum w_i``,
+    mapped through the evenly spaced colour ``table`` between ``lo`` and ``hi``; otherwise the
+    ``vertex_rgb`` of its nearest corner. If the nearest corner has status 1 or 2 (undefined,
+    excluded) the sample takes ``status_rgb[status]``. The colour is multiplied by the face's
+    light ``face_shade[f]``, and by 0.55 on stripes of width ``stripe`` where ``face_back[f]``
+    (the back side is seen). Empty samples are white with alpha 0.
+
+    Parameters
+    ----------
+    fid : (H, W) int64
+    bary : (H, W, 2) float64
+    faces : (m, 3) int64
+    values : (n,) float64
+    status : (n,) int8
+    vertex_rgb : (n, 3) float64
+    interpolate : bool
+    lo, hi : float
+    table : (k, 3) float64
+    status_rgb : (3, 3) float64
+    face_shade : (m,) float64
+    face_back : (m,) bool
+    stripe, ss : int
+    rgb : (H // ss, W // ss, 3) float64
+        Output, zero-filled by the caller.
+    alpha : (H // ss, W // ss) float64
+        Output coverage, zero-filled by the caller.
+    """
+    H, W = fid.shape
+    k = table.shape[0]
+    inv = 1.0 / (ss * ss)
+    for j in range(H):
+        for i in range(W):
+            f = fid[j, i]
+            oj, oi = j // ss, i // ss
+            if f < 0:
+                for c in range(3):
+                    rgb[oj, oi, c] += inv
+                continue
+            w0 = bary[j, i, 0]
+            w1 = bary[j, i, 1]
+            w2 = 1.0 - w0 - w1
+            a, b, cc = faces[f, 0], faces[f, 1], faces[f, 2]
+            near = a
+            if w1 > w0 and w1 >= w2:
+                near = b
+            elif w2 > w0 and w2 > w1:
+                near = cc
+            s = status[near]
+            r = g = bl = 0.0
+            if s != 0:
+                r, g, bl = status_rgb[s, 0], status_rgb[s, 1], status_rgb[s, 2]
+            elif interpolate:
+                num = 0.0
+                den = 0.0
+                if status[a] == 0:
+                    num += w0 * values[a]
+                    den += w0
+                if status[b] == 0:
+                    num += w1 * values[b]
+                    den += w1
+                if status[cc] == 0:
+                    num += w2 * values[cc]
+                    den += w2
+                v = num / den if den > 0 else values[near]
+                t = (v - lo) / (hi - lo)
+                t = min(max(t, 0.0), 1.0) * (k - 1)
+                q = min(int(t), k - 2)
+                u = t - q
+                r = (1.0 - u) * table[q, 0] + u * table[q + 1, 0]
+                g = (1.0 - u) * table[q, 1] + u * table[q + 1, 1]
+                bl = (1.0 - u) * table[q, 2] + u * table[q + 1, 2]
+            else:
+                r, g, bl = vertex_rgb[near, 0], vertex_rgb[near, 1], vertex_rgb[near, 2]
+            light = face_shade[f]
+            if face_back[f] and ((i + j) // stripe) % 2 == 0:
+                light *= 0.55
+            rgb[oj, oi, 0] += inv * light * r
+            rgb[oj, oi, 1] += inv * light * g
+            rgb[oj, oi, 2] += inv * light * bl
+            alpha[oj, oi] += inv
