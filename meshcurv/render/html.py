@@ -206,19 +206,17 @@ def render_html(
         f"{_html.escape(s.label)}</option>"
         for i, s in enumerate(styles)
     )
-    page = (
-        _PAGE.replace("@TITLE@", _html.escape(data["title"]))
-        .replace("@OPTIONS@", options)
-        .replace("@DATA@", payload)
-        .replace("@VIEWER@", _VIEWER_JS)
-    )
-    head, tail = page.split("@PLOTLY@")
+    head, rest = _PAGE.split("@PLOTLY@")
+    middle, tail = rest.split("@DATA@")
+    title_html = _html.escape(data["title"])
+    head = head.replace("@TITLE@", title_html)
+    middle = middle.replace("@TITLE@", title_html).replace("@OPTIONS@", options)
+    tail = tail.replace("@VIEWER@", _VIEWER_JS)
     path = Path(path)
     with atomic_path(path) as tmp:
         with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write(head)
-            fh.write(plotly_js)
-            fh.write(tail)
+            for part in (head, plotly_js, middle, payload, tail):
+                fh.write(part)
     return path
 
 

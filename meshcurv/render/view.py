@@ -213,7 +213,7 @@ def cluster_decimate(
     """
     F = np.asarray(F, dtype=np.int64)
     if F.shape[0] <= max_faces:
-        used = np.unique(F)
+        used = _used_vertices(F, V.shape[0])
         remap = np.full(V.shape[0], -1, dtype=np.int64)
         remap[used] = np.arange(used.size)
         return used, remap[F], 0.0
@@ -229,11 +229,15 @@ def cluster_decimate(
     return keep, faces, cell
 
 
+def _used_vertices(F: np.ndarray, n: int) -> np.ndarray:
+    return np.flatnonzero(np.bincount(F.reshape(-1), minlength=n))
+
+
 def _cluster(V, F, lo, cell):
     ijk = np.floor((V - lo) / cell).astype(np.int64)
     dims = ijk.max(axis=0) + 1
     key = (ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2]
-    used = np.unique(F)
+    used = _used_vertices(F, V.shape[0])
     _, cluster = np.unique(key[used], return_inverse=True)
     cluster = cluster.reshape(-1)
     k = int(cluster.max()) + 1
@@ -249,9 +253,13 @@ def _cluster(V, F, lo, cell):
     G = vertex_cluster[F]
     ok = (G[:, 0] != G[:, 1]) & (G[:, 1] != G[:, 2]) & (G[:, 0] != G[:, 2])
     G = G[ok]
-    _, unique_rows = np.unique(np.sort(G, axis=1), axis=0, return_index=True)
+    S = np.sort(G, axis=1)
+    if k < 2**21:  # one int64 key per face: a 1-D unique instead of a row-wise one
+        _, unique_rows = np.unique((S[:, 0] * k + S[:, 1]) * k + S[:, 2], return_index=True)
+    else:
+        _, unique_rows = np.unique(S, axis=0, return_index=True)
     G = G[np.sort(unique_rows)]
-    kept = np.unique(G)
+    kept = _used_vertices(G, k)
     order = np.argsort(rep[kept])  # kept vertices in the order of the input
     remap = np.full(k, -1, dtype=np.int64)
     remap[kept[order]] = np.arange(kept.size)
