@@ -401,3 +401,15 @@ def test_cli_render_directions_categories_and_up(tmp_path, torus):
         pixels = _pixels(out)
         assert pixels.shape[1] == 300 and pixels.shape[0] > 150
     assert main(["render", str(path), "--field", "dir1", "--no-principal"]) == 2
+
+
+@pytest.mark.slow
+def test_picture_defaults_are_pinned(tmp_path, torus):
+    V, F = torus.vertices, torus.faces
+    a = render_field(V, F, torus.mean, tmp_path / "a.png", field="mean")
+    b = render_field(V, F, torus.mean, tmp_path / "b.png", field="mean", title=None,
+                     views=("iso", "front", "top"), up="auto", max_faces=None, clip=2.0,
+                     signed=None, undefined=None, excluded=None, categories=None,
+                     size=(1500, None), dpi=100)  # fmt: skip
+    assert a.read_bytes() == b.read_bytes()
+    assert _pixels(a).shape[1] == 1500

@@ -159,3 +159,11 @@ def test_html_view_draws_the_mesh_in_a_headless_browser(tmp_path, torus):
     blue = (plot[..., 2] > plot[..., 0] + 0.15) & coloured
     red = (plot[..., 0] > plot[..., 2] + 0.15) & coloured
     assert blue.sum() > 500 and red.sum() > 500  # K < 0 inside, K > 0 outside the torus
+
+
+def test_html_defaults_are_pinned(tmp_path, torus):
+    V, F, c = torus
+    a = render_html(V, F, c, tmp_path / "a.html")
+    b = render_html(V, F, c, tmp_path / "b.html", field="mean", fields=None, title=None,
+                    up="auto", max_faces=200_000, clip=2.0)  # fmt: skip
+    assert a.read_bytes() == b.read_bytes()
