@@ -392,13 +392,14 @@ def _cmd_render(args, reporter: _Reporter) -> int:
     V, F = _read(path, reporter, weld_stl=not args.no_weld_stl)
     c = _compute(V, F, args)
     _field_values(c, args.field)
+    up_fallback = "y" if path.suffix.lower() == ".obj" else "z"  # the usual axis of the format
     if html:
         from .render import render_html
 
         max_faces = DEFAULT_HTML_FACES if args.max_faces is None else args.max_faces
         title = args.title or f"{path.name} ({V.shape[0]:,} vertices, {F.shape[0]:,} faces)"
         render_html(V, F, c, out, field=args.field, title=title, up=args.up,
-                    max_faces=max_faces, clip=args.clip)  # fmt: skip
+                    up_fallback=up_fallback, max_faces=max_faces, clip=args.clip)  # fmt: skip
         reporter.say(f"wrote {out}  (open it in a web browser; it needs no network)")
         return 0
     from .render import render_curvatures
@@ -413,6 +414,7 @@ def _cmd_render(args, reporter: _Reporter) -> int:
         title=title,
         views=args.views,
         up=args.up,
+        up_fallback=up_fallback,
         max_faces=args.max_faces,
         clip=args.clip,
         size=args.size,
@@ -591,8 +593,8 @@ def _parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     p.add_argument(
         "--up", choices=("auto", "x", "y", "z"), default="auto",
-        help="vertical axis of the mesh, which names the views (default: auto, from a flat "
-        "base; most OBJ models are y, CAD and STL z)",
+        help="vertical axis of the mesh, which names the views (default: auto: the axis of a "
+        "flat base if there is one, else y for .obj files, z for others)",
     )  # fmt: skip
     p.add_argument(
         "--views", nargs="+", default=["iso", "front", "top"],

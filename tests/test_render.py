@@ -139,6 +139,11 @@ def test_up_axis_auto_finds_a_flat_base_and_keeps_z_otherwise(torus):
     box_v, box_f, _, _ = cad_box(length=1.0, width=1.0, height=1.0, fine=2)
     assert choose_up(box_v, box_f) == ("z", "auto: flat bases tie, z kept")
     assert choose_up(V, F, "x") == ("x", "given")
+    assert choose_up(torus.vertices, torus.faces, fallback="y") == (
+        "y",
+        "auto: no flat base, y kept",
+    )
+    assert choose_up(V, F, fallback="x")[0] == "y"  # a base decides over the fallback
     with pytest.raises(ValueError, match="up must be one of auto, x, y, z"):
         choose_up(V, F, "w")
 
@@ -413,3 +418,18 @@ def test_picture_defaults_are_pinned(tmp_path, torus):
                      size=(1500, None), dpi=100)  # fmt: skip
     assert a.read_bytes() == b.read_bytes()
     assert _pixels(a).shape[1] == 1500
+
+
+def test_cli_auto_up_falls_back_to_y_for_obj_files(tmp_path, torus, monkeypatch):
+    meshio = pytest.importorskip("meshio")
+
+    import meshcurv.render
+
+    seen = []
+    monkeypatch.setattr(meshcurv.render, "render_curvatures", lambda *a, **k: seen.append(k))
+    for suffix in (".obj", ".ply"):
+        path = tmp_path / f"t{suffix}"
+        meshio.write(path, meshio.Mesh(torus.vertices, [("triangle", torus.faces)]))
+        assert main(["render", str(path), "-o", str(tmp_path / "x.png")]) == 0
+    assert [k["up_fallback"] for k in seen] == ["y", "z"]
+    assert all(k["up"] == "auto" for k in seen)

@@ -119,6 +119,7 @@ def render_html(
     fields: list[str] | None = None,
     title: str | None = None,
     up: str = "auto",
+    up_fallback: str = "z",
     max_faces: int = DEFAULT_HTML_FACES,
     clip: float = 2.0,
 ) -> Path:
@@ -139,6 +140,8 @@ def render_html(
         Heading of the page.
     up : {"auto", "x", "y", "z"}
         The vertical axis of the view (see :mod:`meshcurv.render.view`).
+    up_fallback : {"x", "y", "z"}
+        The axis ``"auto"`` keeps when the mesh has no flat base.
     max_faces : int
         Face budget: above it the mesh is decimated by vertex clustering (stated on the page).
     clip : float
@@ -171,7 +174,7 @@ def render_html(
             f"curvatures has {styles[0].values.shape[0]} vertices but the mesh has {V.shape[0]}"
         )
     plotly_js = _plotly_js()
-    up_axis, up_reason = choose_up(V, F, up)
+    up_axis, up_reason = choose_up(V, F, up, up_fallback)
     cull, topology = closed_outward(V, F)
     keep, sub_faces, cell = cluster_decimate(V, F, int(max_faces))
     Vk = V[keep]

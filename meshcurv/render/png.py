@@ -67,8 +67,8 @@ def _check_views(views: Sequence[str]) -> list[str]:
 class _Scene:
     """The mesh as drawn: up axis, optional decimation, culling rule, face normals."""
 
-    def __init__(self, V, F, style, up: str, max_faces: int | None):
-        self.up, self.up_reason = choose_up(V, F, up)
+    def __init__(self, V, F, style, up: str, max_faces: int | None, up_fallback: str = "z"):
+        self.up, self.up_reason = choose_up(V, F, up, up_fallback)
         self.cull, self.topology = closed_outward(V, F)
         self.m_original = F.shape[0]
         budget = F.shape[0] if max_faces is None else int(max_faces)
@@ -205,7 +205,8 @@ def render_curvatures(
     clip : float
         Percent of usable values cut at each end for the colour limits.
     **kwargs
-        ``title``, ``views``, ``up``, ``max_faces``, ``size``, ``dpi`` of :func:`render_field`.
+        ``title``, ``views``, ``up``, ``up_fallback``, ``max_faces``, ``size``, ``dpi`` of
+        :func:`render_field`.
 
     Returns
     -------
@@ -236,6 +237,7 @@ def render_field(
     title: str | None = None,
     views: Sequence[str] = ("iso", "front", "top"),
     up: str = "auto",
+    up_fallback: str = "z",
     max_faces: int | None = None,
     clip: float = 2.0,
     signed: bool | None = None,
@@ -265,6 +267,8 @@ def render_field(
         One to four names from :data:`meshcurv.render.VIEWS`.
     up : {"auto", "x", "y", "z"}
         The mesh's vertical axis, which names the views (see :mod:`meshcurv.render.view`).
+    up_fallback : {"x", "y", "z"}
+        The axis ``"auto"`` keeps when the mesh has no flat base.
     max_faces : int, optional
         Face budget: above it the mesh is decimated by vertex clustering (noted on the picture).
         Default: draw every face (the z-buffer's cost is linear in the faces).
@@ -313,8 +317,8 @@ def render_field(
         undefined_reason="no value (NaN)" if undefined is None else "undefined",
         excluded_reason="excluded (not an estimate)",
     )  # fmt: skip
-    return _draw(V, F, style, path, title=title, views=views, up=up, max_faces=max_faces,
-                 size=size, dpi=dpi)  # fmt: skip
+    return _draw(V, F, style, path, title=title, views=views, up=up, up_fallback=up_fallback,
+                 max_faces=max_faces, size=size, dpi=dpi)  # fmt: skip
 
 
 def _draw(V, F, style, path, *, dpi=100, **kwargs) -> Path:
@@ -327,7 +331,7 @@ def _draw(V, F, style, path, *, dpi=100, **kwargs) -> Path:
 
 
 def _figure(
-    V, F, style, *, title=None, views=("iso", "front", "top"), up="auto",
+    V, F, style, *, title=None, views=("iso", "front", "top"), up="auto", up_fallback="z",
     max_faces=None, size=(1500, None), dpi=100,
 ):  # fmt: skip
     """Lay out the picture; return the matplotlib figure (not saved)."""
@@ -345,7 +349,7 @@ def _figure(
     from matplotlib.colors import LinearSegmentedColormap, Normalize
     from matplotlib.patches import Patch
 
-    scene = _Scene(V, F, style, up, max_faces)
+    scene = _Scene(V, F, style, up, max_faces, up_fallback)
 
     # ---- layout in pixels -------------------------------------------------------------------
     small = float(np.clip(width / 150, 7, 10))  # points

@@ -9,7 +9,8 @@ Up axis
     the thin lowest ring of a torus). An object modelled standing up rests on such a base (the
     cut bottom of a scan, the foot of a part). The axis with the largest base wins if its base is
     at least 1.5 times the next one and at least 1 % of the surface area; otherwise (no base, or
-    a box whose faces tie) z is kept. The picture states the axis and why.
+    a box whose faces tie) z is kept (y for OBJ files read by the command line). The picture
+    states the axis and why.
 
 Depth
     Each view is drawn by z-buffer scan conversion (:func:`rasterize`): every pixel shows the
@@ -74,7 +75,9 @@ def _face_normals(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return unit, 0.5 * length
 
 
-def choose_up(V: np.ndarray, F: np.ndarray, up: str = "auto") -> tuple[str, str]:
+def choose_up(
+    V: np.ndarray, F: np.ndarray, up: str = "auto", fallback: str = "z"
+) -> tuple[str, str]:
     """Return the up axis (``"x"``, ``"y"`` or ``"z"``) and a short reason for the picture.
 
     Parameters
@@ -82,6 +85,9 @@ def choose_up(V: np.ndarray, F: np.ndarray, up: str = "auto") -> tuple[str, str]
     V : (n, 3) float64
     F : (m, 3) int
     up : {"auto", "x", "y", "z"}
+    fallback : {"x", "y", "z"}
+        What ``"auto"`` keeps when no base decides (the command line passes ``"y"`` for OBJ
+        files, whose convention is Y-up).
 
     Returns
     -------
@@ -98,12 +104,12 @@ def choose_up(V: np.ndarray, F: np.ndarray, up: str = "auto") -> tuple[str, str]
     """
     if up in ("x", "y", "z"):
         return up, "given"
-    if up != "auto":
-        raise ValueError(f"up must be one of auto, x, y, z; got {up!r}")
+    if up != "auto" or fallback not in ("x", "y", "z"):
+        raise ValueError(f"up must be one of auto, x, y, z; got {up!r} (fallback {fallback!r})")
     normals, areas = _face_normals(V, F)
     total = float(areas.sum())
     if not total > 0:
-        return "z", "auto: no area, z kept"
+        return fallback, f"auto: no area, {fallback} kept"
     centroids = V[F].mean(axis=1)
     lo, hi = V.min(axis=0), V.max(axis=0)
     extent = float(np.max(hi - lo))
@@ -125,9 +131,9 @@ def choose_up(V: np.ndarray, F: np.ndarray, up: str = "auto") -> tuple[str, str]
     best, second = order[0], order[1]
     name = "xyz"[best]
     if base[best] < 0.01:
-        return "z", "auto: no flat base, z kept"
+        return fallback, f"auto: no flat base, {fallback} kept"
     if base[best] < 1.5 * base[second]:
-        return "z", "auto: flat bases tie, z kept"
+        return fallback, f"auto: flat bases tie, {fallback} kept"
     return name, f"auto: flat base facing -{name} ({100 * base[best]:.0f} % of the area)"
 
 
