@@ -39,6 +39,7 @@ _MAX_TICKS = 4000
 
 def _plotly_js() -> str:
     try:
+        import plotly  # noqa: F401
         from plotly.offline import get_plotlyjs
     except ImportError:
         raise MissingDependencyError(
