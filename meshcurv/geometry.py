@@ -21,7 +21,8 @@ Degenerate faces
 ----------------
 A face is *degenerate* when ``2A <= DEGENERATE_FACE_RTOL * (longest edge)^2`` (collinear vertices,
 a zero-length edge, a repeated vertex index). The test is relative, so scaling the mesh never
-changes it. A degenerate face gets normal 0, area 0 and cotangents 0: it contributes no area, no
+changes it. A face whose longest edge is below ``TINY_EDGE_LENGTH`` (1e-140, absolute) is
+degenerate too, with its corners taken as coincident: its squared lengths would underflow float64. A degenerate face gets normal 0, area 0 and cotangents 0: it contributes no area, no
 normal and no cotangent weight, so it cannot make its neighbours' values infinite.
 
 It does contribute its corner angles, which always add up to pi: for collinear corners these are
@@ -46,6 +47,15 @@ from ._jit import empty_bools, empty_floats, empty_vectors, kernel, parallel_ker
 #: A face is degenerate when twice its area is at most this fraction of its longest edge squared
 #: (for a sliver this is about the sine of its smallest angle).
 DEGENERATE_FACE_RTOL = 1e-12
+#: A face whose longest edge is shorter than this (absolute) length is degenerate as well, and its
+#: corners count as coincident (angles pi/3). Below it the products of coordinate differences
+#: (squared lengths, cross products) near the smallest normal float64 (~2e-308) lose their digits
+#: to underflow, so area, angles and cotangents cannot be computed; above it every non-degenerate
+#: face has twice its area above 1e-292, so no mixed area is subnormal and no K = defect / A
+#: overflows. Only a tiny feature near the origin of a normal-sized mesh can be this small
+#: (:data:`meshcurv._validate.MIN_EXTENT` rejects tiny meshes as a whole).
+TINY_EDGE_LENGTH = 1e-140
+TINY_EDGE_LENGTH_SQ = TINY_EDGE_LENGTH * TINY_EDGE_LENGTH
 
 
 @kernel
@@ -116,7 +126,8 @@ def face_geometry_kernel(V, F):
         angles[f, 1] = math.atan2(twice_area, dot1)
         angles[f, 2] = math.atan2(twice_area, dot2)
         longest_sq = max(aa, bb, dd)
-        degenerate[f] = twice_area <= DEGENERATE_FACE_RTOL * longest_sq
+        tiny = longest_sq < TINY_EDGE_LENGTH_SQ  # corners coincide to float64 precision
+        degenerate[f] = twice_area <= DEGENERATE_FACE_RTOL * longest_sq or tiny
         if degenerate[f]:  # no normal, no area, no cotangents
             for c in range(3):
                 normals[f, c] = 0.0
@@ -125,7 +136,7 @@ def face_geometry_kernel(V, F):
             zero_a = ax == 0.0 and ay == 0.0 and az == 0.0  # p0 == p1
             zero_b = bx == 0.0 and by == 0.0 and bz == 0.0  # p0 == p2
             zero_d = dx == 0.0 and dy == 0.0 and dz == 0.0  # p1 == p2
-            if zero_a and zero_b:
+            if (zero_a and zero_b) or tiny:
                 angles[f, 0] = angles[f, 1] = angles[f, 2] = math.pi / 3.0
             elif zero_a:
                 angles[f, 0] = angles[f, 1] = 0.5 * (math.pi - angles[f, 2])

@@ -6,6 +6,7 @@ class) are computed on first access from ``k1`` and ``k2``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields
 from functools import cached_property
 
@@ -75,7 +76,8 @@ class Curvatures:
         Mean edge length of the mesh (the length scale for ``shape_class``).
     flat_tolerance : float
         ``|k| * mean_edge_length`` at or below which a curvature counts as zero in
-        ``shape_class``.
+        ``shape_class``. Where the mesh has no length scale (every edge of length 0, or
+        ``mean_edge_length`` not known) only ``k = 0`` counts as zero: see :attr:`flat_curvature`.
     """
 
     gaussian: np.ndarray
@@ -129,14 +131,35 @@ class Curvatures:
         """Koenderink's curvedness ``sqrt((k1^2 + k2^2) / 2)``."""
         return _shape.curvedness(*self._principal())
 
+    @property
+    def flat_curvature(self) -> float:
+        """The curvature ``flat_tolerance / mean_edge_length`` at or below which ``|k|`` is zero.
+
+        When ``mean_edge_length`` is 0 (every edge has length 0: all vertices at one point, or
+        coordinates so large that their differences round to 0), negative or not finite, the
+        mesh has no length scale; then the tolerance is 0 and only exact zeros count as flat
+        (such vertices have NaN curvatures and class UNKNOWN anyway).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> z = np.zeros(3)
+        >>> Curvatures(*(z,) * 9, mean_edge_length=0.0).flat_curvature
+        0.0
+        """
+        length = self.mean_edge_length
+        if not (math.isfinite(length) and length > 0.0):
+            return 0.0
+        return self.flat_tolerance / length
+
     @cached_property
     def shape_class(self) -> np.ndarray:
         """``(n,)`` int8 class codes of :mod:`meshcurv.shape` (PLANAR, PARABOLIC, ELLIPTIC, ...).
 
-        A curvature counts as zero when ``|k| <= flat_tolerance / mean_edge_length``.
+        A curvature counts as zero when ``|k| <= flat_curvature`` (``flat_tolerance /
+        mean_edge_length``; 0 when the mesh has no length scale).
         """
-        tolerance = self.flat_tolerance / self.mean_edge_length
-        return _shape.shape_class(*self._principal(), tolerance)
+        return _shape.shape_class(*self._principal(), self.flat_curvature)
 
     def as_dict(self) -> dict[str, np.ndarray]:
         """Every per-vertex array that was computed, by name (derived quantities included)."""

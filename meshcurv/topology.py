@@ -30,7 +30,7 @@ import numpy as np
 
 from . import flags as _flags
 from ._jit import kernel, parallel_kernel, prange
-from .geometry import touches_degenerate_face
+from .geometry import TINY_EDGE_LENGTH_SQ, touches_degenerate_face
 
 
 @kernel
@@ -207,13 +207,18 @@ def fans_and_orientation_kernel(
 
 @parallel_kernel
 def coincident_neighbour_kernel(V, vv_indptr, vv_indices):
-    """Flag each vertex that has a one-ring neighbour at exactly the same position."""
+    """Flag each vertex that has a one-ring neighbour at the same position.
+
+    The same to float64 precision: closer than ``geometry.TINY_EDGE_LENGTH`` (1e-140), below which
+    squared lengths underflow; exactly equal positions are the usual case.
+    """
     n = vv_indptr.shape[0] - 1
     out = np.zeros(n, np.bool_)
     for v in prange(n):
         for p in range(vv_indptr[v], vv_indptr[v + 1]):
             w = vv_indices[p]
-            if V[w, 0] == V[v, 0] and V[w, 1] == V[v, 1] and V[w, 2] == V[v, 2]:
+            dx, dy, dz = V[w, 0] - V[v, 0], V[w, 1] - V[v, 1], V[w, 2] - V[v, 2]
+            if dx * dx + dy * dy + dz * dz < TINY_EDGE_LENGTH_SQ:
                 out[v] = True
     return out
 

@@ -82,6 +82,9 @@ DEFAULT_RINGS = {
     "quadric": 2,
 }
 
+#: Largest accepted ``rings`` (Numba's int64 holds it; a ring that wide covers any mesh).
+MAX_RINGS = 2**31 - 1
+
 #: Estimators whose ``k1, k2`` are unsigned magnitudes ``|k|`` (largest first).
 UNSIGNED_ESTIMATORS = ("normal_covariance",)
 
@@ -104,6 +107,8 @@ def check_estimator_options(estimator, rings, radius, smooth_iterations):
         rings = int(rings)
         if rings < 1:
             raise ValueError(f"rings must be >= 1; got {rings}")
+        if rings > MAX_RINGS:  # a larger ring already covers any mesh; int64 could not hold it
+            raise ValueError(f"rings must be at most {MAX_RINGS}; got {rings}")
     if radius is not None:
         if isinstance(radius, bool) or not isinstance(radius, numbers.Real):
             raise TypeError(f"radius must be a positive number (a length); got {radius!r}")
