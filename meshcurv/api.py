@@ -17,7 +17,7 @@ from . import shape as _shape
 from ._validate import check_faces, check_vertices
 from .adjacency import MeshAdjacency, adjacency_from_checked_faces
 from .geometry import face_geometry_kernel, mean_edge_length_kernel
-from .orientation import orient_faces, warn_if_inconsistent
+from .orientation import orient_faces, warn_about_orientation
 from .pipeline import MeshPipeline
 from .results import Curvatures, FaceGeometry
 from .topology import face_status_kernel
@@ -92,7 +92,8 @@ def compute_curvatures(
     MeshOrientationWarning
         Once per call when some interior edge is traversed the same way by both of its faces
         (those vertices are flagged ``INCONSISTENT_ORIENTATION``); :func:`meshcurv.orient_faces`
-        repairs the winding.
+        repairs the winding. Also once when a closed, consistently oriented component is
+        inside out (negative signed volume, not inside another component), with the same fix.
 
     Notes
     -----
@@ -120,7 +121,7 @@ def compute_curvatures(
     angle_defect, gaussian = mesh.gaussian
     mean_normal, mean = mesh.mean
     flags = mesh.flags()
-    warn_if_inconsistent(mesh.adj)
+    warn_about_orientation(mesh.V, mesh.adj)
     k1 = k2 = dir1 = dir2 = None
     if principal:
         k1, k2, dir1, dir2, fallback = _estimators.principal_with_estimator(

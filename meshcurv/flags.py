@@ -1,8 +1,20 @@
 """Per-vertex flag bits: why a vertex's values are special, and how to read them.
 
 Every result of :func:`meshcurv.compute_curvatures` carries ``flags``, an ``(n,)`` ``uint16``
-array. A vertex whose flags are 0 has finite values for every computed quantity. Bits combine:
-``flags & BOUNDARY`` tests one condition, :func:`describe_flags` turns a value into words.
+array. A vertex whose flags are 0 has finite values for every computed quantity, from the plain
+formulas. Bits combine: ``flags & BOUNDARY`` tests one condition, :func:`describe_flags` turns a
+value into words.
+
+Two bits only inform (:data:`INFORMATIONAL_FLAGS`): ``DEGENERATE_FACE_NEARBY`` and
+``DUPLICATE_FACE`` say that a face was left out of the sums, and the values are still the plain
+formulas' estimates on the rest of the mesh. Every other bit (:data:`UNUSABLE_FLAGS`) means some
+value of the vertex is NaN, or finite but not an estimate of the curvature there. Select the
+vertices to trust with :func:`usable` (``flags != 0`` would also drop every vertex of a mesh that
+has, say, a duplicate of each face):
+
+>>> import numpy as np
+>>> usable(np.array([0, DUPLICATE_FACE, BOUNDARY, BOUNDARY | DUPLICATE_FACE])).tolist()
+[True, True, False, False]
 """
 
 from __future__ import annotations
@@ -40,7 +52,8 @@ INCONSISTENT_ORIENTATION = 1 << 7
 #: A face at this vertex has the same three vertices as an earlier face (in either winding) and
 #: is ignored by every stage; the values are those of the mesh with the duplicate removed.
 DUPLICATE_FACE = 1 << 8
-#: The vertex has a neighbour at exactly the same position (an edge of length 0). The two faces
+#: The vertex has a neighbour at the same position: an edge of length 0, or shorter than
+#: ``geometry.TINY_EDGE_LENGTH`` (1e-140), below which squared lengths underflow float64. The faces
 #: on that edge are degenerate; how the angle pi of each such face is shared between the two
 #: coincident corners is arbitrary (half each), so K of the pair is right but not of each vertex.
 ZERO_LENGTH_EDGE = 1 << 9
@@ -75,6 +88,26 @@ FLAG_MEANINGS: dict[int, str] = {
 
 #: Flags after which some returned value of the vertex may be NaN.
 NAN_FLAGS = ISOLATED | ZERO_AREA | NORMAL_UNDEFINED | FIT_FALLBACK
+
+#: Flags that leave every value of the vertex a finite estimate by the plain formulas: a face at
+#: the vertex was left out of the sums (zero-area or repeated-index face, duplicate face), and the
+#: values are those of the mesh without it.
+INFORMATIONAL_FLAGS = DEGENERATE_FACE_NEARBY | DUPLICATE_FACE
+
+#: Flags after which some value of the vertex is NaN or is not an estimate of the curvature at the
+#: vertex: NaN (ISOLATED, ZERO_AREA, NORMAL_UNDEFINED, FIT_FALLBACK), a different formula or an
+#: ill-defined neighbourhood (BOUNDARY, NON_MANIFOLD, ZERO_LENGTH_EDGE), an unreliable sign
+#: (INCONSISTENT_ORIENTATION).
+UNUSABLE_FLAGS = (
+    ISOLATED
+    | BOUNDARY
+    | NON_MANIFOLD
+    | ZERO_AREA
+    | NORMAL_UNDEFINED
+    | FIT_FALLBACK
+    | INCONSISTENT_ORIENTATION
+    | ZERO_LENGTH_EDGE
+)
 
 FLAG_DTYPE = np.uint16
 
@@ -124,3 +157,33 @@ def count_flags(flags: np.ndarray) -> dict[str, int]:
     """Count the vertices that carry each flag: ``{"BOUNDARY": 80, ...}`` (zero counts included)."""
     flags = np.asarray(flags)
     return {name: int(np.count_nonzero(flags & bit)) for bit, name in FLAG_NAMES.items()}
+
+
+def usable(flags, allow: int = 0) -> np.ndarray:
+    """Which vertices have values to trust: no flag set but the informational ones (and ``allow``).
+
+    Parameters
+    ----------
+    flags : (n,) array_like of int, or int
+        ``Curvatures.flags``.
+    allow : int, default 0
+        Further bits to accept, e.g. ``BOUNDARY`` to keep boundary vertices for ``H`` (their ``K``
+        is the boundary turning, not a curvature).
+
+    Returns
+    -------
+    (n,) bool
+        True where every bit set is in :data:`INFORMATIONAL_FLAGS` or ``allow``. Bits this
+        version of meshcurv does not define count as unusable.
+
+    Examples
+    --------
+    >>> usable([0, DEGENERATE_FACE_NEARBY, ZERO_AREA, BOUNDARY], allow=BOUNDARY).tolist()
+    [True, True, False, True]
+    """
+    if isinstance(allow, (bool, np.bool_)) or not isinstance(allow, (int, np.integer)):
+        raise TypeError(f"allow must be an int of flag bits, e.g. flags.BOUNDARY; got {allow!r}")
+    flags = np.asarray(flags)
+    if flags.dtype.kind not in "iu":
+        raise TypeError(f"flags must be an integer array (Curvatures.flags); got {flags.dtype}")
+    return (flags.astype(np.int64) & ~(INFORMATIONAL_FLAGS | int(allow))) == 0

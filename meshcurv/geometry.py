@@ -22,7 +22,8 @@ Degenerate faces
 A face is *degenerate* when ``2A <= DEGENERATE_FACE_RTOL * (longest edge)^2`` (collinear vertices,
 a zero-length edge, a repeated vertex index). The test is relative, so scaling the mesh never
 changes it. A face whose longest edge is below ``TINY_EDGE_LENGTH`` (1e-140, absolute) is
-degenerate too, with its corners taken as coincident: its squared lengths would underflow float64. A degenerate face gets normal 0, area 0 and cotangents 0: it contributes no area, no
+degenerate too, with its corners taken as coincident: its squared lengths would underflow float64.
+A degenerate face gets normal 0, area 0 and cotangents 0: it contributes no area, no
 normal and no cotangent weight, so it cannot make its neighbours' values infinite.
 
 It does contribute its corner angles, which always add up to pi: for collinear corners these are

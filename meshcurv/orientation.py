@@ -290,6 +290,166 @@ def orient_adjacency(V: np.ndarray, adj: MeshAdjacency) -> Orientation:
     )
 
 
+@kernel
+def _root(parent, v):
+    while parent[v] != v:
+        parent[v] = parent[parent[v]]  # path halving
+        v = parent[v]
+    return v
+
+
+@kernel
+def vertex_components_kernel(F, ignored, n):
+    """Connected components of the vertices through the faces (union-find), numbered 0, 1, ...
+
+    Parameters
+    ----------
+    F : (m, 3) int64
+    ignored : (m,) bool
+        Faces to leave out.
+    n : int
+        Number of vertices.
+
+    Returns
+    -------
+    label : (n,) int64
+        Component of each vertex, numbered in order of the smallest vertex index; -1 for
+        vertices in no face that is kept (isolated).
+    k : int
+    """
+    parent = np.arange(n)
+    used = np.zeros(n, np.bool_)
+    for f in range(F.shape[0]):
+        if ignored[f]:
+            continue
+        a = _root(parent, F[f, 0])
+        for c in range(3):
+            used[F[f, c]] = True
+            b = _root(parent, F[f, c])
+            if a != b:
+                if a < b:
+                    parent[b] = a
+                else:
+                    parent[a] = b
+                    a = b
+    label = np.full(n, -1, np.int64)
+    k = 0
+    for v in range(n):
+        if not used[v]:
+            continue
+        r = _root(parent, v)
+        if label[r] < 0:
+            label[r] = k
+            k += 1
+        label[v] = label[r]
+    return label, k
+
+
+@kernel
+def component_volume_kernel(V, F, ignored, label, k):
+    """Signed volume of each component's faces, about the component's first vertex.
+
+    Like :func:`signed_volume_kernel` (any point of the component is an equally exact
+    reference); one pass over the faces. Returns ``(volume, magnitude)``, each ``(k,)``.
+    """
+    ref = np.full(k, -1, np.int64)
+    for v in range(label.shape[0]):
+        if label[v] >= 0 and ref[label[v]] < 0:
+            ref[label[v]] = v
+    volume = np.zeros(k)
+    magnitude = np.zeros(k)
+    for f in range(F.shape[0]):
+        if ignored[f]:
+            continue
+        i, j, q = F[f, 0], F[f, 1], F[f, 2]
+        g = label[i]
+        r = ref[g]
+        ax, ay, az = V[i, 0] - V[r, 0], V[i, 1] - V[r, 1], V[i, 2] - V[r, 2]
+        bx, by, bz = V[j, 0] - V[r, 0], V[j, 1] - V[r, 1], V[j, 2] - V[r, 2]
+        cx, cy, cz = V[q, 0] - V[r, 0], V[q, 1] - V[r, 1], V[q, 2] - V[r, 2]
+        part = (ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)) / 6
+        volume[g] += part
+        magnitude[g] += abs(part)
+    return volume, magnitude
+
+
+def component_boxes(V: np.ndarray, label: np.ndarray, k: int):
+    """Per-component bounding boxes ``(lo, hi)``, each ``(k, 3)`` (vertices labelled -1 skipped)."""
+    lo = np.full((k, 3), np.inf)
+    hi = np.full((k, 3), -np.inf)
+    used = label >= 0
+    np.minimum.at(lo, label[used], V[used])
+    np.maximum.at(hi, label[used], V[used])
+    return lo, hi
+
+
+def enclosed_components(lo, hi, candidates: np.ndarray, outward: np.ndarray) -> np.ndarray:
+    """Which ``candidates`` (bool, per component) lie inside the box of an ``outward`` component."""
+    out = np.zeros(candidates.shape[0], dtype=bool)
+    for c in np.flatnonzero(candidates):
+        inside = (lo[outward] <= lo[c]).all(axis=1) & (hi[outward] >= hi[c]).all(axis=1)
+        out[c] = bool(inside.any())
+    return out
+
+
+def inside_out_counts(V: np.ndarray, adj: MeshAdjacency) -> tuple[int, int, int]:
+    """Closed components whose faces, as given, are inside out (negative signed volume).
+
+    A component is a set of vertices connected through edges (:attr:`MeshReport.n_components`).
+    Its sign is meaningful when it is closed (every edge has two faces), manifold (no bow-tie)
+    and consistently oriented: then a positive signed volume means the normals point outward.
+    A negative component inside the bounding box of a positive one may be the wall of a cavity,
+    whose normals rightly point into the cavity; it is counted apart.
+
+    Returns
+    -------
+    inside_out : int
+        Negative components not enclosed by a positive one.
+    enclosed : int
+        Negative components inside the bounding box of a positive one (a cavity, or inside out).
+    judged : int
+        Components whose sign is meaningful (closed, manifold, consistently oriented).
+    """
+    ignored = adj.face_ignored
+    label, k = vertex_components_kernel(adj.faces, ignored, adj.n_vertices)
+    if k == 0:
+        return 0, 0, 0
+    bad_vertex = adj.is_boundary | adj.on_nonmanifold_edge | adj.is_bowtie
+    if adj.n_inconsistent_edges:
+        bad_vertex = bad_vertex | adj.on_inconsistent_edge
+    used = label >= 0
+    judged = np.bincount(label[used], weights=bad_vertex[used], minlength=k) == 0
+    if not judged.any():
+        return 0, 0, 0
+    volume, magnitude = component_volume_kernel(V, adj.faces, ignored, label, k)
+    negative = judged & (volume < -VOLUME_RTOL * magnitude)
+    if not negative.any():
+        return 0, 0, int(judged.sum())
+    outward = judged & (volume > VOLUME_RTOL * magnitude)
+    lo, hi = component_boxes(V, label, k)
+    enclosed = enclosed_components(lo, hi, negative, outward)
+    return int((negative & ~enclosed).sum()), int(enclosed.sum()), int(judged.sum())
+
+
+def warn_about_orientation(V: np.ndarray, adj: MeshAdjacency, stacklevel: int = 3) -> None:
+    """:func:`warn_if_inconsistent`, then one warning when some closed component is inside out."""
+    warn_if_inconsistent(adj, stacklevel + 1)
+    bad, _, judged = inside_out_counts(V, adj)
+    if bad:
+        if bad == judged and not adj.is_boundary.any() and not adj.on_nonmanifold_edge.any():
+            what = "the mesh is"
+        else:
+            plural = "s" if judged > 1 else ""
+            what = f"{bad} of {judged} closed component{plural} {'is' if bad == 1 else 'are'}"
+        warnings.warn(
+            f"{what} inside out: the signed volume is negative, so the normals point inward "
+            "and H, k1, k2 have the wrong sign (K is unaffected); fix the faces with "
+            "meshcurv.orient_faces(V, F).faces",
+            MeshOrientationWarning,
+            stacklevel=stacklevel,
+        )
+
+
 def warn_if_inconsistent(adj: MeshAdjacency, stacklevel: int = 3) -> None:
     """Emit one :class:`MeshOrientationWarning` when some interior edge is wound inconsistently."""
     count = adj.n_inconsistent_edges
