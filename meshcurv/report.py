@@ -14,23 +14,59 @@ are counted as problems but left out of ``V``, ``E``, ``F`` and the components.
 
 Boundary loops are the connected pieces of the graph of boundary edges (edges with one face); two
 loops that touch at a bow-tie vertex count as one.
+
+Two kinds of "component" are counted, and both are named in the report:
+
+* ``n_components``: vertices connected through edges (two triangles that share only a vertex
+  are one component). Euler characteristic, genus, boundary loops and inside-out tests use these.
+* ``n_patches``: faces connected through manifold edges (exactly two faces), the units that
+  :func:`meshcurv.orient_faces` orients one by one (its ``Orientation.n_components``). Non-manifold
+  edges and bow-tie vertices split a component into several patches.
+
+Gauss-Bonnet
+------------
+With the angle defect ``2 pi - angle sum`` (``pi - angle sum`` at boundary vertices) the defects of
+any mesh sum to exactly
+
+.. math::
+
+    \sum_v \delta_v = 2 \pi \chi + \pi \Big( \sum_{v \in \partial} (b_v / 2 - 1)
+        - \sum_{e:\ f_e \ge 3} (f_e - 2) \Big)
+
+(``b_v`` boundary edges at vertex ``v``, ``f_e`` faces on edge ``e``): counting ``2 pi V - pi F``
+against ``2 pi (V - E + F)`` with ``3 F = sum_e f_e``. The correction is zero on a manifold mesh
+(every boundary vertex has two boundary edges) and can be nonzero only at non-manifold edges and
+bow-tie vertices; :attr:`MeshReport.gauss_bonnet_excess` is the bracket, and
+:meth:`MeshReport.gauss_bonnet_lines` compares the sum with its exact value.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse
 import scipy.sparse.csgraph
+import scipy.spatial
 
+from . import flags as _flags
 from ._validate import check_mesh
 from .adjacency import adjacency_from_checked_faces
-from .geometry import face_geometry_kernel, mean_edge_length_kernel
-from .orientation import orient_adjacency
+from .geometry import TINY_EDGE_LENGTH_SQ, face_geometry_kernel, mean_edge_length_kernel
+from .orientation import (
+    VOLUME_RTOL,
+    component_boxes,
+    component_volume_kernel,
+    enclosed_components,
+    orient_adjacency,
+)
 
 #: Components listed one by one in ``str(report)`` (the rest are summarised).
 MAX_COMPONENTS_SHOWN = 8
+#: Two vertices at different positions closer than this fraction of the bounding-box diagonal
+#: are *near-coincident* (a weld with a tolerance would merge them).
+NEAR_COINCIDENT_RTOL = 1e-10
 
 
 def _count(k: int, word: str, plural: str | None = None) -> str:
@@ -56,10 +92,19 @@ class MeshReport:
         Faces that name a vertex twice (ignored).
     n_duplicate_faces : int
         Faces with the same vertices as an earlier face (ignored).
+    n_reversed_duplicate_faces : int
+        Those of the duplicates wound the other way round (a double-sided sheet).
     n_zero_length_edges : int
-        Edges whose two vertices have exactly the same position.
+        Edges whose two vertices have the same position (closer than 1e-140, see
+        ``geometry.TINY_EDGE_LENGTH``).
     n_coincident_vertices : int
         Vertices whose position is shared by another vertex (unwelded seams, zero-length edges).
+    n_near_coincident_vertices : int
+        Vertices closer than :data:`NEAR_COINCIDENT_RTOL` times the bounding-box diagonal to a
+        vertex at a different position (welding with a tolerance would merge them).
+    n_seam_edges : int
+        Boundary edges whose two end positions are those of another boundary edge: the mesh is
+        cut open there (vertices duplicated at UV seams or per face), and welding closes it.
     n_boundary_edges, n_boundary_vertices, n_boundary_loops : int
     n_nonmanifold_edges : int
         Edges with three or more faces.
@@ -72,13 +117,28 @@ class MeshReport:
     n_faces_to_flip : int
         How many faces :func:`meshcurv.orient_faces` reverses.
     n_components : int
-        Connected components of the usable faces (through shared vertices).
+        Connected components of the usable faces (vertices connected through edges).
+    n_patches : int
+        Faces connected through manifold edges (what :func:`meshcurv.orient_faces` orients one by
+        one, its ``n_components``); more than ``n_components`` at non-manifold edges and bow-ties.
+    n_inside_out_components : int
+        Closed, manifold, consistently oriented components with a negative signed volume (normals
+        pointing inward) that do not lie inside another component.
+    n_enclosed_negative_components : int
+        Such negative components inside the bounding box of a positive closed component: the wall
+        of a cavity (rightly negative) or inside out; the report cannot tell which.
     euler_characteristic : int
         ``V - E + F`` over the usable faces and the vertices they use.
     component_vertices, component_faces, component_euler, component_boundary_loops : (k,) int64
     component_closed, component_manifold, component_orientable : (k,) bool
     component_genus : (k,) int64
         Genus of each component, -1 where it is not meaningful.
+    component_volume : (k,) float64
+        Signed volume of each closed, manifold, consistently oriented component as given
+        (positive: outward normals); NaN for the others.
+    gauss_bonnet_excess : int
+        The sum of the angle defects is ``2 pi chi + pi * gauss_bonnet_excess`` exactly (see the
+        module docstring); nonzero only with non-manifold edges or bow-tie vertices.
     mean_edge_length, bounding_box_diagonal : float
     """
 
@@ -89,8 +149,11 @@ class MeshReport:
     n_degenerate_faces: int
     n_repeated_index_faces: int
     n_duplicate_faces: int
+    n_reversed_duplicate_faces: int
     n_zero_length_edges: int
     n_coincident_vertices: int
+    n_near_coincident_vertices: int
+    n_seam_edges: int
     n_boundary_edges: int
     n_boundary_vertices: int
     n_boundary_loops: int
@@ -100,6 +163,9 @@ class MeshReport:
     orientable: bool
     n_faces_to_flip: int
     n_components: int
+    n_patches: int
+    n_inside_out_components: int
+    n_enclosed_negative_components: int
     euler_characteristic: int
     component_vertices: np.ndarray
     component_faces: np.ndarray
@@ -109,6 +175,8 @@ class MeshReport:
     component_manifold: np.ndarray
     component_orientable: np.ndarray
     component_genus: np.ndarray
+    component_volume: np.ndarray
+    gauss_bonnet_excess: int
     mean_edge_length: float
     bounding_box_diagonal: float
 
@@ -135,8 +203,46 @@ class MeshReport:
         return int(self.component_genus.sum())
 
     @property
+    def n_usable_faces(self) -> int:
+        """Faces that are not ignored (no repeated index, not a duplicate)."""
+        return self.n_faces - self.n_repeated_index_faces - self.n_duplicate_faces
+
+    @property
+    def is_soup(self) -> bool:
+        """A triangle soup: two or more faces and no edge shared by two of them."""
+        kept = self.n_usable_faces
+        return kept >= 2 and self.n_boundary_edges == 3 * kept and self.n_edges == 3 * kept
+
+    @property
+    def inside_out(self) -> bool:
+        """Some closed component has its normals pointing inward (negative signed volume)."""
+        return self.n_inside_out_components > 0
+
+    @property
     def problems(self) -> tuple[str, ...]:
         """One phrase per defect present, e.g. ``"2 isolated vertices"`` (empty when clean)."""
+        out = []
+        if self.is_soup:
+            weld = self.n_coincident_vertices
+            out.append(
+                f"triangle soup: no two of the {self.n_usable_faces} faces share an edge"
+                + (f" ({weld} vertices share a position: weld them)" if weld else "")
+            )
+        k = self.n_inside_out_components
+        if k:
+            judged = int(np.count_nonzero(np.isfinite(self.component_volume)))
+            whole = k == judged == self.n_components
+            out.append(
+                ("inside out" if whole else f"{k} of {judged} closed components inside out")
+                + " (negative signed volume: normals point inward, H, k1, k2 have the wrong "
+                "sign; fix: meshcurv.orient_faces)"
+            )
+        if self.n_enclosed_negative_components:
+            out.append(
+                _count(self.n_enclosed_negative_components, "closed component")
+                + " with negative signed volume inside another (a cavity, or inside out)"
+            )
+        same = self.n_duplicate_faces - self.n_reversed_duplicate_faces
         items = [
             (self.n_isolated_vertices, "isolated vertex", "isolated vertices"),
             (self.n_degenerate_faces, "zero-area face", "zero-area faces"),
@@ -145,7 +251,12 @@ class MeshReport:
                 "face with a repeated vertex index (ignored)",
                 "faces with a repeated vertex index (ignored)",
             ),
-            (self.n_duplicate_faces, "duplicate face (ignored)", "duplicate faces (ignored)"),
+            (same, "duplicate face (ignored)", "duplicate faces (ignored)"),
+            (
+                0 if self.is_double_sided else self.n_reversed_duplicate_faces,
+                "face repeats an earlier face with reversed winding (ignored)",
+                "faces repeat an earlier face with reversed winding (ignored)",
+            ),
             (self.n_zero_length_edges, "zero-length edge", "zero-length edges"),
             (self.n_nonmanifold_edges, "non-manifold edge (3+ faces)", "non-manifold edges"),
             (self.n_nonmanifold_vertices, "bow-tie vertex", "bow-tie vertices"),
@@ -155,10 +266,141 @@ class MeshReport:
                 "inconsistently oriented edges",
             ),
         ]
-        out = [f"{count} {one if count == 1 else many}" for count, one, many in items if count]
+        for count, one, many in items:
+            if count:
+                out.append(f"{count} {one if count == 1 else many}")
+        if self.is_double_sided:
+            out.append(
+                f"double-sided: each of the {self.n_usable_faces} faces has a twin with reversed "
+                "winding (twins ignored)"
+            )
         if not self.orientable:
             out.append("not orientable (no consistent orientation exists)")
+        if self.n_coincident_vertices and not self.is_soup:
+            out.append(
+                f"{self.n_coincident_vertices} vertices sharing a position (unwelded; weld them)"
+            )
+        if self.n_seam_edges and not self.is_soup:
+            every = self.n_seam_edges == self.n_boundary_edges
+            out.append(
+                (
+                    "every boundary edge is on an unwelded seam"
+                    if every
+                    else f"{self.n_seam_edges} of {self.n_boundary_edges} boundary edges on "
+                    "unwelded seams"
+                )
+                + " (another boundary edge has the same end positions; welding closes them)"
+            )
+        if self.n_near_coincident_vertices:
+            out.append(
+                f"{self.n_near_coincident_vertices} vertices within "
+                f"{NEAR_COINCIDENT_RTOL:.0e} x the bounding-box diagonal of a vertex at another "
+                "position (not welded: weld with a tolerance)"
+            )
         return tuple(out)
+
+    @property
+    def is_double_sided(self) -> bool:
+        """Every usable face has a twin wound the other way (a double-sided sheet)."""
+        return 0 < self.n_usable_faces == self.n_reversed_duplicate_faces
+
+    def lines(self) -> list[str]:
+        """``str(report)`` as a list of lines (what ``meshcurv info`` prints for the mesh)."""
+        return str(self).splitlines()
+
+    def gauss_bonnet_lines(self, curvatures) -> list[str]:
+        """Sum of the angle defects against its exact value, two lines of text.
+
+        Parameters
+        ----------
+        curvatures : Curvatures
+            From :func:`meshcurv.compute_curvatures` on the same mesh (``angle_defect``,
+            ``flags``).
+
+        Notes
+        -----
+        The target is ``2 pi chi`` plus, only where non-manifold edges or bow-tie vertices exist,
+        the exact correction ``pi * gauss_bonnet_excess`` (module docstring); the note naming it
+        appears exactly then. ``chi`` is over the usable faces; isolated vertices are in neither
+        side. On the boundary the defect is ``pi - angle sum``, the turning of the boundary, so no
+        separate boundary term is needed.
+        """
+        in_faces = (np.asarray(curvatures.flags) & _flags.ISOLATED) == 0
+        total = float(np.sum(curvatures.angle_defect[in_faces]))
+        chi = self.euler_characteristic
+        target = 2 * math.pi * chi
+        notes = [f"chi = {chi} over the usable faces"]
+        if self.n_isolated_vertices:
+            notes.append(f"isolated vertices left out: {self.n_isolated_vertices}")
+        head = "Gauss-Bonnet    sum of angle defects = 2 pi chi"
+        if not self.manifold:
+            excess = self.gauss_bonnet_excess
+            target += math.pi * excess
+            head += " + pi x (non-manifold correction)"
+            notes.append(
+                f"{_count(self.n_nonmanifold_edges, 'non-manifold edge')} and "
+                f"{_count(self.n_nonmanifold_vertices, 'bow-tie vertex', 'bow-tie vertices')} "
+                f"change the sum by {excess} pi"
+            )
+        return [
+            head + "  (defect pi - angle sum on the boundary)",
+            f"  {total:.10g} vs {target:.10g}  (difference {total - target:.3g}; "
+            + "; ".join(notes)
+            + ")",
+        ]
+
+    def flag_lines(self, curvatures) -> list[str]:
+        """How many vertices carry each flag, and at how many the values are usable.
+
+        "Usable" is :func:`meshcurv.flags.usable`: no flag but the informational
+        ``DEGENERATE_FACE_NEARBY`` and ``DUPLICATE_FACE``.
+        """
+        flags = np.asarray(curvatures.flags)
+        counted = {k: v for k, v in _flags.count_flags(flags).items() if v}
+        ok = int(np.count_nonzero(_flags.usable(flags)))
+        text = ", ".join(f"{k} {v}" for k, v in counted.items()) or "none"
+        lines = [
+            f"vertex flags    {text}",
+            f"  values usable at {ok} of {flags.shape[0]} vertices (meshcurv.flags.usable: no "
+            "flag but DEGENERATE_FACE_NEARBY, DUPLICATE_FACE)",
+        ]
+        if not self.consistently_oriented:
+            lines.append("  (inconsistent orientation: signs of H, k1, k2 are unreliable there)")
+        if self.inside_out:
+            lines.append(
+                "  (inside out: H, k1, k2 have the wrong sign; fix: meshcurv.orient_faces)"
+            )
+        return lines
+
+    def curvature_lines(self, curvatures) -> list[str]:
+        """Percentiles of K, H, k1, k2 over the vertices whose values are usable."""
+        selected = _flags.usable(curvatures.flags)
+        percentiles = (1, 5, 50, 95, 99)
+        head = f"  {'':<14}{'n':>8}{'min':>11}" + "".join(f"{f'p{p}':>11}" for p in percentiles)
+        rows = [
+            f"curvature over {int(np.count_nonzero(selected))} vertices with usable values",
+            head + f"{'max':>11}",
+        ]
+        for name, label in (("gaussian", "K"), ("mean", "H"), ("k1", "k1"), ("k2", "k2")):
+            values = getattr(curvatures, name, None)
+            if values is None:
+                continue
+            v = values[selected & np.isfinite(values)]
+            if v.size == 0:
+                rows.append(f"  {label:<14}{0:>8}   (no usable values)")
+                continue
+            q = np.percentile(v, (0, *percentiles, 100))
+            rows.append(f"  {label:<14}{v.size:>8}" + "".join(f"{x:>11.4g}" for x in q))
+        return rows
+
+    def info_lines(self, curvatures) -> list[str]:
+        """Everything ``meshcurv info`` prints after the file name, bounding box and area."""
+        return (
+            self.lines()
+            + self.flag_lines(curvatures)
+            + self.curvature_lines(curvatures)
+            + self.gauss_bonnet_lines(curvatures)
+        )
 
     def __str__(self) -> str:
         def yes(flag: bool) -> str:
@@ -174,7 +416,13 @@ class MeshReport:
             orientation = "inconsistent, and no consistent orientation exists"
         lines = [
             f"mesh: {self.n_vertices} vertices, {self.n_faces} faces, {self.n_edges} edges",
-            f"  components            {self.n_components}",
+            f"  components            {self.n_components}"
+            + (
+                f" ({self.n_patches} patches: faces joined by manifold edges, as orient_faces "
+                "orients them)"
+                if self.n_patches != self.n_components
+                else ""
+            ),
             f"  Euler characteristic  {self.euler_characteristic}",
             f"  genus                 {'n/a' if genus is None else genus}",
             f"  closed                {yes(self.closed)}",
@@ -282,14 +530,68 @@ def inspect_mesh(vertices, faces) -> MeshReport:
     meaningful = comp_manifold & comp_orientable & (genus_twice >= 0) & (genus_twice % 2 == 0)
     comp_genus = np.where(meaningful, genus_twice // 2, -1)
 
-    zero_length = int(np.count_nonzero((V[edges[:, 0]] == V[edges[:, 1]]).all(axis=1)))
+    d = V[edges[:, 0]] - V[edges[:, 1]]
+    zero_length = int(np.count_nonzero(np.einsum("ij,ij->i", d, d) < TINY_EDGE_LENGTH_SQ))
     order = np.lexsort((V[:, 2], V[:, 1], V[:, 0]))
     same_as_next = (V[order[1:]] == V[order[:-1]]).all(axis=1)
-    shared = np.zeros(n, dtype=bool)
-    shared[1:] |= same_as_next
-    shared[:-1] |= same_as_next
-    coincident = int(np.count_nonzero(shared))
+    shared_sorted = np.zeros(n, dtype=bool)
+    shared_sorted[1:] |= same_as_next
+    shared_sorted[:-1] |= same_as_next
+    coincident = int(np.count_nonzero(shared_sorted))
+    position = np.empty(n, dtype=np.int64)  # same id for vertices at the same position
+    position[order] = np.concatenate([[0], np.cumsum(~same_as_next)])
     extent = V[used].max(axis=0) - V[used].min(axis=0) if used.any() else np.zeros(3)
+    diagonal = float(np.linalg.norm(extent))
+
+    # near-coincident: distinct positions closer than the tolerance
+    near = 0
+    if diagonal > 0.0 and n > 1:
+        first = order[np.concatenate([[True], ~same_as_next])]  # one vertex per position
+        pairs = scipy.spatial.cKDTree(V[first]).query_pairs(
+            NEAR_COINCIDENT_RTOL * diagonal, output_type="ndarray"
+        )
+        if pairs.size:
+            close = np.zeros(first.size, dtype=bool)
+            close[pairs.ravel()] = True
+            near = int(np.count_nonzero(np.isin(position, np.flatnonzero(close))))
+
+    # seams: boundary edges whose end positions repeat among the boundary edges
+    seam = 0
+    if b_edges.size:
+        ends = np.sort(position[b_edges], axis=1)
+        key = ends[:, 0] * (int(position.max()) + 1) + ends[:, 1]
+        _, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
+        seam = int(np.count_nonzero((counts[inverse] >= 2) & (ends[:, 0] != ends[:, 1])))
+
+    duplicates = np.flatnonzero(adj.duplicate_of >= 0)
+    reversed_duplicates = 0
+    if duplicates.size:
+        original = adj.duplicate_of[duplicates]
+        same_winding = np.zeros(duplicates.size, dtype=bool)
+        for shift in range(3):
+            same_winding |= (np.roll(F[duplicates], shift, axis=1) == F[original]).all(axis=1)
+        reversed_duplicates = int(np.count_nonzero(~same_winding))
+
+    # inside out: closed, manifold, consistent components with negative signed volume
+    inconsistent = adj.on_inconsistent_edge
+    weights = inconsistent[used]
+    comp_consistent = np.bincount(vertex_component[used], weights=weights, minlength=k) == 0
+    judged = ~comp_open & comp_manifold & comp_consistent
+    if k:
+        label = np.where(used, vertex_component, -1)
+        volume, magnitude = component_volume_kernel(V, F, ignored, label, k)
+    else:
+        volume = magnitude = np.zeros(0)
+    negative = judged & (volume < -VOLUME_RTOL * magnitude)
+    enclosed = np.zeros(k, dtype=bool)
+    if negative.any():
+        lo, hi = component_boxes(V, label, k)
+        outward = judged & (volume > VOLUME_RTOL * magnitude)
+        enclosed = enclosed_components(lo, hi, negative, outward)
+
+    # Gauss-Bonnet: sum of defects = 2 pi chi + pi (sum_boundary (b_v/2 - 1) - sum_nm (f_e - 2))
+    fan_excess = b_edges.shape[0] - int(np.count_nonzero(on_boundary))  # sum (b_v / 2 - 1)
+    sheet_excess = int((count[nonmanifold_edge].astype(np.int64) - 2).sum())
 
     return MeshReport(
         n_vertices=n,
@@ -298,9 +600,12 @@ def inspect_mesh(vertices, faces) -> MeshReport:
         n_isolated_vertices=int(np.count_nonzero(adj.is_isolated)),
         n_degenerate_faces=int(np.count_nonzero(degenerate & ~ignored)),
         n_repeated_index_faces=int(np.count_nonzero(adj.face_repeated)),
-        n_duplicate_faces=int(np.count_nonzero(adj.duplicate_of >= 0)),
+        n_duplicate_faces=int(duplicates.size),
+        n_reversed_duplicate_faces=reversed_duplicates,
         n_zero_length_edges=zero_length,
         n_coincident_vertices=coincident,
+        n_near_coincident_vertices=near,
+        n_seam_edges=seam,
         n_boundary_edges=int(np.count_nonzero(boundary)),
         n_boundary_vertices=int(np.count_nonzero(adj.is_boundary)),
         n_boundary_loops=n_loops,
@@ -310,6 +615,9 @@ def inspect_mesh(vertices, faces) -> MeshReport:
         orientable=orientation.orientable,
         n_faces_to_flip=orientation.n_flipped,
         n_components=k,
+        n_patches=orientation.n_components,
+        n_inside_out_components=int(np.count_nonzero(negative & ~enclosed)),
+        n_enclosed_negative_components=int(np.count_nonzero(enclosed)),
         euler_characteristic=int(comp_euler.sum()),
         component_vertices=comp_v,
         component_faces=comp_f,
@@ -319,6 +627,8 @@ def inspect_mesh(vertices, faces) -> MeshReport:
         component_manifold=comp_manifold,
         component_orientable=comp_orientable,
         component_genus=comp_genus,
+        component_volume=np.where(judged, volume, np.nan),
+        gauss_bonnet_excess=fan_excess - sheet_excess,
         mean_edge_length=float(mean_edge_length_kernel(V, adj.vv_indptr, adj.vv_indices)),
-        bounding_box_diagonal=float(np.linalg.norm(extent)),
+        bounding_box_diagonal=diagonal,
     )
