@@ -242,7 +242,7 @@ class MeshReport:
                 _count(self.n_enclosed_negative_components, "closed component")
                 + " with negative signed volume inside another (a cavity, or inside out)"
             )
-        same = self.n_duplicate_faces - self.n_reversed_duplicate_faces
+        reverse = self.n_reversed_duplicate_faces
         items = [
             (self.n_isolated_vertices, "isolated vertex", "isolated vertices"),
             (self.n_degenerate_faces, "zero-area face", "zero-area faces"),
@@ -251,11 +251,11 @@ class MeshReport:
                 "face with a repeated vertex index (ignored)",
                 "faces with a repeated vertex index (ignored)",
             ),
-            (same, "duplicate face (ignored)", "duplicate faces (ignored)"),
             (
-                0 if self.is_double_sided else self.n_reversed_duplicate_faces,
-                "face repeats an earlier face with reversed winding (ignored)",
-                "faces repeat an earlier face with reversed winding (ignored)",
+                0 if self.is_double_sided else self.n_duplicate_faces,
+                "duplicate face (ignored)" + (", with reversed winding" if reverse else ""),
+                "duplicate faces (ignored)"
+                + (f", {reverse} of them with reversed winding" if reverse else ""),
             ),
             (self.n_zero_length_edges, "zero-length edge", "zero-length edges"),
             (self.n_nonmanifold_edges, "non-manifold edge (3+ faces)", "non-manifold edges"),
