@@ -430,9 +430,7 @@ def build_adjacency(faces, n_vertices: int, *, ignore_unusable: bool = True) -> 
     >>> adj.is_boundary.tolist()
     [True, True, True, True]
     """
-    if isinstance(n_vertices, (bool, np.bool_)) or not isinstance(
-        n_vertices, (int, np.integer)
-    ):
+    if isinstance(n_vertices, (bool, np.bool_)) or not isinstance(n_vertices, (int, np.integer)):
         raise TypeError(
             f"n_vertices must be an integer (the number of vertex rows, len(vertices)); got "
             f"{n_vertices!r}"

@@ -156,7 +156,11 @@ class Orientation:
 
     @property
     def n_components(self) -> int:
-        """Number of components."""
+        """Number of patches: faces connected through manifold edges (``MeshReport.n_patches``).
+
+        Not :attr:`MeshReport.n_components`, which joins faces through shared vertices: a
+        non-manifold edge or a bow-tie vertex splits one such component into several patches.
+        """
         return int(self.component_orientable.shape[0])
 
     @property
