@@ -110,7 +110,8 @@ def test_derived_quantities_on_a_sphere_and_torus():
     np.testing.assert_allclose(c.shape_index, 1.0, atol=1e-6)
     np.testing.assert_allclose(c.curvedness, 0.5, rtol=1e-9)
     assert np.all(c.shape_class == shape.ELLIPTIC)
-    inside_out = meshcurv.compute_curvatures(sphere.vertices, sphere.faces[:, ::-1])
+    with pytest.warns(meshcurv.MeshOrientationWarning, match="inside out"):
+        inside_out = meshcurv.compute_curvatures(sphere.vertices, sphere.faces[:, ::-1])
     np.testing.assert_allclose(inside_out.shape_index, -1.0, atol=1e-6)
 
     torus = meshes.torus(60, 30)

@@ -1,5 +1,7 @@
 """How every quantity must transform when a known mesh is moved, scaled, relabelled or flipped."""
 
+import warnings
+
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
@@ -82,7 +84,9 @@ def test_relabelling_permutes_the_output(name, seed):
 @given(name=base_names)
 def test_reversed_winding(name):
     mesh, ref = BASES[name], REFERENCE[name]
-    c = meshcurv.compute_curvatures(mesh.vertices, mesh.faces[:, ::-1])
+    with warnings.catch_warnings():  # closed bases are inside out now, and warned about
+        warnings.simplefilter("ignore", meshcurv.MeshOrientationWarning)
+        c = meshcurv.compute_curvatures(mesh.vertices, mesh.faces[:, ::-1])
     _close(c.gaussian, ref.gaussian, rtol=1e-12)
     _close(c.mixed_area, ref.mixed_area, rtol=1e-12)
     _close(c.mean, -ref.mean, rtol=1e-12)
