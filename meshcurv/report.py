@@ -547,9 +547,8 @@ def inspect_mesh(vertices, faces) -> MeshReport:
     near = 0
     if diagonal > 0.0 and n > 1:
         first = order[np.concatenate([[True], ~same_as_next])]  # one vertex per position
-        pairs = scipy.spatial.cKDTree(V[first]).query_pairs(
-            NEAR_COINCIDENT_RTOL * diagonal, output_type="ndarray"
-        )
+        tree = scipy.spatial.cKDTree(V[first], balanced_tree=False, compact_nodes=False)
+        pairs = tree.query_pairs(NEAR_COINCIDENT_RTOL * diagonal, output_type="ndarray")
         if pairs.size:
             close = np.zeros(first.size, dtype=bool)
             close[pairs.ravel()] = True
