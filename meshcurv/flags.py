@@ -76,13 +76,14 @@ FLAG_MEANINGS: dict[int, str] = {
     ISOLATED: "in no usable face: every value is NaN",
     BOUNDARY: "on a boundary edge: K uses pi - angle sum (not an estimate of K), one-sided ring",
     NON_MANIFOLD: "on a 3+-face edge or a bow-tie vertex: plain formulas, not estimates",
-    DEGENERATE_FACE_NEARBY: "touches a zero-area or repeated-index face (which adds no area)",
+    DEGENERATE_FACE_NEARBY: "touches a zero-area or repeated-index face (which adds no area); "
+    "values usable",
     ZERO_AREA: "mixed area is 0: K, H and the mean-curvature normal are NaN",
     NORMAL_UNDEFINED: "face normals cancel or are missing: normal, H, k1, k2 are NaN",
     FIT_FALLBACK: "principal fit not solvable: k1, k2 are NaN, dir1, dir2 the tangent frame",
     INCONSISTENT_ORIENTATION: "faces wound against a neighbour: signs unreliable "
     "(fix: meshcurv.orient_faces)",
-    DUPLICATE_FACE: "a duplicate face here was ignored",
+    DUPLICATE_FACE: "a duplicate face here was ignored; values usable",
     ZERO_LENGTH_EDGE: "coincides with a neighbour: K of this vertex alone is not an estimate",
 }
 

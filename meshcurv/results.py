@@ -101,6 +101,14 @@ class Curvatures:
         """Number of vertices."""
         return int(self.gaussian.shape[0])
 
+    @property
+    def usable(self) -> np.ndarray:
+        """``(n,)`` bool: the vertices whose values to trust, :func:`meshcurv.flags.usable`.
+
+        No flag set but the informational ``DEGENERATE_FACE_NEARBY`` and ``DUPLICATE_FACE``.
+        """
+        return _flags.usable(self.flags)
+
     def _principal(self) -> tuple[np.ndarray, np.ndarray]:
         if self.k1 is None or self.k2 is None:
             raise ValueError(

@@ -40,6 +40,7 @@ def test_usable_vertices_have_finite_values():
     F = np.vstack([m.faces, m.faces[:3], [[0, 0, 1]]])
     c = meshcurv.compute_curvatures(m.vertices, F)
     ok = fl.usable(c.flags)
+    np.testing.assert_array_equal(c.usable, ok)
     assert ok.any() and (c.flags[ok] != 0).any()  # some informational flags are kept
     for name in ("gaussian", "mean", "k1", "k2", "mixed_area"):
         assert np.isfinite(getattr(c, name)[ok]).all()
