@@ -407,10 +407,14 @@ class MeshReport:
             return "yes" if flag else "no"
 
         genus = self.genus
-        if self.consistently_oriented:
+        flips = _count(self.n_faces_to_flip, "face")
+        if self.consistently_oriented and self.n_faces_to_flip == 0:
             orientation = "consistent"
+        elif self.consistently_oriented:
+            orientation = (
+                "consistent, inside out" if self.inside_out else "consistent"
+            ) + f" (orient_faces would flip {flips} to turn closed components outward)"
         elif self.orientable:
-            flips = _count(self.n_faces_to_flip, "face")
             orientation = f"inconsistent (orient_faces would flip {flips})"
         else:
             orientation = "inconsistent, and no consistent orientation exists"

@@ -43,6 +43,7 @@ def test_inside_out_sphere_is_reported_warned_and_fixed():
     assert r.inside_out and r.n_inside_out_components == 1 and r.consistently_oriented
     assert r.component_volume[0] < 0
     assert any(p.startswith("inside out") and "orient_faces" in p for p in r.problems)
+    assert "orientation           consistent, inside out (orient_faces would flip 320" in str(r)
     with pytest.warns(meshcurv.MeshOrientationWarning, match="the mesh is inside out"):
         c = meshcurv.compute_curvatures(V0, F)
     assert (c.mean < 0).all()
