@@ -402,14 +402,14 @@ _PERCENTILES = (1, 5, 50, 95, 99)
 _STAT_FIELDS = (("gaussian", "K"), ("mean", "H"), ("k1", "k1"), ("k2", "k2"))
 
 
-def _stats(c, interior: np.ndarray) -> dict[str, dict | None]:
-    """Per quantity: count, min, percentiles, max of the finite interior values (None if none)."""
+def _stats(c, selected: np.ndarray) -> dict[str, dict | None]:
+    """Per quantity: count, min, percentiles, max of the finite selected values (None if none)."""
     out: dict[str, dict | None] = {}
     for name, label in _STAT_FIELDS:
         values = getattr(c, name, None)
         if values is None:
             continue
-        v = values[interior & np.isfinite(values)]
+        v = values[selected & np.isfinite(values)]
         if v.size == 0:
             out[label] = None
             continue
@@ -417,60 +417,6 @@ def _stats(c, interior: np.ndarray) -> dict[str, dict | None]:
         keys = ["min", *(f"p{p}" for p in _PERCENTILES), "max"]
         out[label] = {"n": int(v.size), **{k: float(x) for k, x in zip(keys, q, strict=True)}}
     return out
-
-
-def _stats_rows(c, interior: np.ndarray) -> list[str]:
-    head = f"  {'':<14}{'n':>8}{'min':>11}" + "".join(f"{f'p{p}':>11}" for p in _PERCENTILES)
-    rows = [head + f"{'max':>11}"]
-    for label, s in _stats(c, interior).items():
-        if s is None:
-            rows.append(f"  {label:<14}{0:>8}   (no finite interior values)")
-            continue
-        q = [v for k, v in s.items() if k != "n"]
-        rows.append(f"  {label:<14}{s['n']:>8}" + "".join(f"{x:>11.4g}" for x in q))
-    return rows
-
-
-def _report_lines(report) -> list[str]:
-    """``str(report)``, plus the vertices that share a position (not in ``report.problems``)."""
-    lines = str(report).splitlines()
-    k = report.n_coincident_vertices
-    if k:
-        at = next(i for i, line in enumerate(lines) if line.startswith("problems:"))
-        lines[at] = "problems:"  # was "problems: none" if nothing else is wrong
-        at += 1 + len(report.problems)
-        lines.insert(at, f"  {k} vertices sharing a position (unwelded seams?)")
-    return lines
-
-
-def _gauss_bonnet(c, report) -> tuple[float, float, int, list[str]]:
-    """Sum of angle defects against ``2 pi chi``, the same way for open and closed meshes.
-
-    ``chi`` is :attr:`MeshReport.euler_characteristic`, over the usable faces (repeated-index and
-    duplicate faces are ignored by the defects too); isolated vertices are in neither. On the
-    boundary the defect is ``pi - angle sum``, the turning of the boundary, so no separate
-    boundary term is needed.
-    """
-    from .flags import ISOLATED
-
-    in_faces = (c.flags & ISOLATED) == 0
-    total = float(np.sum(c.angle_defect[in_faces]))
-    chi = report.euler_characteristic
-    target = 2 * math.pi * chi
-    notes = [f"chi = {chi} over the usable faces"]
-    if report.n_isolated_vertices:
-        notes.append(f"isolated vertices left out: {report.n_isolated_vertices}")
-    if report.n_nonmanifold_vertices:  # pi - angle sum counts a bow-tie vertex's fans as one
-        notes.append(f"not expected to match at {report.n_nonmanifold_vertices} bow-tie vertices")
-    return total, target, chi, notes
-
-
-def _gauss_bonnet_lines(c, report) -> list[str]:
-    total, target, _, notes = _gauss_bonnet(c, report)
-    return [
-        "Gauss-Bonnet    sum of angle defects = 2 pi chi  (defect pi - angle sum on the boundary)",
-        f"  {total:.10g} vs {target:.10g}  (difference {total - target:.3g}; {'; '.join(notes)})",
-    ]
 
 
 def _jsonable(value):
@@ -500,10 +446,10 @@ def _report_dict(report) -> dict:
 
 
 def _info_json(path, V, F, c, report) -> dict:
-    from .flags import ISOLATED, count_flags
+    from .flags import count_flags, usable
 
-    interior = ~c.is_boundary & ((c.flags & ISOLATED) == 0)
-    total, target, chi, notes = _gauss_bonnet(c, report)
+    usable = usable(c.flags)
+    total, target, notes = report.gauss_bonnet(c)
     return _jsonable(
         {
             "file": str(path),
@@ -513,13 +459,13 @@ def _info_json(path, V, F, c, report) -> dict:
             "surface_area": float(np.nansum(c.mixed_area)),
             "mesh": _report_dict(report),
             "vertex_flags": count_flags(c.flags),
-            "n_interior_vertices": int(np.count_nonzero(interior)),
-            "curvature": _stats(c, interior),
+            "n_usable_vertices": int(np.count_nonzero(usable)),
+            "curvature": _stats(c, usable),
             "gauss_bonnet": {
                 "sum_angle_defects": total,
                 "two_pi_chi": target,
                 "difference": total - target,
-                "euler_characteristic": chi,
+                "euler_characteristic": report.euler_characteristic,
                 "notes": notes,
             },
         }
@@ -527,7 +473,6 @@ def _info_json(path, V, F, c, report) -> dict:
 
 
 def _cmd_info(args, reporter: _Reporter) -> int:
-    from .flags import ISOLATED, count_flags
     from .report import inspect_mesh
 
     path = Path(args.input)
@@ -543,17 +488,7 @@ def _cmd_info(args, reporter: _Reporter) -> int:
     box = f"{np.array2string(lo, precision=4)} .. {np.array2string(hi, precision=4)}"
     say(f"  bounding box    {box}")
     say(f"  surface area    {np.nansum(c.mixed_area):.6g}")
-    for line in _report_lines(report):
-        say(line)
-    flagged = {k: v for k, v in count_flags(c.flags).items() if v}
-    say("vertex flags    " + (", ".join(f"{k} {v}" for k, v in flagged.items()) or "none"))
-    if not report.consistently_oriented:
-        say("  (inconsistent orientation: signs of H, k1, k2 are unreliable there)")
-    interior = ~c.is_boundary & ((c.flags & ISOLATED) == 0)
-    say(f"curvature over {int(np.count_nonzero(interior))} interior vertices (finite values)")
-    for row in _stats_rows(c, interior):
-        say(row)
-    for line in _gauss_bonnet_lines(c, report):
+    for line in report.info_lines(c):
         say(line)
     return 0
 

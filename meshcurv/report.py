@@ -308,6 +308,25 @@ class MeshReport:
         """``str(report)`` as a list of lines (what ``meshcurv info`` prints for the mesh)."""
         return str(self).splitlines()
 
+    def gauss_bonnet(self, curvatures) -> tuple[float, float, list[str]]:
+        """``(sum of angle defects, its exact value, notes)``; see :meth:`gauss_bonnet_lines`."""
+        in_faces = (np.asarray(curvatures.flags) & _flags.ISOLATED) == 0
+        total = float(np.sum(curvatures.angle_defect[in_faces]))
+        chi = self.euler_characteristic
+        target = 2 * math.pi * chi
+        notes = [f"chi = {chi} over the usable faces"]
+        if self.n_isolated_vertices:
+            notes.append(f"isolated vertices left out: {self.n_isolated_vertices}")
+        if not self.manifold:
+            excess = self.gauss_bonnet_excess
+            target += math.pi * excess
+            notes.append(
+                f"{_count(self.n_nonmanifold_edges, 'non-manifold edge')} and "
+                f"{_count(self.n_nonmanifold_vertices, 'bow-tie vertex', 'bow-tie vertices')} "
+                f"change the sum by {excess} pi"
+            )
+        return total, target, notes
+
     def gauss_bonnet_lines(self, curvatures) -> list[str]:
         """Sum of the angle defects against its exact value, two lines of text.
 
@@ -325,23 +344,10 @@ class MeshReport:
         side. On the boundary the defect is ``pi - angle sum``, the turning of the boundary, so no
         separate boundary term is needed.
         """
-        in_faces = (np.asarray(curvatures.flags) & _flags.ISOLATED) == 0
-        total = float(np.sum(curvatures.angle_defect[in_faces]))
-        chi = self.euler_characteristic
-        target = 2 * math.pi * chi
-        notes = [f"chi = {chi} over the usable faces"]
-        if self.n_isolated_vertices:
-            notes.append(f"isolated vertices left out: {self.n_isolated_vertices}")
+        total, target, notes = self.gauss_bonnet(curvatures)
         head = "Gauss-Bonnet    sum of angle defects = 2 pi chi"
         if not self.manifold:
-            excess = self.gauss_bonnet_excess
-            target += math.pi * excess
             head += " + pi x (non-manifold correction)"
-            notes.append(
-                f"{_count(self.n_nonmanifold_edges, 'non-manifold edge')} and "
-                f"{_count(self.n_nonmanifold_vertices, 'bow-tie vertex', 'bow-tie vertices')} "
-                f"change the sum by {excess} pi"
-            )
         return [
             head + "  (defect pi - angle sum on the boundary)",
             f"  {total:.10g} vs {target:.10g}  (difference {total - target:.3g}; "

@@ -187,7 +187,7 @@ def test_info_reports_topology_stats_and_gauss_bonnet(npz, capsys):
         "orientation           consistent",
         "problems: none",
         "vertex flags    none",
-        "curvature over 128 interior vertices",
+        "curvature over 128 vertices with usable values",
         "Gauss-Bonnet",
         "chi = 0 over the usable faces",
         "p50",
@@ -279,7 +279,7 @@ def test_info_reports_coincident_vertices(tmp_path, capsys):
     V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.0]])
     out = _info(tmp_path, capsys, V, np.array([[0, 1, 2], [3, 4, 5]]))
     assert "components            2" in out
-    assert "4 vertices sharing a position" in out and "problems: none" not in out
+    assert "4 vertices share a position" in out and "problems: none" not in out
 
 
 # ---------------------------------------------------------------------------------------------

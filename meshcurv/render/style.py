@@ -53,14 +53,10 @@ VALUE, UNDEFINED, EXCLUDED = 0, 1, 2
 UNDEFINED_RGB = np.array([0.62, 0.62, 0.62])
 EXCLUDED_RGB = np.array([0.22, 0.22, 0.24])
 
-#: Flags after which a vertex's curvature is not an estimate of the surface's curvature.
-EXCLUDED_FLAGS = (
-    _flags.BOUNDARY
-    | _flags.NON_MANIFOLD
-    | _flags.ZERO_LENGTH_EDGE
-    | _flags.INCONSISTENT_ORIENTATION
-    | _flags.NAN_FLAGS
-)
+#: Flags after which a vertex's curvature is not an estimate of the surface's curvature: every
+#: bit but the informational ones (:data:`meshcurv.flags.UNUSABLE_FLAGS`, the complement of
+#: :func:`meshcurv.flags.usable`).
+EXCLUDED_FLAGS = _flags.UNUSABLE_FLAGS
 
 #: Fields drawn with a diverging colour map centred on zero.
 SIGNED_FIELDS = frozenset(
