@@ -1,0 +1,294 @@
+"""meshcurv.chunked: chunk-by-chunk curvature equals the whole-mesh call on every field and flag."""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import warnings
+
+import numpy as np
+import pytest
+from messy_cases import split_vertex, t_junction_sliver
+
+import meshcurv
+import meshcurv.chunked as chunked
+from meshcurv import flags as F_
+from meshcurv.meshes import height_field, icosphere, torus
+
+
+def messy_mesh(seed: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """Three components and every kind of defect, with vertices and faces in random order.
+
+    A jittered torus with a zero-area sliver, a split vertex (zero-length edge), a duplicate
+    face, a repeated-index face, a flipped face and a fin (an edge with three faces); an open
+    jittered saddle (boundary); a small sphere wound inwards; one isolated vertex.
+    """
+    t = torus(n_major=20, n_minor=10, jitter=0.2, seed=1)
+    V, F = t.vertices, t.faces.copy()
+    V, F = t_junction_sliver(V, F, int(F[0, 0]), int(F[0, 1]))
+    V, F = split_vertex(V, F, 55)
+    F = np.vstack([F, F[5], [[F[6, 0], F[6, 0], F[6, 1]]]])
+    F[10] = F[10, ::-1]
+    fin = V.shape[0]
+    V = np.vstack([V, V[F[20, 0]] + [0.0, 0.0, 0.3]])
+    F = np.vstack([F, [[F[20, 0], F[20, 1], fin]]])
+    h = height_field("saddle", n=12, jitter=0.2, seed=2)
+    F = np.vstack([F, h.faces + V.shape[0]])
+    V = np.vstack([V, h.vertices + [0.0, 0.0, 5.0]])
+    s = icosphere(1, radius=0.5)
+    F = np.vstack([F, s.faces[:, ::-1] + V.shape[0]])
+    V = np.vstack([V, s.vertices + [6.0, 0.0, 0.0]])
+    V = np.vstack([V, [[9.0, 9.0, 9.0]]])  # isolated
+    rng = np.random.default_rng(seed)
+    perm = rng.permutation(V.shape[0])  # index order unrelated to position
+    rank = np.empty_like(perm)
+    rank[perm] = np.arange(perm.size)
+    return V[perm], rank[F][rng.permutation(F.shape[0])]
+
+
+@pytest.fixture(scope="module")
+def mesh():
+    return messy_mesh()
+
+
+def whole_and_chunked(V, F, n_chunks=5, **options):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", meshcurv.MeshOrientationWarning)
+        whole = meshcurv.compute_curvatures(V, F, **options)
+        parts = chunked.compute_curvatures(V, F, n_chunks=n_chunks, **options)
+    return whole, parts
+
+
+def assert_same(whole, parts):
+    """Every per-vertex field (derived ones included) bit for bit, scalars to 1e-12."""
+    a, b = whole.as_dict(), parts.as_dict()
+    assert list(a) == list(b)
+    for name in a:
+        assert a[name].dtype == b[name].dtype, name
+        np.testing.assert_array_equal(b[name], a[name], err_msg=name)
+    for f in dataclasses.fields(whole):
+        x, y = getattr(whole, f.name), getattr(parts, f.name)
+        if isinstance(x, np.ndarray) or x is None:
+            assert (x is None) == (y is None), f.name
+        else:
+            assert y == pytest.approx(x, rel=1e-12, abs=0.0), f.name
+
+
+def test_messy_mesh_has_every_defect(mesh):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", meshcurv.MeshOrientationWarning)
+        c = meshcurv.compute_curvatures(*mesh)
+    for bit in (
+        F_.ISOLATED,
+        F_.BOUNDARY,
+        F_.NON_MANIFOLD,
+        F_.DEGENERATE_FACE_NEARBY,
+        F_.INCONSISTENT_ORIENTATION,
+        F_.DUPLICATE_FACE,
+        F_.ZERO_LENGTH_EDGE,
+    ):
+        assert np.any(c.flags & bit), F_.describe_flags(bit)
+    assert meshcurv.inspect_mesh(*mesh).n_components == 3  # isolated vertex apart
+
+
+def test_default_call_equals_whole_mesh(mesh):
+    """No options at all: whatever the default estimator is, the halo must cover it."""
+    assert_same(*whole_and_chunked(*mesh))
+
+
+NEIGHBOURHOODS = [{}, {"rings": 2}, {"radius": "1.6 mean edges"}]
+
+
+def _resolve(options, V, F):
+    if options.get("radius") == "1.6 mean edges":
+        mel = meshcurv.inspect_mesh(V, F).mean_edge_length
+        return {**options, "radius": 1.6 * mel}
+    return options
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("estimator", meshcurv.ESTIMATORS)
+@pytest.mark.parametrize("neighbourhood", NEIGHBOURHOODS, ids=["default", "rings2", "radius"])
+def test_every_estimator_and_neighbourhood(mesh, estimator, neighbourhood):
+    options = _resolve({"estimator": estimator, **neighbourhood}, *mesh)
+    assert_same(*whole_and_chunked(*mesh, **options))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"smooth_iterations": 2},
+        {"estimator": "quadric", "rings": 3, "smooth_iterations": 1},
+        {"radius": "1.6 mean edges", "smooth_iterations": 1},
+        {"principal": False},
+        {"normal_weighting": "area", "fit_normal_weighting": "angle", "flat_tolerance": 0.1},
+    ],
+    ids=["smooth2", "quadric3-smooth1", "radius-smooth1", "no-principal", "weightings"],
+)
+def test_other_options(mesh, options):
+    assert_same(*whole_and_chunked(*mesh, **_resolve(options, *mesh)))
+
+
+def test_small_mesh_many_chunks():
+    """More chunks than is sensible (a few vertices each), on a mesh with a boundary."""
+    h = height_field("saddle", n=7, jitter=0.3, seed=5)
+    assert_same(*whole_and_chunked(h.vertices, h.faces, n_chunks=12))
+    assert_same(*whole_and_chunked(h.vertices, h.faces, n_chunks=100))  # more than vertices
+
+
+def test_one_chunk_is_the_whole_mesh(mesh):
+    assert_same(*whole_and_chunked(*mesh, n_chunks=1))
+
+
+# --- the halo ---------------------------------------------------------------------------------
+
+
+def test_halo_support_of_options():
+    defaults = inspect.signature(meshcurv.compute_curvatures).parameters
+    default_estimator = defaults["estimator"].default
+    default_rings = meshcurv.estimators.DEFAULT_RINGS[default_estimator]
+    assert chunked.halo_support({}) == chunked.Support(rings=default_rings)
+    assert chunked.halo_support({"estimator": default_estimator}) == chunked.halo_support({})
+    for name in meshcurv.ESTIMATORS:
+        rings = meshcurv.estimators.DEFAULT_RINGS[name]
+        assert chunked.halo_support({"estimator": name}) == chunked.Support(rings=rings)
+        assert chunked.halo_support({"estimator": name, "rings": 3}) == chunked.Support(rings=3)
+    assert chunked.halo_support({"rings": 2, "smooth_iterations": 2}).rings == 4
+    assert chunked.halo_support({"radius": 0.25}) == chunked.Support(rings=0, radius=0.25)
+    assert chunked.halo_support({"principal": False}) == chunked.Support(rings=0)
+
+
+def test_halo_support_refuses_unknown_options():
+    with pytest.raises(ValueError, match="does not know how far option"):
+        chunked.halo_support({"neighbourhood_scale": 2.0})
+
+
+def test_halo_one_ring_short_would_be_wrong(mesh, monkeypatch):
+    """The halo is needed: one ring less than the support changes some values."""
+    V, F = mesh
+    whole, _ = whole_and_chunked(V, F, estimator="lsq", rings=2)
+    monkeypatch.setattr(chunked, "halo_support", lambda options: chunked.Support(rings=1))
+    _, short = whole_and_chunked(V, F, estimator="lsq", rings=2)
+    assert not np.array_equal(short.k1, whole.k1, equal_nan=True)
+
+
+def test_partition_is_spatially_compact():
+    t = torus(n_major=60, n_minor=30)
+    parts = chunked.partition_vertices(t.vertices, 8)
+    assert len(parts) == 8
+    every = np.concatenate(parts)
+    assert np.array_equal(np.sort(every), np.arange(t.vertices.shape[0]))
+    assert max(p.size for p in parts) - min(p.size for p in parts) <= 1
+    label = np.empty(t.vertices.shape[0], int)
+    for c, p in enumerate(parts):
+        assert np.all(np.diff(p) > 0)
+        label[p] = c
+    edges = np.concatenate([t.faces[:, [0, 1]], t.faces[:, [1, 2]], t.faces[:, [2, 0]]])
+    cut = np.mean(label[edges[:, 0]] != label[edges[:, 1]])
+    shuffled = np.random.default_rng(0).permutation(label)
+    cut_random = np.mean(shuffled[edges[:, 0]] != shuffled[edges[:, 1]])
+    assert cut < 0.25 * cut_random  # compact pieces: few edges between chunks
+
+
+# --- inputs and outputs -----------------------------------------------------------------------
+
+
+def test_inputs_as_npy_memmap_and_sliceable_arrays(tmp_path, mesh):
+    V, F = mesh
+    whole, _ = whole_and_chunked(V, F)
+    np.save(tmp_path / "V.npy", V.astype(np.float32))
+    np.save(tmp_path / "F.npy", F.astype(np.int32))
+    whole32, _ = whole_and_chunked(V.astype(np.float32), F.astype(np.int32))
+    warnings.simplefilter("ignore", meshcurv.MeshOrientationWarning)
+    by_path = chunked.compute_curvatures(
+        str(tmp_path / "V.npy"), tmp_path / "F.npy", n_chunks=3, principal=False
+    )
+    maps = chunked.compute_curvatures(
+        np.load(tmp_path / "V.npy", mmap_mode="r"),
+        np.load(tmp_path / "F.npy", mmap_mode="r"),
+        n_chunks=3,
+        principal=False,
+    )
+    plain = meshcurv.compute_curvatures(V.astype(np.float32), F, principal=False)
+    assert_same(plain, by_path)
+    assert_same(plain, maps)
+
+    class Sliceable:  # the protocol zarr, dask and h5py arrays share
+        def __init__(self, a):
+            self.a, self.shape, self.dtype = a, a.shape, a.dtype
+
+        def __getitem__(self, key):
+            return self.a[key]
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", meshcurv.MeshOrientationWarning)
+        sliced = chunked.compute_curvatures(Sliceable(V), Sliceable(F), n_chunks=4)
+    assert_same(whole, sliced)
+    assert whole32.k1.dtype == np.float64
+
+
+@pytest.mark.parametrize("suffix", [".zarr", "_npy"])
+def test_store_holds_every_field(tmp_path, mesh, suffix):
+    if suffix == ".zarr":
+        pytest.importorskip("zarr")
+    V, F = mesh
+    whole, _ = whole_and_chunked(V, F)
+    out = tmp_path / f"result{suffix}"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", meshcurv.MeshOrientationWarning)
+        store = chunked.compute_curvatures(V, F, n_chunks=4, out=out)
+    assert isinstance(store, chunked.CurvatureStore)
+    assert store.format == ("zarr" if suffix == ".zarr" else "npy")
+    expected = meshcurv.io.curvature_fields(whole)
+    assert set(store.fields) == set(expected)
+    for name, value in expected.items():
+        np.testing.assert_array_equal(np.asarray(store[name][:]), value, err_msg=name)
+    assert_same(whole, store.load())
+    assert_same(whole, chunked.open_store(out).load())
+    assert not [p for p in tmp_path.iterdir() if p.name != out.name]  # no scratch left
+    with pytest.raises(ValueError, match="exists"):
+        chunked.compute_curvatures(V, F, out=out)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", meshcurv.MeshOrientationWarning)
+        again = chunked.compute_curvatures(V, F, n_chunks=2, out=out, overwrite=True)
+    assert_same(whole, again.load())
+
+
+def test_bad_inputs_are_reported():
+    V, F = torus(n_major=8, n_minor=6).vertices, torus(n_major=8, n_minor=6).faces
+    bad = V.copy()
+    bad[7, 1] = np.nan
+    with pytest.raises(ValueError, match="NaN or infinite.*index 7"):
+        chunked.compute_curvatures(bad, F)
+    with pytest.raises(ValueError, match="index 48 .*only 48 vertices"):
+        chunked.compute_curvatures(V, np.where(F == 3, 48, F))
+    with pytest.raises(ValueError, match="shape"):
+        chunked.compute_curvatures(V[:, :2], F)
+    with pytest.raises(ValueError, match="estimator"):
+        chunked.compute_curvatures(V, F, estimator="nope")
+    with pytest.raises(ValueError, match="n_chunks"):
+        chunked.compute_curvatures(V, F, n_chunks=0)
+    with pytest.raises(TypeError, match="adjacency"):
+        chunked.compute_curvatures(V, F, adjacency=meshcurv.build_adjacency(F, 48))
+
+
+def test_orientation_warning_once(mesh):
+    with pytest.warns(meshcurv.MeshOrientationWarning) as record:
+        chunked.compute_curvatures(*mesh, n_chunks=4, principal=False)
+    assert len([w for w in record if w.category is meshcurv.MeshOrientationWarning]) == 1
+    t = torus(n_major=12, n_minor=8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        chunked.compute_curvatures(t.vertices, t.faces, n_chunks=3)
+
+
+def test_stats_report_the_chunks(mesh):
+    stats = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", meshcurv.MeshOrientationWarning)
+        chunked.compute_curvatures(*mesh, n_chunks=4, stats=stats)
+    assert stats["n_chunks"] == 4
+    assert stats["halo_vertices"] > 0
+    assert stats["max_submesh_vertices"] < mesh[0].shape[0]
+    assert len(stats["chunk_seconds"]) == 4
