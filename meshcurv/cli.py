@@ -218,6 +218,10 @@ def _output_paths(inputs: list[Path], output: str | None, fmt: str | None) -> li
 
 
 def _cmd_compute(args, reporter: _Reporter) -> int:
+    if args.workers is not None or args.scheduler is not None or args.force:
+        from .batch import run_cli  # many files on Dask, with summary.csv and resume
+
+        return run_cli(args, reporter)
     quantities = _split_names(args.quantities)
     _check_quantities(quantities, not args.no_principal)
     inputs = [Path(p) for p in args.inputs]
@@ -520,6 +524,18 @@ def _parser() -> argparse.ArgumentParser:
         help="output format when -o is a folder or not given (default: ply)",
     )  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--workers", type=int, metavar="N",
+        help="run the files on a local Dask cluster of N processes (needs -o OUTDIR; writes "
+        "OUTDIR/summary.csv and skips inputs whose output is up to date)",
+    )  # fmt: skip
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS",
+        help="run the files on an existing Dask cluster, e.g. tcp://10.0.0.5:8786 (as --workers)",
+    )  # fmt: skip
+    p.add_argument(
+        "--force", action="store_true", help="with --workers/--scheduler: recompute every input"
+    )
     p.set_defaults(func=_cmd_compute)
 
     p = sub.add_parser(

@@ -1,0 +1,483 @@
+"""Curvature of many mesh files: one task per file, on a Dask cluster or in this process.
+
+:func:`compute_files` reads each mesh, computes its curvature with
+:func:`meshcurv.compute_curvatures`, writes the fields with :func:`meshcurv.write_fields` and
+returns one summary row per input; ``meshcurv compute IN... -o OUTDIR --workers N`` (a local
+cluster of N processes) or ``--scheduler ADDRESS`` (an existing cluster) runs it from the shell.
+
+* **Tasks carry file paths**, never arrays: a worker reads its file, writes its output and sends
+  back one small row, so neither the scheduler nor this process ever holds mesh data.
+* **Summary.** Every run writes ``OUTDIR/summary.csv`` (and ``summary.parquet`` when pyarrow is
+  installed): path, status (``ok``, ``failed: <reason>``, ``skipped``), vertices, faces,
+  components, genus, boundary loops, flagged-vertex counts, percentiles of K, H, k1, k2 over the
+  interior vertices, wall time, output path. A bad file is a failed row, never a stopped batch.
+* **Resume.** An input whose output exists and is newer than the input is skipped (outputs are
+  written atomically, so an existing output is complete); its row is carried over from the
+  previous summary. ``force=True`` recomputes everything.
+* **Faults.** A worker process that dies in the middle of a file leaves at most a temporary
+  ``.NAME.*.part`` file, which is removed; Dask runs the file again on another worker. A file
+  that kills workers repeatedly becomes a failed row.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import sys
+import time
+import uuid
+import warnings
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["SUMMARY_COLUMNS", "compute_files", "output_paths", "read_summary"]
+
+#: Percentiles of K, H, k1, k2 in the summary (over interior vertices with finite values).
+PERCENTILES = (5, 50, 95)
+_CURVATURES = (("gaussian", "K"), ("mean", "H"), ("k1", "k1"), ("k2", "k2"))
+
+
+def _flag_columns() -> list[str]:
+    from .flags import FLAG_NAMES
+
+    return [f"n_{name.lower()}" for name in FLAG_NAMES.values()]
+
+
+#: Columns of ``summary.csv``, in order.
+SUMMARY_COLUMNS: tuple[str, ...] = (
+    "path",
+    "status",
+    "vertices",
+    "faces",
+    "components",
+    "genus",
+    "boundary_loops",
+    "flagged_vertices",
+    *_flag_columns(),
+    *(f"{label}_p{p}" for _, label in _CURVATURES for p in PERCENTILES),
+    "seconds",
+    "output",
+)
+_INT_COLUMNS = {"vertices", "faces", "components", "genus", "boundary_loops", "flagged_vertices"}
+_INT_COLUMNS |= set(_flag_columns())
+_FLOAT_COLUMNS = {f"{label}_p{p}" for _, label in _CURVATURES for p in PERCENTILES} | {"seconds"}
+
+
+# --------------------------------------------------------------------------------------------
+# where outputs go
+# --------------------------------------------------------------------------------------------
+
+
+def output_paths(inputs: Sequence[str | os.PathLike], out_dir: str | os.PathLike, fmt: str = "ply"):
+    """``OUTDIR/STEM.FMT`` for each input; inputs sharing a stem keep their suffix in the name.
+
+    Examples
+    --------
+    >>> [p.name for p in output_paths(["a/x.stl", "b/x.obj", "c/y.ply"], "out", "npz")]
+    ['x_stl.npz', 'x_obj.npz', 'y.npz']
+    """
+    out_dir = Path(out_dir)
+    inputs = [Path(p) for p in inputs]
+    stems = [p.stem for p in inputs]
+    ext = "." + fmt.lstrip(".")
+    used: set[Path] = set()
+    paths = []
+    for p in inputs:
+        base = p.stem if stems.count(p.stem) == 1 else p.name.replace(".", "_")
+        target, k = out_dir / (base + ext), 2
+        while target.resolve() in used or target.resolve() == p.resolve():
+            target, k = out_dir / f"{base}_{k}{ext}", k + 1
+        used.add(target.resolve())
+        paths.append(target)
+    return paths
+
+
+# --------------------------------------------------------------------------------------------
+# one file (runs on a worker)
+# --------------------------------------------------------------------------------------------
+
+
+def _one_line(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and exc.strerror:
+        text = exc.strerror + (f": {exc.filename}" if exc.filename else "")
+    else:
+        text = str(exc) or type(exc).__name__
+    from .cli import USER_ERRORS
+
+    if not isinstance(exc, USER_ERRORS):
+        text = f"{type(exc).__name__}: {text}"
+    return " ".join(text.split())
+
+
+def _empty_row(path: str, output: str, status: str) -> dict:
+    row: dict[str, Any] = dict.fromkeys(SUMMARY_COLUMNS)
+    row.update(path=path, status=status, output=output)
+    return row
+
+
+def _stats(row: dict, c, report) -> None:
+    from .flags import FLAG_NAMES, ISOLATED
+
+    row["vertices"] = int(report.n_vertices)
+    row["faces"] = int(report.n_faces)
+    row["components"] = int(report.n_components)
+    genus = np.asarray(report.component_genus)
+    row["genus"] = int(genus.sum()) if genus.size and np.all(genus >= 0) else None
+    row["boundary_loops"] = int(report.n_boundary_loops)
+    row["flagged_vertices"] = int(np.count_nonzero(c.flags))
+    for bit, name in FLAG_NAMES.items():
+        row[f"n_{name.lower()}"] = int(np.count_nonzero(c.flags & bit))
+    interior = ~c.is_boundary & ((c.flags & ISOLATED) == 0)
+    for attr, label in _CURVATURES:
+        values = getattr(c, attr, None)
+        v = None if values is None else values[interior & np.isfinite(values)]
+        q = np.percentile(v, PERCENTILES) if v is not None and v.size else [None] * 3
+        for p, x in zip(PERCENTILES, q, strict=True):
+            row[f"{label}_p{p}"] = None if x is None else float(x)
+
+
+def process_file(task: dict) -> dict:
+    """Read, compute, write one file; return its summary row (never raises for a bad file)."""
+    import meshcurv
+    from meshcurv.io import curvature_fields
+
+    t0 = time.perf_counter()
+    row = _empty_row(task["path"], task["output"], "ok")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # conversion and orientation notes: see the flags
+            V, F = meshcurv.read_mesh(task["path"], weld_stl=task.get("weld_stl", True))
+            c = meshcurv.compute_curvatures(V, F, **task["options"])
+        report = meshcurv.inspect_mesh(V, F)
+        fields = curvature_fields(c, task.get("quantities"))
+        meshcurv.write_fields(task["output"], V, F, fields)
+        _stats(row, c, report)
+    except Exception as exc:  # a bad file is a failed row, never a stopped batch
+        row = _empty_row(task["path"], task["output"], f"failed: {_one_line(exc)}")
+    row["seconds"] = time.perf_counter() - t0
+    return row
+
+
+# --------------------------------------------------------------------------------------------
+# the summary
+# --------------------------------------------------------------------------------------------
+
+
+def _parse(column: str, text: str):
+    if text == "":
+        return None
+    if column in _INT_COLUMNS:
+        return int(text)
+    if column in _FLOAT_COLUMNS:
+        return float(text)
+    return text
+
+
+def read_summary(path: str | os.PathLike) -> list[dict]:
+    """The rows of a ``summary.csv`` written by :func:`compute_files` (numbers as numbers)."""
+    with open(path, newline="") as fh:
+        return [{k: _parse(k, v) for k, v in r.items()} for r in csv.DictReader(fh)]
+
+
+def _format(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return "" if math.isnan(value) else repr(value)
+    return str(value)
+
+
+def _write_summary(out_dir: Path, rows: list[dict]) -> list[Path]:
+    from .io import atomic_path
+
+    written = []
+    target = out_dir / "summary.csv"
+    with atomic_path(target) as tmp:
+        with open(tmp, "w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(SUMMARY_COLUMNS)
+            for row in rows:
+                writer.writerow([_format(row.get(c)) for c in SUMMARY_COLUMNS])
+    written.append(target)
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return written
+    types = {
+        c: pa.int64() if c in _INT_COLUMNS else pa.float64() if c in _FLOAT_COLUMNS else pa.string()
+        for c in SUMMARY_COLUMNS
+    }
+    table = pa.table(
+        {c: pa.array([r.get(c) for r in rows], type=types[c]) for c in SUMMARY_COLUMNS}
+    )
+    target = out_dir / "summary.parquet"
+    with atomic_path(target) as tmp:
+        pq.write_table(table, tmp)
+    written.append(target)
+    return written
+
+
+def _previous_rows(out_dir: Path) -> dict[tuple[str, str], dict]:
+    try:
+        rows = read_summary(out_dir / "summary.csv")
+    except (OSError, ValueError, csv.Error):
+        return {}
+    return {(r["path"], r["output"]): r for r in rows if r.get("status") in ("ok", "skipped")}
+
+
+def _up_to_date(inp: Path, out: Path) -> bool:
+    try:
+        return out.stat().st_mtime >= inp.stat().st_mtime
+    except OSError:
+        return False
+
+
+def _remove_partial(out: Path) -> None:
+    """Temporary files a killed writer left for this output (``.NAME.*.part``, see io)."""
+    for stray in out.parent.glob(f".{out.name}.*.part"):
+        try:
+            stray.unlink()
+        except OSError:
+            pass
+
+
+# --------------------------------------------------------------------------------------------
+# the batch
+# --------------------------------------------------------------------------------------------
+
+
+def _progress(iterable, total: int, enabled: bool):
+    if not enabled or total < 2:
+        return iterable
+    try:
+        from tqdm import tqdm
+    except ImportError:  # optional: pip install "meshcurv[cli]"
+        return iterable
+    return tqdm(iterable, total=total, desc="compute", unit="file", file=sys.stderr, disable=None)
+
+
+def _run(client, tasks: list[dict], progress: bool) -> Iterable[dict]:
+    """Yield the row of every task as it completes."""
+    if client is None:
+        for task in _progress(tasks, len(tasks), progress):
+            yield process_file(task)
+        return
+    from distributed import as_completed
+
+    token = uuid.uuid4().hex[:8]
+    futures = client.map(
+        process_file, tasks, key=[f"meshcurv-file-{token}-{i}" for i in range(len(tasks))]
+    )
+    task_of = {f.key: t for f, t in zip(futures, tasks, strict=True)}
+    for future in _progress(as_completed(futures), len(tasks), progress):
+        try:
+            yield future.result()
+        except Exception as exc:  # the worker died on this file too often (KilledWorker), ...
+            task = task_of[future.key]
+            reason = _one_line(exc)
+            if type(exc).__name__ == "KilledWorker":
+                reason = "worker processes died while computing this file (out of memory?)"
+            yield _empty_row(task["path"], task["output"], f"failed: {reason}")
+        finally:
+            future.release()
+
+
+def compute_files(
+    paths: Iterable[str | os.PathLike],
+    out_dir: str | os.PathLike,
+    client: Any = None,
+    *,
+    format: str = "ply",  # noqa: A002 - the CLI's --format
+    quantities: Sequence[str] | None = None,
+    force: bool = False,
+    weld_stl: bool = True,
+    progress: bool = False,
+    **options: Any,
+) -> list[dict]:
+    """Compute and write the curvature of every file; write and return the summary.
+
+    Parameters
+    ----------
+    paths : iterable of path
+        Mesh files (any format :func:`meshcurv.read_mesh` reads).
+    out_dir : path
+        Folder for the outputs (``STEM.FORMAT``, see :func:`output_paths`) and
+        ``summary.csv`` / ``summary.parquet``; created if missing.
+    client : distributed.Client, optional
+        Run the files on this Dask cluster (the workers must see the paths). Default: one after
+        another in this process.
+    format : {"ply", "vtu", "vtk", "npz", "csv"}, default "ply"
+        Output format (see :func:`meshcurv.write_fields`).
+    quantities : sequence of str, optional
+        Fields to write (default: all).
+    force : bool, default False
+        Recompute inputs whose output is already up to date (otherwise they are skipped).
+    weld_stl : bool, default True
+        Passed to :func:`meshcurv.read_mesh`.
+    progress : bool, default False
+        One progress bar over the files (needs tqdm).
+    **options
+        Keyword arguments of :func:`meshcurv.compute_curvatures`.
+
+    Returns
+    -------
+    list of dict
+        One row per input, in input order, with the keys :data:`SUMMARY_COLUMNS`; ``status`` is
+        ``"ok"``, ``"skipped"`` or ``"failed: <one-line reason>"``.
+
+    Examples
+    --------
+    >>> rows = compute_files(["a.stl", "b.stl"], "out/", format="npz")  # doctest: +SKIP
+    >>> [r["status"] for r in rows]  # doctest: +SKIP
+    ['ok', 'failed: not a triangle mesh: ...']
+    """
+    from .io import OUTPUT_FORMATS
+
+    if "." + str(format).lstrip(".") not in OUTPUT_FORMATS:
+        raise ValueError(
+            f"format must be one of {' '.join(sorted(f.lstrip('.') for f in OUTPUT_FORMATS))}; "
+            f"got {format!r}"
+        )
+    inputs = [Path(p) for p in paths]
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ValueError(f"{out_dir} is a file, not a folder")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    outputs = output_paths(inputs, out_dir, format)
+    previous = {} if force else _previous_rows(out_dir)
+    rows: list[dict | None] = [None] * len(inputs)
+    tasks, where = [], {}
+    for i, (inp, out) in enumerate(zip(inputs, outputs, strict=True)):
+        if not force and inp.is_file() and out.is_file() and _up_to_date(inp, out):
+            row = dict(previous.get((str(inp), str(out))) or _empty_row(str(inp), str(out), ""))
+            row["status"] = "skipped"
+            rows[i] = row
+            continue
+        where[(str(inp), str(out))] = i
+        tasks.append(
+            {
+                "path": str(inp),
+                "output": str(out),
+                "options": dict(options),
+                "quantities": list(quantities) if quantities else None,
+                "weld_stl": weld_stl,
+            }
+        )
+    try:
+        for row in _run(client, tasks, progress):
+            rows[where[(row["path"], row["output"])]] = row
+    finally:
+        for out in outputs:
+            _remove_partial(out)
+    done = [r for r in rows if r is not None]
+    _write_summary(out_dir, done)
+    return done
+
+
+# --------------------------------------------------------------------------------------------
+# the command line: meshcurv compute IN... -o OUTDIR --workers N | --scheduler ADDRESS
+# --------------------------------------------------------------------------------------------
+
+
+def _require_distributed():
+    try:
+        import distributed
+    except ImportError:
+        from .io import MissingDependencyError
+
+        raise MissingDependencyError(
+            "--workers and --scheduler need Dask: pip install 'meshcurv[dask]'"
+        ) from None
+    return distributed
+
+
+def local_cluster(n_workers: int, **kwargs: Any):
+    """A :class:`distributed.LocalCluster` of ``n_workers`` single-threaded processes.
+
+    Numba's thread pool is limited to one thread per worker (``NUMBA_NUM_THREADS=1``), so N
+    workers use N cores; no dashboard port is opened unless ``dashboard_address`` is given.
+    """
+    import logging
+
+    distributed = _require_distributed()
+    env = {"NUMBA_NUM_THREADS": "1", **kwargs.pop("env", {})}
+    settings = {
+        "n_workers": n_workers,
+        "threads_per_worker": 1,
+        "processes": True,
+        "dashboard_address": None,
+        "silence_logs": logging.ERROR,
+        "env": env,
+        **kwargs,
+    }
+    return distributed.LocalCluster(**settings)
+
+
+def _cli_options(args) -> dict:
+    options = {"principal": not args.no_principal, "normal_weighting": args.normal_weighting}
+    for name in ("estimator", "rings", "radius", "smooth_iterations", "fit_normal_weighting"):
+        value = getattr(args, name, None)  # estimator options, where the CLI has them
+        if value is not None:
+            options[name] = value
+    return options
+
+
+def run_cli(args, reporter) -> int:
+    """``meshcurv compute`` with ``--workers`` or ``--scheduler`` (called from meshcurv.cli)."""
+    from .cli import _check_quantities, _split_names
+
+    workers, scheduler = args.workers, args.scheduler
+    if workers is None and scheduler is None:
+        raise ValueError("--force applies to runs with --workers N or --scheduler ADDRESS")
+    if workers is not None and scheduler is not None:
+        raise ValueError("give one of --workers N (a local cluster) and --scheduler ADDRESS")
+    if workers is not None and workers < 1:
+        raise ValueError(f"--workers must be at least 1; got {workers}")
+    if not args.output:
+        raise ValueError("--workers and --scheduler need -o OUTDIR (a folder for the outputs)")
+    out_dir = Path(args.output)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ValueError(f"-o {args.output} is a file, not a folder")
+    quantities = _split_names(args.quantities)
+    _check_quantities(quantities, not args.no_principal)
+    distributed = _require_distributed()
+    t0 = time.perf_counter()
+    if scheduler is not None:
+        client = distributed.Client(scheduler, timeout="10s")
+        cluster = None
+    else:
+        cluster = local_cluster(workers)
+        client = distributed.Client(cluster)
+    try:
+        rows = compute_files(
+            args.inputs,
+            out_dir,
+            client,
+            format=args.format or "ply",
+            quantities=quantities,
+            force=args.force,
+            weld_stl=not args.no_weld_stl,
+            progress=not args.no_progress,
+            **_cli_options(args),
+        )
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    counts = {"ok": 0, "skipped": 0, "failed": 0}
+    for row in rows:
+        kind = row["status"].split(":")[0]
+        counts[kind] = counts.get(kind, 0) + 1
+        if kind == "failed":
+            reporter.say(f"meshcurv: error: {row['path']}: {row['status'][8:]}", err=True)
+    reporter.say(
+        f"{len(rows)} files: {counts['ok']} computed, {counts['skipped']} up to date (skipped), "
+        f"{counts['failed']} failed in {time.perf_counter() - t0:.1f} s; "
+        f"summary: {out_dir / 'summary.csv'}"
+    )
+    return 2 if counts["failed"] else 0
