@@ -649,11 +649,10 @@ def _create_store(path: Path, fmt: str, n: int, example: dict, block: int) -> No
         import zarr
 
         group = zarr.open_group(str(path), mode="w")
+        create = getattr(group, "create_array", None) or group.zeros  # zarr 3 / zarr 2
         for name, value in example.items():
-            shape = (n, *value.shape[1:])
-            group.create_array(
-                name, shape=shape, chunks=(block, *value.shape[1:]), dtype=value.dtype
-            )
+            tail = value.shape[1:]
+            create(name=name, shape=(n, *tail), chunks=(block, *tail), dtype=value.dtype)
     else:
         path.mkdir()
         for name, value in example.items():

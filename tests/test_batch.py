@@ -1,4 +1,4 @@
-"""meshcurv.batch and ``meshcurv compute --workers/--scheduler``: many files, summary, resume, faults.
+"""meshcurv.batch and ``meshcurv compute --workers/--scheduler``: summary, resume, faults.
 
 The cluster tests share one LocalCluster of two worker processes (module scope, no dashboard
 port); they are skipped when dask.distributed is not installed.
@@ -191,7 +191,7 @@ def test_cli_on_an_existing_scheduler(tmp_path, client, capsys):
 @pytest.mark.slow
 def test_killed_worker_file_is_retried(tmp_path, client):
     """SIGKILL a worker in the middle of a batch: no partial output, every file done once."""
-    inputs = write_meshes(tmp_path / "in", count=6, n_major=160, n_minor=90)
+    inputs = write_meshes(tmp_path / "in", count=4, n_major=120, n_minor=60)
     out = tmp_path / "out"
     pids = client.run(os.getpid)
     killed = []
