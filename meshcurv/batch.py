@@ -106,9 +106,9 @@ def _one_line(exc: BaseException) -> str:
         text = exc.strerror + (f": {exc.filename}" if exc.filename else "")
     else:
         text = str(exc) or type(exc).__name__
-    from .cli import USER_ERRORS
+    from .io import MissingDependencyError
 
-    if not isinstance(exc, USER_ERRORS):
+    if not isinstance(exc, (ValueError, TypeError, OSError, MissingDependencyError)):
         text = f"{type(exc).__name__}: {text}"
     return " ".join(text.split())
 
@@ -287,6 +287,18 @@ def _run(client, tasks: list[dict], progress: bool) -> Iterable[dict]:
             future.release()
 
 
+def _check_options(options: dict, quantities) -> None:
+    """Options and quantity names, checked once on a tetrahedron (the messages of the API)."""
+    import meshcurv
+    from meshcurv.io import curvature_fields
+
+    V = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, -1.0, 0.0]])
+    F = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        curvature_fields(meshcurv.compute_curvatures(V, F, **options), quantities)
+
+
 def compute_files(
     paths: Iterable[str | os.PathLike],
     out_dir: str | os.PathLike,
@@ -343,6 +355,7 @@ def compute_files(
             f"format must be one of {' '.join(sorted(f.lstrip('.') for f in OUTPUT_FORMATS))}; "
             f"got {format!r}"
         )
+    _check_options(options, quantities)
     inputs = [Path(p) for p in paths]
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
@@ -400,17 +413,22 @@ def local_cluster(n_workers: int, **kwargs: Any):
     """A :class:`distributed.LocalCluster` of ``n_workers`` single-threaded processes.
 
     Numba's thread pool is limited to one thread per worker (``NUMBA_NUM_THREADS=1``), so N
-    workers use N cores; no dashboard port is opened unless ``dashboard_address`` is given.
+    workers use N cores; the dashboard (if bokeh is installed) gets a free port, not 8787.
     """
     import logging
 
     distributed = _require_distributed()
-    env = {"NUMBA_NUM_THREADS": "1", **kwargs.pop("env", {})}
+    env = {
+        "NUMBA_NUM_THREADS": "1",
+        # the statistical profiler samples every thread's stack every 10 ms; not needed here
+        "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False",
+        **kwargs.pop("env", {}),
+    }
     settings = {
         "n_workers": n_workers,
         "threads_per_worker": 1,
         "processes": True,
-        "dashboard_address": None,
+        "dashboard_address": ":0",
         "silence_logs": logging.ERROR,
         "env": env,
         **kwargs,
@@ -429,8 +447,6 @@ def _cli_options(args) -> dict:
 
 def run_cli(args, reporter) -> int:
     """``meshcurv compute`` with ``--workers`` or ``--scheduler`` (called from meshcurv.cli)."""
-    from .cli import _check_quantities, _split_names
-
     workers, scheduler = args.workers, args.scheduler
     if workers is None and scheduler is None:
         raise ValueError("--force applies to runs with --workers N or --scheduler ADDRESS")
@@ -443,8 +459,7 @@ def run_cli(args, reporter) -> int:
     out_dir = Path(args.output)
     if out_dir.exists() and not out_dir.is_dir():
         raise ValueError(f"-o {args.output} is a file, not a folder")
-    quantities = _split_names(args.quantities)
-    _check_quantities(quantities, not args.no_principal)
+    quantities = [n for v in args.quantities or () for n in v.replace(",", " ").split()] or None
     distributed = _require_distributed()
     t0 = time.perf_counter()
     if scheduler is not None:

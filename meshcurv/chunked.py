@@ -100,7 +100,7 @@ class Support:
 
 def _api_defaults() -> dict[str, Any]:
     """The defaults of :func:`meshcurv.compute_curvatures` (read from its signature)."""
-    from .api import compute_curvatures as whole
+    from . import compute_curvatures as whole
 
     return {
         name: p.default
@@ -497,7 +497,7 @@ def _compute_chunk(spec: dict) -> dict:
 
 
 def _curvatures_type():
-    from .api import Curvatures
+    from . import Curvatures
 
     return Curvatures
 
@@ -668,7 +668,7 @@ def _create_store(path: Path, fmt: str, n: int, example: dict, block: int) -> No
 
 def _validate_options(options: dict) -> None:
     """Let the whole-mesh call check the options on a tetrahedron (same messages, same rules)."""
-    from .api import compute_curvatures as whole
+    from . import compute_curvatures as whole
 
     if "adjacency" in options:
         raise TypeError(
@@ -875,8 +875,8 @@ def _jsonable(value: Any) -> Any:
 
 
 def _warn_orientation(result) -> None:
+    from . import MeshOrientationWarning
     from .flags import INCONSISTENT_ORIENTATION
-    from .orientation import MeshOrientationWarning
 
     flags = result["flags"] if isinstance(result, CurvatureStore) else result.flags
     bad = 0

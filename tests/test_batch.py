@@ -147,7 +147,7 @@ def test_cli_batch_arguments_are_checked(tmp_path, capsys):
 @pytest.fixture(scope="module")
 def client():
     distributed = pytest.importorskip("distributed")
-    cluster = batch.local_cluster(2, dashboard_address=None)
+    cluster = batch.local_cluster(2)
     c = distributed.Client(cluster)
     c.run(meshcurv.warmup)  # load the compiled kernels in each worker once
     yield c
