@@ -8,6 +8,9 @@ start-up included):
     ``python -m meshcurv compute IN... -o OUT/`` (one process, Numba's default threads);
 ``serial_1_thread``
     the same with ``NUMBA_NUM_THREADS=1``;
+``workers_0``
+    ``python -m meshcurv compute IN... -o OUT/ --workers 0``: the batch path in one process
+    (the same per-file work as with workers: it also inspects each mesh for ``summary.csv``);
 ``workers_N``
     ``python -m meshcurv compute IN... -o OUT/ --workers N`` (a LocalCluster of N single-threaded
     processes, started and stopped by the command).
@@ -114,6 +117,7 @@ def main() -> None:
         fmt = ["--format", args.format]
         one_thread = {**env, "NUMBA_NUM_THREADS": "1"}
         configs = [("serial", fmt, env), ("serial_1_thread", fmt, one_thread)]
+        configs.append(("workers_0", [*fmt, "--workers", "0"], env))  # summary, no Dask
         configs += [(f"workers_{w}", [*fmt, "--workers", str(w)], env) for w in worker_counts]
         run_cli(inputs[:2], folder / "warm", fmt, env)  # fill Numba's cache
         times: dict[str, list[float]] = {name: [] for name, _, _ in configs}

@@ -449,25 +449,26 @@ def run_cli(args, reporter) -> int:
     """``meshcurv compute`` with ``--workers`` or ``--scheduler`` (called from meshcurv.cli)."""
     workers, scheduler = args.workers, args.scheduler
     if workers is None and scheduler is None:
-        raise ValueError("--force applies to runs with --workers N or --scheduler ADDRESS")
+        raise ValueError(
+            "--force applies to runs with --workers N (0: in this process) or --scheduler ADDRESS"
+        )
     if workers is not None and scheduler is not None:
         raise ValueError("give one of --workers N (a local cluster) and --scheduler ADDRESS")
-    if workers is not None and workers < 1:
-        raise ValueError(f"--workers must be at least 1; got {workers}")
+    if workers is not None and workers < 0:
+        raise ValueError(f"--workers must be 0 (this process) or more; got {workers}")
     if not args.output:
         raise ValueError("--workers and --scheduler need -o OUTDIR (a folder for the outputs)")
     out_dir = Path(args.output)
     if out_dir.exists() and not out_dir.is_dir():
         raise ValueError(f"-o {args.output} is a file, not a folder")
     quantities = [n for v in args.quantities or () for n in v.replace(",", " ").split()] or None
-    distributed = _require_distributed()
     t0 = time.perf_counter()
+    client = cluster = None
     if scheduler is not None:
-        client = distributed.Client(scheduler, timeout="10s")
-        cluster = None
-    else:
+        client = _require_distributed().Client(scheduler, timeout="10s")
+    elif workers > 0:
         cluster = local_cluster(workers)
-        client = distributed.Client(cluster)
+        client = _require_distributed().Client(cluster)
     try:
         rows = compute_files(
             args.inputs,
@@ -481,7 +482,8 @@ def run_cli(args, reporter) -> int:
             **_cli_options(args),
         )
     finally:
-        client.close()
+        if client is not None:
+            client.close()
         if cluster is not None:
             cluster.close()
     counts = {"ok": 0, "skipped": 0, "failed": 0}

@@ -526,8 +526,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
         "--workers", type=int, metavar="N",
-        help="run the files on a local Dask cluster of N processes (needs -o OUTDIR; writes "
-        "OUTDIR/summary.csv and skips inputs whose output is up to date)",
+        help="run the files on a local Dask cluster of N processes (0: in this process) "
+        "(needs -o OUTDIR; writes OUTDIR/summary.csv, skips inputs whose output is up to date)",
     )  # fmt: skip
     p.add_argument(
         "--scheduler", metavar="ADDRESS",

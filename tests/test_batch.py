@@ -117,6 +117,19 @@ def test_output_names_never_an_input(tmp_path):
     assert batch.output_paths([inp], tmp_path, "npz") == [tmp_path / "m_2.npz"]
 
 
+def test_cli_workers_0_runs_in_this_process(tmp_path, capsys):
+    inputs = [str(p) for p in write_meshes(tmp_path / "in", count=1)]
+    out = tmp_path / "o"
+    args = ["compute", *inputs, "-o", str(out), "--workers", "0", "--format", "npz"]
+    assert main(args) == 0
+    assert "2 files: 2 computed, 0 up to date (skipped), 0 failed" in capsys.readouterr().out
+    assert [r["status"] for r in batch.read_summary(out / "summary.csv")] == ["ok", "ok"]
+    assert main(args) == 0
+    assert "2 up to date (skipped)" in capsys.readouterr().out
+    assert main([*args, "--force"]) == 0
+    assert "2 computed" in capsys.readouterr().out
+
+
 def test_options_reach_compute(tmp_path):
     inputs = write_meshes(tmp_path / "in", count=1)[:1]
     rows = batch.compute_files(
@@ -134,8 +147,8 @@ def test_cli_batch_arguments_are_checked(tmp_path, capsys):
     assert "--force applies" in capsys.readouterr().err
     assert main(["compute", *inputs, "--workers", "2"]) == 2
     assert "-o OUTDIR" in capsys.readouterr().err
-    assert main(["compute", *inputs, "-o", str(tmp_path / "o"), "--workers", "0"]) == 2
-    assert "at least 1" in capsys.readouterr().err
+    assert main(["compute", *inputs, "-o", str(tmp_path / "o"), "--workers", "-1"]) == 2
+    assert "0 (this process) or more" in capsys.readouterr().err
     both = ["--workers", "1", "--scheduler", "tcp://127.0.0.1:1"]
     assert main(["compute", *inputs, "-o", str(tmp_path / "o"), *both]) == 2
     assert "one of" in capsys.readouterr().err

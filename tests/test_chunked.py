@@ -164,6 +164,7 @@ def test_halo_support_refuses_unknown_options():
         chunked.halo_support({"neighbourhood_scale": 2.0})
 
 
+@pytest.mark.slow
 def test_halo_one_ring_short_would_be_wrong(mesh, monkeypatch):
     """The halo is needed: one ring less than the support changes some values."""
     V, F = mesh
@@ -194,6 +195,7 @@ def test_partition_is_spatially_compact():
 # --- inputs and outputs -----------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_inputs_as_npy_memmap_and_sliceable_arrays(tmp_path, mesh):
     V, F = mesh
     whole, _ = whole_and_chunked(V, F)
@@ -228,6 +230,7 @@ def test_inputs_as_npy_memmap_and_sliceable_arrays(tmp_path, mesh):
     assert whole32.k1.dtype == np.float64
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("suffix", [".zarr", "_npy"])
 def test_store_holds_every_field(tmp_path, mesh, suffix):
     if suffix == ".zarr":
