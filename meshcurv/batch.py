@@ -417,13 +417,10 @@ def local_cluster(n_workers: int, **kwargs: Any):
     """
     import logging
 
+    import dask
+
     distributed = _require_distributed()
-    env = {
-        "NUMBA_NUM_THREADS": "1",
-        # the statistical profiler samples every thread's stack every 10 ms; not needed here
-        "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False",
-        **kwargs.pop("env", {}),
-    }
+    env = {"NUMBA_NUM_THREADS": "1", **kwargs.pop("env", {})}
     settings = {
         "n_workers": n_workers,
         "threads_per_worker": 1,
@@ -433,7 +430,15 @@ def local_cluster(n_workers: int, **kwargs: Any):
         "env": env,
         **kwargs,
     }
-    return distributed.LocalCluster(**settings)
+    quiet = {
+        # the statistical profiler samples the task thread's stack every 10 ms (GIL traffic)
+        "distributed.worker.profile.enabled": False,
+        # Dask sets MALLOC_TRIM_THRESHOLD_ in workers, which turns off glibc's adaptive mmap
+        # threshold: every large NumPy temporary is then fresh, zero-filled pages
+        "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    }
+    with dask.config.set(quiet):
+        return distributed.LocalCluster(**settings)
 
 
 def _cli_options(args) -> dict:
