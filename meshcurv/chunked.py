@@ -381,9 +381,13 @@ def _grow_one_ring(F: _Rows, mask: np.ndarray) -> np.ndarray:
     grown = mask.copy()
     for _, block in F.blocks():
         block = block.astype(np.int64, copy=False)
-        hit = mask[block].any(axis=1)
-        grown[block[hit].ravel()] = True
+        grown[block[_touches(mask, block)].ravel()] = True
     return grown
+
+
+def _touches(mask: np.ndarray, block: np.ndarray) -> np.ndarray:
+    """Faces of ``block`` with a corner in ``mask`` (three column lookups: faster than any())."""
+    return mask[block[:, 0]] | mask[block[:, 1]] | mask[block[:, 2]]
 
 
 def _core_mask(V: _Rows, F: _Rows, own: np.ndarray, support: Support) -> np.ndarray:
@@ -435,14 +439,18 @@ def _compute_chunk(spec: dict) -> dict:
     face_ids, face_rows = [], []
     for start, block in F.blocks():
         block = block.astype(np.int64, copy=False)
-        hit = np.flatnonzero(core[block].any(axis=1))
+        hit = np.flatnonzero(_touches(core, block))
         face_ids.append(hit + start)
         face_rows.append(block[hit])
     n_core = int(np.count_nonzero(core))
     del core
     F_sub = np.concatenate(face_rows) if face_rows else np.zeros((0, 3), np.int64)
     del face_rows, face_ids
-    sub_ids = np.union1d(own, F_sub.ravel())  # increasing: local order = global order
+    present = np.zeros(len(V), np.bool_)
+    present[own] = True
+    present[F_sub.ravel()] = True
+    sub_ids = np.flatnonzero(present)  # increasing: local order = global order
+    del present
     F_local = np.searchsorted(sub_ids, F_sub).reshape(-1, 3)
     del F_sub
     V_local = V.take(sub_ids)
