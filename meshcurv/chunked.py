@@ -793,7 +793,7 @@ def compute_curvatures(
     --------
     >>> import numpy as np, meshcurv, meshcurv.chunked
     >>> from meshcurv.meshes import torus
-    >>> t = torus(n_major=48, n_minor=24)
+    >>> t = torus(n_major=16, n_minor=8)
     >>> c = meshcurv.chunked.compute_curvatures(t.vertices, t.faces, n_chunks=4)
     >>> whole = meshcurv.compute_curvatures(t.vertices, t.faces)
     >>> bool(np.array_equal(c.k1, whole.k1) and np.array_equal(c.flags, whole.flags))
