@@ -364,6 +364,10 @@ def _compute_file(inp: Path, out: Path, args, reporter: _Reporter, quantities) -
 
 
 def _cmd_compute(args, reporter: _Reporter) -> int:
+    if args.workers is not None or args.scheduler is not None or args.force:
+        from .batch import run_cli  # many files on Dask, with summary.csv and resume
+
+        return run_cli(args, reporter)
     inputs, outputs, quantities = _plan_compute(args, reporter)
     status = 0
     failures = 0
@@ -815,6 +819,18 @@ def _parser() -> argparse.ArgumentParser:
         help="replace output files that exist (never an input, a link or a read-only file)",
     )  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--workers", type=int, metavar="N",
+        help="run the files on a local Dask cluster of N processes (0: in this process) "
+        "(needs -o OUTDIR; writes OUTDIR/summary.csv, skips inputs whose output is up to date)",
+    )  # fmt: skip
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS",
+        help="run the files on an existing Dask cluster, e.g. tcp://10.0.0.5:8786 (as --workers)",
+    )  # fmt: skip
+    p.add_argument(
+        "--force", action="store_true", help="with --workers/--scheduler: recompute every input"
+    )
     p.set_defaults(func=_cmd_compute)
 
     p = sub.add_parser(
