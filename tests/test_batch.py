@@ -253,3 +253,12 @@ def test_chunked_on_the_cluster_equals_whole_mesh(tmp_path, client):
         store = chunked.compute_curvatures(V, F, n_chunks=4, client=client, out=tmp_path / "r.zarr")
     np.testing.assert_array_equal(store["shape_class"][:], whole.shape_class)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["V.npy", "r.zarr"]
+
+
+def test_output_paths_never_name_any_input(tmp_path):
+    from meshcurv.batch import output_paths
+
+    inputs = [tmp_path / "x.ply", tmp_path / "x_2.ply"]
+    targets = output_paths(inputs, tmp_path, "ply")
+    assert {t.resolve() for t in targets}.isdisjoint({p.resolve() for p in inputs})
+    assert len({t.resolve() for t in targets}) == 2
