@@ -48,13 +48,16 @@ from .convert import (
     cells_to_triangles,
     mesh_arrays,
 )
-from .read import input_format, read_mesh
+from .read import ReadInfo, input_format, read_mesh, read_mesh_info
+from .weld import Welded, weld
 from .write import OUTPUT_FORMATS, atomic_path, curvature_fields, output_format, write_fields
 
 __all__ = [
     "OUTPUT_FORMATS",
     "MeshConversionWarning",
     "MissingDependencyError",
+    "ReadInfo",
+    "Welded",
     "atomic_path",
     "cells_to_triangles",
     "curvature_fields",
@@ -62,5 +65,7 @@ __all__ = [
     "mesh_arrays",
     "output_format",
     "read_mesh",
+    "read_mesh_info",
+    "weld",
     "write_fields",
 ]

@@ -68,6 +68,43 @@ def _cell_blocks(cells: Any) -> list[tuple[str, Any]]:
     return blocks
 
 
+def _index_block(data: Any, source: str, ctype: str) -> np.ndarray:
+    """A cell block's connectivity as int64, refusing fractional, non-numeric or NaN indices."""
+    try:
+        block = np.asarray(data)
+    except (ValueError, TypeError):  # ragged nested lists
+        block = np.asarray(list(data), dtype=object)
+    if block.dtype == object:
+        return block
+    if block.dtype.kind == "f":
+        whole = np.isfinite(block) & (block == np.round(block))
+        if not whole.all():
+            bad = block[~whole].ravel()[0]
+            raise TypeError(
+                f"{source}: {ctype} cells have indices that are not whole numbers (first "
+                f"{bad!r}); vertex indices must be integers"
+            )
+    elif block.dtype.kind not in "iu":
+        raise TypeError(
+            f"{source}: {ctype} cells have dtype {block.dtype}; vertex indices must be integers"
+        )
+    return block.astype(np.int64, copy=False)
+
+
+def _polygon_rows(block: np.ndarray, source: str, ctype: str) -> list[np.ndarray]:
+    """Ragged polygon lists (or 1-D blocks) as a list of ``(1, p)`` int64 rows."""
+    rows = []
+    for k, cell in enumerate(block if block.ndim else [block]):
+        row = _index_block(cell, source, ctype)
+        if row.dtype == object or row.ndim != 1:
+            raise ValueError(
+                f"{source}: {ctype} cell {k} is not a flat list of vertex indices "
+                f"(shape {row.shape}); pass one index list per polygon"
+            )
+        rows.append(row[None, :])
+    return rows
+
+
 def cells_to_triangles(cells: Any, source: str = "mesh") -> np.ndarray:
     """Turn meshio-style cells into an ``(m, 3)`` triangle array, in cell order.
 
@@ -85,7 +122,10 @@ def cells_to_triangles(cells: Any, source: str = "mesh") -> np.ndarray:
     Raises
     ------
     ValueError
-        if no cell can be used as a surface triangle.
+        if no cell can be used as a surface triangle, or a triangle/quad block is not a 2-D
+        array with enough columns.
+    TypeError
+        if cell indices are not whole numbers.
 
     Warns
     -----
@@ -94,39 +134,77 @@ def cells_to_triangles(cells: Any, source: str = "mesh") -> np.ndarray:
         or cells skipped.
     """
     tris: list[np.ndarray] = []
-    quads = polygons = polygon_tris = higher = 0
+    counts = {"quads": 0, "polygons": 0, "polygon_tris": 0, "higher": 0}
     skipped: dict[str, int] = {}
     for ctype, data in _cell_blocks(cells):
         base = ctype.lower()
-        if base in _TRIANGLE_TYPES or base in _QUAD_TYPES or base == "polygon":
-            rows = [np.asarray(data, dtype=np.int64)]
-            if rows[0].dtype == object or rows[0].ndim != 2:  # ragged polygon lists
-                rows = [np.asarray(r, dtype=np.int64)[None, :] for r in data]
-            for block in rows:
-                if block.shape[0] == 0:
+        if base in _TRIANGLE_TYPES or base in _QUAD_TYPES:
+            block = _index_block(data, source, ctype)
+            corners = 3 if base in _TRIANGLE_TYPES else 4
+            if block.size == 0:
+                continue
+            if block.dtype == object or block.ndim != 2 or block.shape[1] < corners:
+                raise ValueError(
+                    f"{source}: the {ctype} block must be a 2-D array with at least {corners} "
+                    f"indices per cell; got shape {block.shape}"
+                )
+            if base not in ("triangle", "quad"):
+                counts["higher"] += block.shape[0]
+            if corners == 3:
+                tris.append(block[:, :3])
+            else:
+                counts["quads"] += block.shape[0]
+                tris.append(_fan(block[:, :4]))
+        elif base == "polygon":
+            block = _index_block(data, source, ctype)
+            rows = [block] if block.dtype != object and block.ndim == 2 else None
+            if rows is None:
+                rows = _polygon_rows(block, source, ctype)
+            for row in rows:
+                if row.shape[0] == 0:
                     continue
-                if base in _TRIANGLE_TYPES:
-                    higher += block.shape[0] if base != "triangle" else 0
-                    tris.append(block[:, :3])
-                elif base in _QUAD_TYPES:
-                    higher += block.shape[0] if base != "quad" else 0
-                    quads += block.shape[0]
-                    tris.append(_fan(block[:, :4]))
-                elif block.shape[1] >= 3:
-                    if block.shape[1] == 4:
-                        quads += block.shape[0]
-                    elif block.shape[1] > 4:
-                        polygons += block.shape[0]
-                        polygon_tris += block.shape[0] * (block.shape[1] - 2)
-                    tris.append(_fan(block))
+                p = row.shape[1]
+                if p >= 3:
+                    if p == 4:
+                        counts["quads"] += row.shape[0]
+                    elif p > 4:
+                        counts["polygons"] += row.shape[0]
+                        counts["polygon_tris"] += row.shape[0] * (p - 2)
+                    tris.append(_fan(row))
                 else:
-                    skipped[f"{block.shape[1]}-corner polygon"] = (
-                        skipped.get(f"{block.shape[1]}-corner polygon", 0) + block.shape[0]
-                    )
+                    key = f"{p}-corner polygon"
+                    skipped[key] = skipped.get(key, 0) + row.shape[0]
         else:
-            n = len(data)
+            n = len(data) if hasattr(data, "__len__") else 1
             if n:
                 skipped[ctype] = skipped.get(ctype, 0) + n
+    conversion_notes(source, **counts, skipped=skipped, have_triangles=bool(tris))
+    return np.ascontiguousarray(np.concatenate(tris, axis=0), dtype=np.int64)
+
+
+def conversion_notes(
+    source: str,
+    quads: int = 0,
+    polygons: int = 0,
+    polygon_tris: int = 0,
+    higher: int = 0,
+    skipped: Mapping[str, int] | None = None,
+    have_triangles: bool = True,
+) -> None:
+    """Warn about what reading changed; raise if nothing usable as a surface was found.
+
+    Raises
+    ------
+    ValueError
+        if ``have_triangles`` is false (the message lists the cells that were found).
+
+    Warns
+    -----
+    MeshConversionWarning
+        one per kind of change (quads split, polygons fanned, higher-order cells reduced,
+        cells skipped).
+    """
+    skipped = dict(skipped or {})
     if quads:
         warnings.warn(
             f"{source}: triangulated {quads} quad(s) into {2 * quads} triangles "
@@ -148,26 +226,61 @@ def cells_to_triangles(cells: Any, source: str = "mesh") -> np.ndarray:
             MeshConversionWarning,
             stacklevel=3,
         )
-    if skipped:
+    hint = (
+        " (volume cells: extract the boundary surface first)"
+        if any(t.lower() in _VOLUME_TYPES for t in skipped)
+        else ""
+    )
+    if skipped and have_triangles:
         listed = ", ".join(f"{n} {t}" for t, n in skipped.items())
-        hint = (
-            " (volume cells: extract the boundary surface first)"
-            if any(t.lower() in _VOLUME_TYPES for t in skipped)
-            else ""
+        warnings.warn(
+            f"{source}: skipped cells that are not surface triangles/polygons: {listed}{hint}",
+            MeshConversionWarning,
+            stacklevel=3,
         )
-        if tris:
-            warnings.warn(
-                f"{source}: skipped cells that are not surface triangles/polygons: {listed}{hint}",
-                MeshConversionWarning,
-                stacklevel=3,
-            )
-    if not tris:
+    if not have_triangles:
         found = ", ".join(f"{n} {t}" for t, n in skipped.items()) or "no cells at all"
         raise ValueError(
             f"{source} has no triangles, quads or polygons to compute curvature on "
-            f"(found: {found}){' — extract the boundary surface first' if skipped and hint else ''}"
+            f"(found: {found}){' — extract the boundary surface first' if hint else ''}"
         )
-    return np.ascontiguousarray(np.concatenate(tris, axis=0), dtype=np.int64)
+
+
+def polygons_to_triangles(
+    sizes: np.ndarray, flat: np.ndarray, source: str = "mesh", skipped=None
+) -> np.ndarray:
+    """Triangles from polygons given as corner counts and one flat index array, in order.
+
+    Polygon ``k`` has ``sizes[k]`` corners ``flat[o_k : o_k + sizes[k]]``; it becomes the fan
+    ``(c_0, c_i, c_{i+1})``, ``i = 1 .. sizes[k] - 2``, at its place in the list (a quad is split
+    along its 0-2 diagonal). Every size must be at least 3.
+
+    Warns
+    -----
+    MeshConversionWarning
+        when quads or polygons were triangulated (or ``skipped`` names skipped records).
+    """
+    sizes = np.asarray(sizes, dtype=np.int64)
+    flat = np.asarray(flat, dtype=np.int64)
+    n_tris = sizes - 2
+    total = int(n_tris.sum()) if sizes.size else 0
+    starts = np.cumsum(sizes) - sizes
+    if sizes.size and np.all(sizes == 3):
+        F = flat.reshape(-1, 3)
+    else:
+        first = np.repeat(starts, n_tris)
+        # i = 1 .. size-2 within each polygon
+        local = np.arange(total) - np.repeat(np.cumsum(n_tris) - n_tris, n_tris) + 1
+        F = np.column_stack([flat[first], flat[first + local], flat[first + local + 1]])
+    conversion_notes(
+        source,
+        quads=int(np.count_nonzero(sizes == 4)),
+        polygons=int(np.count_nonzero(sizes > 4)),
+        polygon_tris=int(n_tris[sizes > 4].sum()),
+        skipped=skipped,
+        have_triangles=total > 0,
+    )
+    return np.ascontiguousarray(F, dtype=np.int64)
 
 
 def _points3(points: Any, source: str) -> np.ndarray:
@@ -187,16 +300,27 @@ def _points3(points: Any, source: str) -> np.ndarray:
 
 def _pyvista_faces(flat: Any) -> np.ndarray:
     """Triangles from a VTK flat face array ``[3, a, b, c, 3, d, e, f, ...]``."""
-    flat = np.asarray(flat, dtype=np.int64).ravel()
+    flat = _index_block(flat, "the PolyData", "faces")
+    if flat.dtype == object:
+        raise TypeError("the PolyData faces are not a flat integer array")
+    flat = flat.ravel()
     if flat.size == 0:
         raise ValueError(
             "the PolyData has no faces (only points or lines?); a surface of triangles is needed"
         )
     if flat.size % 4 == 0 and np.all(flat[::4] == 3):
         return flat.reshape(-1, 4)[:, 1:]
+    # walk the [size, i_1 .. i_size] records just far enough to name the sizes; every step
+    # moves forward by at least 2 or stops, so a malformed array cannot loop
     pos, sizes = 0, set()
-    while pos < flat.size and len(sizes) < 3:  # only walks far enough to name the sizes
+    while pos < flat.size and len(sizes) < 3:
         size = int(flat[pos])
+        if size < 1 or pos + size >= flat.size:
+            raise ValueError(
+                f"the PolyData face array is malformed: the record at position {pos} claims "
+                f"{size} corners but {flat.size - pos - 1} values follow (a VTK face array "
+                "is [n, i_1 .. i_n, n, ...] with n >= 1)"
+            )
         sizes.add(size)
         pos += size + 1
     raise ValueError(

@@ -1,4 +1,18 @@
-"""Reading mesh files: the file's vertices in the file's order, faces as triangles."""
+"""Reading mesh files: the file's vertices in the file's order, faces as triangles.
+
+Which code reads which file (:data:`READERS`, first available entry wins):
+
+==========  ===========================================================================
+``.obj``    meshcurv's OBJ reader (:mod:`meshcurv.io.obj`)
+``.off``    meshcurv's OFF reader (:mod:`meshcurv.io.off`)
+``.ply``    plyfile, after meshcurv's bounded header check (:mod:`meshcurv.io.ply`);
+            meshio (with the same check and a count check) when plyfile is not installed
+``.npz``    NumPy
+others      meshio (STL, VTK, VTU, Gmsh, Medit, ...)
+==========  ===========================================================================
+
+:func:`read_mesh_info` also says which one read the file (``info.reader``).
+"""
 
 from __future__ import annotations
 
@@ -6,52 +20,342 @@ import contextlib
 import io
 import os
 import warnings
+import zipfile
+import zlib
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .._validate import check_mesh
 from .convert import (
+    MeshConversionWarning,
+    MissingDependencyError,
     _points3,
     _require_meshio,
     cells_to_triangles,
 )
+from .weld import check_tolerance, weld
+
+#: Formats read by meshcurv's own code or plyfile rather than meshio.
+NATIVE_FORMATS = ("obj", "off", "ply", "npz")
+
+#: Name of the reader that read the last file in this process (None before the first read).
+#: Convenience for interactive use; :func:`read_mesh_info` returns it with the mesh.
+last_reader: str | None = None
+
+
+@dataclass(frozen=True)
+class ReadInfo:
+    """How a file was read: by which reader, and what reading changed.
+
+    Attributes
+    ----------
+    path : str
+    format : str
+        ``"obj"``, ``"off"``, ``"ply"``, ``"npz"`` or a meshio format name (``"stl"``, ...).
+    reader : str
+        What parsed the data, e.g. ``"meshcurv obj reader"``, ``"plyfile 1.1"``,
+        ``"meshio 5.3.5 (stl)"``, ``"numpy"``.
+    n_file_vertices : int
+        Vertices as read (for STL: after meshio's bit-exact join of facet corners).
+    n_vertices, n_faces : int
+        Of the returned mesh.
+    weld : float
+        The tolerance asked for (fraction of the bounding-box diagonal).
+    weld_distance : float
+        ``weld * diagonal``, the absolute joining distance (0 when ``weld`` is 0).
+    n_welded : int
+        Vertices joined into others by the weld (``n_file_vertices - n_vertices``).
+    n_faces_removed : int
+        Faces the weld collapsed (two corners joined), removed.
+    notes : tuple of str
+        The :class:`MeshConversionWarning` messages of the read (triangulated polygons ...).
+    """
+
+    path: str
+    format: str
+    reader: str
+    n_file_vertices: int
+    n_vertices: int
+    n_faces: int
+    weld: float = 0.0
+    weld_distance: float = 0.0
+    n_welded: int = 0
+    n_faces_removed: int = 0
+    notes: tuple[str, ...] = ()
+
+
+# --------------------------------------------------------------------------------------------
+# The readers: each takes a Path and returns (V, F) or raises ValueError / MissingDependencyError
+
+
+def _read_obj(path: Path):
+    from .obj import read_obj
+
+    return read_obj(path)
+
+
+def _read_off(path: Path):
+    from .off import read_off
+
+    return read_off(path)
+
+
+def _read_ply_plyfile(path: Path):
+    try:
+        import plyfile  # noqa: F401
+    except ImportError:
+        raise MissingDependencyError(
+            f"reading {path.name} needs plyfile: pip install 'meshcurv[io]'"
+        ) from None
+    from .ply import read_ply
+
+    return read_ply(path)
+
+
+def _read_ply_meshio(path: Path):
+    from .ply import read_ply_meshio
+
+    return read_ply_meshio(path)
+
+
+def _read_npz(path: Path):
+    try:
+        data = np.load(path, allow_pickle=False)
+    except (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error) as exc:
+        raise ValueError(
+            f"could not read {path} as .npz: not a NumPy archive ({type(exc).__name__})"
+        ) from None
+    if not isinstance(data, np.lib.npyio.NpzFile):
+        raise ValueError(f"{path} holds a single array; an input .npz needs 'vertices' "
+                         "and 'faces' (np.savez(path, vertices=V, faces=F))")  # fmt: skip
+    with data:
+        missing = {"vertices", "faces"} - set(data.files)
+        if missing:
+            raise ValueError(
+                f"{path} lacks the array(s) {sorted(missing)}; an input .npz needs "
+                f"'vertices' (n, 3) and 'faces' (m, 3) (found: {sorted(data.files)})"
+            )
+        try:
+            V, F = data["vertices"], data["faces"]
+        except Exception as exc:  # noqa: BLE001 - a damaged member raises many kinds of errors
+            raise ValueError(
+                f"could not read {path} as .npz: a damaged archive member "
+                f"({type(exc).__name__}: {' '.join(str(exc).split())[:120]})"
+            ) from None
+    if V.ndim == 2 and V.shape[0] == 0:
+        raise ValueError(f"{path} is empty: it has no vertices")
+    return V, F
+
+
+def _meshio_version() -> str:
+    meshio = _require_meshio("reading this file")
+    return f"meshio {getattr(meshio, '__version__', '')}".strip()
+
+
+def _read_meshio(path: Path, fmt: str | None = None):
+    meshio = _require_meshio(f"reading {path.name}")
+    # meshio.read prints a ReadError and calls sys.exit(1) on a file it cannot parse; its other
+    # parsers raise all sorts of exceptions on malformed input. Turn both into one ValueError.
+    chatter = io.StringIO()
+    try:
+        with (
+            warnings.catch_warnings(),
+            np.errstate(all="ignore"),
+            contextlib.redirect_stdout(chatter),
+            contextlib.redirect_stderr(chatter),
+        ):
+            warnings.simplefilter("ignore")  # meshio's binary-STL size probe and the like
+            mesh = meshio.read(path, file_format=fmt)
+    except MemoryError:
+        raise ValueError(
+            f"could not read {path} as {fmt}: the file announces more data than fits in memory"
+        ) from None
+    except (Exception, SystemExit) as exc:
+        lines = [ln.strip() for ln in chatter.getvalue().splitlines() if ln.strip()]
+        detail = (lines[0] if lines and isinstance(exc, SystemExit) else str(exc)) or type(
+            exc
+        ).__name__
+        detail = " ".join(detail.split())[:200]
+        raise ValueError(f"could not read {path} as {fmt or path.suffix}: {detail}") from None
+    V = _points3(mesh.points, str(path))
+    return V, cells_to_triangles(mesh.cells, str(path))
+
+
+def _plyfile_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return f"plyfile {version('plyfile')}"
+    except PackageNotFoundError:  # pragma: no cover
+        return "plyfile"
+
+
+#: Per format, the readers tried in order: ``(name, function)``; the next one is tried only
+#: when a reader's optional package is missing (never after a parse error: a file that one
+#: reader rejects as malformed is not handed to a laxer one).
+READERS: dict[str, list[tuple[Callable[[], str], Callable]]] = {
+    "obj": [(lambda: "meshcurv obj reader", _read_obj)],
+    "off": [(lambda: "meshcurv off reader", _read_off)],
+    "ply": [(_plyfile_version, _read_ply_plyfile), (_meshio_version, _read_ply_meshio)],
+    "npz": [(lambda: "numpy", _read_npz)],
+}
+
 
 # --------------------------------------------------------------------------------------------
 # Reading
-# --------------------------------------------------------------------------------------------
 
 
 def input_format(path: str | os.PathLike) -> str:
-    """Name of the reader for ``path`` (``"npz"`` or a meshio format), chosen by the suffix.
+    """Name of the format of ``path``, chosen by the suffix.
+
+    ``"obj"``, ``"off"``, ``"ply"``, ``"npz"``, or a meshio format name (``"ansys/gmsh"`` when
+    meshio knows several formats for the suffix and tries each in turn).
 
     Raises
     ------
     ValueError
-        for a suffix that neither NumPy nor meshio reads.
+        for a suffix that no reader knows.
     MissingDependencyError
-        for a mesh format when meshio is not installed.
+        for a format only meshio reads when meshio is not installed.
     """
     name = Path(path).name.lower()
-    if name.endswith(".npz"):
-        return "npz"
+    for fmt in NATIVE_FORMATS:
+        if name.endswith("." + fmt):
+            return fmt
     meshio = _require_meshio(f"reading {Path(path).name}")
     matches = [ext for ext in meshio.extension_to_filetypes if name.endswith(ext)]
     if not matches:
         suffix = Path(path).suffix or "(no suffix)"
         known = " ".join(sorted(set(meshio.extension_to_filetypes) | {".npz"}))
         raise ValueError(f"unknown mesh format {suffix!r} for {path}; known suffixes: {known}")
-    return meshio.extension_to_filetypes[max(matches, key=len)][0]
+    types = meshio.extension_to_filetypes[max(matches, key=len)]
+    # several formats share a suffix (.msh: ANSYS and Gmsh): meshio then tries each in turn
+    return types[0] if len(types) == 1 else "/".join(types)
 
 
-def read_mesh(path: str | os.PathLike, *, weld_stl: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def _read_raw(path: Path, fmt: str) -> tuple[np.ndarray, np.ndarray, str]:
+    chain = READERS.get(fmt)
+    if chain is None:
+        return (*_read_meshio(path, None if "/" in fmt else fmt), f"{_meshio_version()} ({fmt})")
+    missing = None
+    for name, reader in chain:
+        try:
+            V, F = reader(path)
+        except MissingDependencyError as exc:
+            missing = missing or exc
+            continue
+        return V, F, name()
+    raise missing  # every reader of the chain lacks its package
+
+
+def read_mesh_info(
+    path: str | os.PathLike, *, weld: float = 0.0, weld_stl: bool = True
+) -> tuple[np.ndarray, np.ndarray, ReadInfo]:
+    r"""Read a triangle mesh like :func:`read_mesh`, and say how it was read.
+
+    Parameters
+    ----------
+    path, weld, weld_stl
+        As for :func:`read_mesh`.
+
+    Returns
+    -------
+    vertices : (n, 3) float64 ndarray
+    faces : (m, 3) int64 ndarray
+    info : ReadInfo
+        The reader used, the counts, what the weld joined and the conversion notes.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "quad.obj"
+    >>> _ = p.write_text("v 0 0 0\\nv 1 0 0\\nv 1 1 0\\nv 0 1 0\\nf 1 2 3 4\\n")
+    >>> import warnings; warnings.simplefilter("ignore")
+    >>> V, F, info = read_mesh_info(p)
+    >>> info.reader, F.tolist()
+    ('meshcurv obj reader', [[0, 1, 2], [0, 2, 3]])
+    """
+    global last_reader
+    path = Path(path)
+    tol = check_tolerance(weld)
+    if not path.exists():
+        raise FileNotFoundError(f"no such file: {path}")
+    if path.is_dir():
+        raise ValueError(f"{path} is a folder; pass a mesh file")
+    fmt = input_format(path)
+    if fmt == "stl" and not weld_stl and tol > 0:
+        raise ValueError(
+            "weld_stl=False keeps every STL facet corner apart; it cannot be combined with "
+            f"weld={weld!r} (drop one of the two)"
+        )
+    if fmt != "npz" and path.stat().st_size == 0:
+        raise ValueError(f"{path} is empty (0 bytes)")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        V, F, reader = _read_raw(path, fmt)
+    notes = []
+    for w in caught:  # pass the warnings on, and keep the conversion notes
+        if issubclass(w.category, MeshConversionWarning):
+            notes.append(str(w.message))
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno, source=w.source)
+    try:
+        V, F = check_mesh(V, F)
+    except (ValueError, TypeError) as exc:
+        raise type(exc)(f"{path.name}: {exc}") from None
+    n_file = V.shape[0]
+    if fmt == "stl" and not weld_stl:
+        V = V[F].reshape(-1, 3)
+        F = np.arange(V.shape[0], dtype=np.int64).reshape(-1, 3)
+        n_file = V.shape[0]
+    welded = None
+    if tol > 0:
+        welded = _weld(V, F, tol, path)
+        V, F = welded.vertices, welded.faces
+    last_reader = reader
+    info = ReadInfo(
+        path=str(path),
+        format=fmt,
+        reader=reader,
+        n_file_vertices=n_file,
+        n_vertices=V.shape[0],
+        n_faces=F.shape[0],
+        weld=tol,
+        weld_distance=welded.distance if welded else 0.0,
+        n_welded=welded.n_merged if welded else 0,
+        n_faces_removed=welded.n_faces_removed if welded else 0,
+        notes=tuple(notes),
+    )
+    return V, F, info
+
+
+def _weld(V, F, tol, path):
+    result = weld(V, F, tol)
+    if result.faces.shape[0] == 0:
+        raise ValueError(
+            f"{path}: weld={tol!r} ({result.distance:.3g} in the file's units) joins the "
+            "corners of every face; use a smaller tolerance (e.g. 1e-9)"
+        )
+    return result
+
+
+def read_mesh(
+    path: str | os.PathLike, *, weld: float = 0.0, weld_stl: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
     """Read a triangle mesh from a file, keeping the file's vertex order and count.
 
     Parameters
     ----------
     path : str or path-like
-        A mesh file in any format meshio reads (OBJ, PLY, OFF, STL, VTK, VTU, Gmsh, ...), or an
-        ``.npz`` archive with arrays ``vertices`` and ``faces``.
+        An OBJ, OFF, PLY or ``.npz`` file (``vertices`` and ``faces`` arrays), or any other
+        format meshio reads (STL, VTK, VTU, Gmsh, ...).
+    weld : float
+        ``0`` (default): vertices are the file's, none joined (STL: see ``weld_stl``).
+        ``> 0``: also join vertices at most ``weld`` times the bounding-box diagonal apart
+        (e.g. ``1e-9``), in any format; see :func:`meshcurv.io.weld` for the rules.
+        :func:`read_mesh_info` reports how many were joined.
     weld_stl : bool
         STL only. True (default): facet corners with bit-identical coordinates are one vertex,
         numbered in order of first appearance. False: every facet corner is its own vertex
@@ -67,66 +371,17 @@ def read_mesh(path: str | os.PathLike, *, weld_stl: bool = True) -> tuple[np.nda
     FileNotFoundError
         if ``path`` does not exist.
     ValueError
-        for an unknown suffix, a file the reader rejects, or a mesh without vertices or triangles.
+        for an unknown suffix, a malformed, truncated or cut-off file (the message says what
+        and where), or a mesh without vertices or faces.
+    TypeError
+        for a ``weld`` that is not a number.
     MissingDependencyError
-        if the format needs meshio and it is not installed.
+        if the format needs an optional package that is not installed.
 
     Warns
     -----
     MeshConversionWarning
         when quads/polygons were triangulated or unusable cells skipped.
     """
-    path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"no such file: {path}")
-    if path.is_dir():
-        raise ValueError(f"{path} is a folder; pass a mesh file")
-    fmt = input_format(path)
-    if fmt == "npz":
-        try:
-            data = np.load(path, allow_pickle=False)
-        except (OSError, EOFError, ValueError) as exc:
-            raise ValueError(
-                f"could not read {path} as .npz: not a NumPy archive ({type(exc).__name__})"
-            ) from None
-        if not isinstance(data, np.lib.npyio.NpzFile):
-            raise ValueError(f"{path} holds a single array; an input .npz needs 'vertices' "
-                             "and 'faces' (np.savez(path, vertices=V, faces=F))")  # fmt: skip
-        with data:
-            missing = {"vertices", "faces"} - set(data.files)
-            if missing:
-                raise ValueError(
-                    f"{path} lacks the array(s) {sorted(missing)}; an input .npz needs "
-                    f"'vertices' (n, 3) and 'faces' (m, 3) (found: {sorted(data.files)})"
-                )
-            V, F = data["vertices"], data["faces"]
-        if V.ndim == 2 and V.shape[0] == 0:
-            raise ValueError(f"{path} is empty: it has no vertices")
-        return check_mesh(V, F)
-    meshio = _require_meshio(f"reading {path.name}")
-    if path.stat().st_size == 0:
-        raise ValueError(f"{path} is empty (0 bytes)")
-    # meshio.read prints a ReadError and calls sys.exit(1) on a file it cannot parse; its other
-    # parsers raise all sorts of exceptions on malformed input. Turn both into one ValueError.
-    chatter = io.StringIO()
-    try:
-        with (
-            warnings.catch_warnings(),
-            np.errstate(all="ignore"),
-            contextlib.redirect_stdout(chatter),
-            contextlib.redirect_stderr(chatter),
-        ):
-            warnings.simplefilter("ignore", RuntimeWarning)  # meshio's binary-STL size probe
-            mesh = meshio.read(path, file_format=fmt)
-    except (Exception, SystemExit) as exc:
-        lines = [ln.strip() for ln in chatter.getvalue().splitlines() if ln.strip()]
-        detail = (lines[0] if lines and isinstance(exc, SystemExit) else str(exc)) or type(
-            exc
-        ).__name__
-        raise ValueError(f"could not read {path} as {fmt}: {detail}") from None
-    V = _points3(mesh.points, str(path))
-    F = cells_to_triangles(mesh.cells, str(path))
-    if fmt == "stl" and not weld_stl:
-        V = V[F].reshape(-1, 3)
-        F = np.arange(V.shape[0], dtype=np.int64).reshape(-1, 3)
-    return check_mesh(V, F)
+    V, F, _ = read_mesh_info(path, weld=weld, weld_stl=weld_stl)
+    return V, F
