@@ -51,6 +51,11 @@ _SCALARS = {
     "float64",
 }
 _INDEX_NAMES = ("vertex_indices", "vertex_index")
+_SIZES = {
+    "char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2, "int16": 2,
+    "uint16": 2, "int": 4, "uint": 4, "int32": 4, "uint32": 4, "float": 4, "float32": 4,
+    "double": 8, "float64": 8,
+}  # fmt: skip
 
 
 @dataclass
@@ -135,7 +140,39 @@ def read_header(path: str | Path) -> PlyHeader:
             raise bad("not a PLY header line")
     if fmt is None:
         raise ValueError(f"{name}: the PLY header has no 'format' line")
-    return PlyHeader(fmt, elements, length)
+    header = PlyHeader(fmt, elements, length)
+    _check_sizes(header, path.stat().st_size - length, name)
+    return header
+
+
+def _check_sizes(header: PlyHeader, have: int, name: str) -> None:
+    """Refuse counts the file is too short to hold, before anything is allocated for them.
+
+    A record takes at least its fixed-size properties (binary; a list at least its count) or
+    two characters per property (ASCII: a digit and a separator).
+    """
+    need = 0
+    for e in header.elements:
+        if header.format == "ascii":
+            per = 2 * len(e.properties)
+        else:
+            per = sum(_SIZES[t.split()[1] if t.startswith("list") else t] for _, t in e.properties)
+        before = need
+        need += per * e.count
+        if need > have:
+            what = {"vertex": "vertices", "face": "faces"}.get(e.name, f"{e.name} records")
+            fixed = header.format != "ascii" and not any(
+                t.startswith("list") for _, t in e.properties
+            )
+            if fixed and per:
+                raise ValueError(
+                    f"{name}: the header announces {e.count} {what} but the file ends after "
+                    f"{max(have - before, 0) // per} (file cut off?)"
+                )
+            raise ValueError(
+                f"{name}: the header announces {e.count} {what}, more than the {have} bytes "
+                "after the header can hold (file cut off, or a wrong count in the header?)"
+            )
 
 
 def _index_list_name(element: PlyElement) -> str | None:
