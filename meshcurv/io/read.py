@@ -145,6 +145,9 @@ def _read_npz(path: Path):
                 f"could not read {path} as .npz: a damaged archive member "
                 f"({type(exc).__name__}: {' '.join(str(exc).split())[:120]})"
             ) from None
+    for key, value in (("vertices", V), ("faces", F)):
+        if not isinstance(value, np.ndarray):
+            raise ValueError(f"could not read {path} as .npz: its '{key}' is not a NumPy array")
     if V.ndim == 2 and V.shape[0] == 0:
         raise ValueError(f"{path} is empty: it has no vertices")
     return V, F
