@@ -12,7 +12,9 @@ compares with cases.json:
 * ``silent``: a mesh from a broken file (cut off, index 0 ...);
 * ``hang``: still running after 10 s.
 
-Usage: ``python bench/bench_readers.py`` (prints a table, writes bench/readers.json).
+Usage: ``python bench/bench_readers.py`` (prints a table, writes bench/readers.json);
+``python bench/bench_readers.py --speed [--size 1M]`` times reading one large OBJ, OFF, binary
+PLY and binary STL with each library (median of 3 runs; writes bench/readers_speed.json).
 trimesh is run with ``process=False`` (no merging or reordering); plyfile gives only the raw
 elements, turned into a mesh here the way meshcurv does it (faces fanned, tristrips expanded).
 """
@@ -112,7 +114,81 @@ print(json.dumps(out))
 READERS = ["meshcurv", "meshio", "trimesh", "plyfile"]
 
 
+def speed(size: str) -> None:
+    import statistics
+    import tempfile
+    import time
+    import warnings
+
+    import numpy as np
+
+    sys.path.insert(0, str(REPO / "bench"))
+    import meshio
+    import trimesh
+    from common import SIZES, geodesic_sphere
+
+    from meshcurv.io import cells_to_triangles, read_mesh
+
+    mesh = geodesic_sphere(SIZES[size]["frequency"])
+    V, F = mesh.vertices, mesh.faces
+    tmp = Path(tempfile.mkdtemp())
+    files = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        obj = tmp / "big.obj"
+        with open(obj, "w") as fh:
+            np.savetxt(fh, V, fmt="v %.17g %.17g %.17g")
+            np.savetxt(fh, F + 1, fmt="f %d %d %d")
+        files["obj"] = obj
+        off = tmp / "big.off"
+        with open(off, "w") as fh:
+            fh.write(f"OFF\n{len(V)} {len(F)} 0\n")
+            np.savetxt(fh, V, fmt="%.17g %.17g %.17g")
+            np.savetxt(fh, np.column_stack([np.full(len(F), 3), F]), fmt="%d %d %d %d")
+        files["off"] = off
+        files["ply"] = tmp / "big.ply"
+        meshio.write(files["ply"], meshio.Mesh(V, [("triangle", F)]), binary=True)
+        files["stl"] = tmp / "big.stl"
+        meshio.write(files["stl"], meshio.Mesh(V, [("triangle", F)]), binary=True)
+
+    def with_meshio(path):
+        m = meshio.read(path)
+        return m.points, cells_to_triangles(m.cells)
+
+    def with_trimesh(path):
+        m = trimesh.load(path, process=False, force="mesh")
+        return m.vertices, m.faces
+
+    readers = {"meshcurv": read_mesh, "meshio": with_meshio, "trimesh": with_trimesh}
+    out = {"size": size, "n_vertices": int(len(V)), "n_faces": int(len(F)), "seconds": {}}
+    print(f"reading a {len(V)}-vertex, {len(F)}-face mesh (median of 3 runs, seconds)")
+    print(f"{'format':<8}" + "".join(f"{r:>12}" for r in readers))
+    for fmt, path in files.items():
+        row = {}
+        for name, reader in readers.items():
+            times = []
+            for _ in range(3):
+                t0 = time.perf_counter()
+                try:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore")
+                        reader(path)
+                except Exception:  # noqa: BLE001 - a reader that fails on this file
+                    times = None
+                    break
+                times.append(time.perf_counter() - t0)
+            row[name] = statistics.median(times) if times else None
+        out["seconds"][fmt] = row
+        cells = "".join(f"{v:>12.2f}" if v is not None else f"{'fails':>12}" for v in row.values())
+        print(f"{fmt:<8}{cells}")
+    (REPO / "bench" / "readers_speed.json").write_text(json.dumps(out, indent=1) + "\n")
+
+
 def main() -> None:
+    if "--speed" in sys.argv:
+        size = sys.argv[sys.argv.index("--size") + 1] if "--size" in sys.argv else "1M"
+        speed(size)
+        return
     results = {}
     for reader in READERS:
         proc = subprocess.run(
@@ -134,10 +210,7 @@ def main() -> None:
         print(f"{name:<{width}}  " + "  ".join(f"{c:<12}" for c in cells))
     print()
     for r in results:
-        good = sum(
-            v.startswith(("ok", "rejects"))
-            for v in results[r].values()
-        )
+        good = sum(v.startswith(("ok", "rejects")) for v in results[r].values())
         print(f"{r}: {good} of {len(results[r])} files read correctly or rejected")
     (REPO / "bench" / "readers.json").write_text(json.dumps(results, indent=1) + "\n")
 

@@ -44,6 +44,17 @@ def test_corpus_file(name):
     assert info.n_faces == len(want["faces"])
 
 
+@pytest.mark.parametrize("name", sorted(n for n in CASES if n.endswith((".obj", ".off"))))
+def test_line_by_line_path_gives_the_same_mesh_and_errors(name, monkeypatch):
+    """OBJ and OFF records are parsed in bulk; anything unusual goes line by line. Both agree."""
+    import meshcurv.io.obj as obj
+    import meshcurv.io.off as off
+
+    monkeypatch.setattr(obj, "parse_rows", lambda *a, **k: None)
+    monkeypatch.setattr(off, "parse_rows", lambda *a, **k: None)
+    test_corpus_file(name)
+
+
 def test_corpus_is_what_the_script_writes(tmp_path, monkeypatch):
     """The committed files are exactly what make_corpus.py produces."""
     import importlib.util

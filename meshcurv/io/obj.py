@@ -19,9 +19,16 @@ from pathlib import Path
 
 import numpy as np
 
+from ._text import parse_rows, take_columns
 from .convert import polygons_to_triangles
 
 _CORNER_TAIL = re.compile(rb"/[^\s]*")
+
+
+def _count_records(data: bytes, key: bytes) -> int:
+    """Number of lines starting with ``key`` and a space or tab."""
+    n = data.count(b"\n" + key + b" ") + data.count(b"\n" + key + b"\t")
+    return n + (data.startswith(key + b" ") or data.startswith(key + b"\t"))
 
 
 def _fail(path: Path, lineno: int, line: bytes, problem: str) -> ValueError:
@@ -71,6 +78,48 @@ def read_obj(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     if b"\0" in data:
         raise ValueError(f"{path.name} is not an OBJ text file (it contains NUL bytes)")
     data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n").replace(b"\\\n", b" ")
+    fast = _read_fast(data)
+    if fast is not None:
+        V, sizes, flat, skipped = fast
+        return V, polygons_to_triangles(sizes, flat, path.name, skipped=skipped)
+    return _read_slow(path, data)
+
+
+def _read_fast(data: bytes):
+    """The common case in bulk: every number parses, indices positive and in range.
+
+    Returns None for anything else (comments after records, relative indices, any error), and
+    :func:`_read_slow` then reads the file line by line and names the line of an error.
+    """
+    lines = data.split(b"\n")
+    v_rows = [ln[2:] for ln in lines if ln.startswith((b"v ", b"v\t"))]
+    f_rows = [ln[2:] for ln in lines if ln.startswith((b"f ", b"f\t"))]
+    if not v_rows or not f_rows:
+        return None
+    parsed = parse_rows(v_rows, integer=False, sentinel=b" nan ")
+    if parsed is None or parsed[2].min() < 3:
+        return None
+    V = take_columns(parsed[0], parsed[1], 0, 3)
+    faces = b"\n".join(f_rows)
+    if b"-" in faces:
+        return None
+    if b"/" in faces:
+        faces = _CORNER_TAIL.sub(b"", faces)
+    parsed = parse_rows(faces.split(b"\n"), integer=True, sentinel=b" 0 ")
+    if parsed is None:
+        return None
+    values, _, sizes = parsed
+    if sizes.min() < 3:
+        return None
+    flat = values[values != 0] - 1
+    if flat.size and (flat.min() < 0 or flat.max() >= len(V)):
+        return None
+    skipped = {"line": _count_records(data, b"l"), "point": _count_records(data, b"p")}
+    return V, sizes, flat, {k: n for k, n in skipped.items() if n}
+
+
+def _read_slow(path: Path, data: bytes):
+    """Line by line, with the line number of the first bad record in the error."""
     v_lines: list[bytes] = []
     v_nos: list[int] = []
     f_lines: list[bytes] = []

@@ -19,23 +19,36 @@ from pathlib import Path
 
 import numpy as np
 
+from ._text import parse_rows, take_columns
 from .convert import polygons_to_triangles
 
 _KEYWORD = re.compile(rb"^(ST)?C?N?(4|n)?OFF$")
 
 
-def _records(data: bytes) -> tuple[list[bytes], list[int]]:
-    """Non-empty lines with comments removed, and their 1-based line numbers."""
-    lines, numbers = [], []
-    has_comments = b"#" in data
-    for lineno, line in enumerate(data.split(b"\n"), 1):
-        if has_comments:
-            line = line.split(b"#", 1)[0]
-        line = line.strip()
-        if line:
-            lines.append(line)
-            numbers.append(lineno)
-    return lines, numbers
+def _strip(line: bytes, has_comments: bool) -> bytes:
+    return (line.split(b"#", 1)[0] if has_comments else line).strip()
+
+
+def _records(data: bytes) -> list[bytes]:
+    """Non-empty lines with comments removed."""
+    lines = data.split(b"\n")
+    if b"#" in data:
+        lines = [ln.split(b"#", 1)[0] for ln in lines]
+    return [ln for ln in lines if ln and not ln.isspace()]
+
+
+class _LineNumbers:
+    """1-based file line number of each record, worked out only when an error needs one."""
+
+    def __init__(self, data: bytes):
+        self.data = data
+        self.numbers: list[int] | None = None
+
+    def __getitem__(self, k: int) -> int:
+        if self.numbers is None:
+            has = b"#" in self.data
+            self.numbers = [i for i, ln in enumerate(self.data.split(b"\n"), 1) if _strip(ln, has)]
+        return self.numbers[k]
 
 
 def read_off(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
@@ -59,7 +72,7 @@ def read_off(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     data = path.read_bytes().replace(b"\r\n", b"\n").replace(b"\r", b"\n")
     if b"\0" in data[:4096] and b"BINARY" not in data[:64]:
         raise ValueError(f"{name} is not an OFF text file (it contains NUL bytes)")
-    lines, numbers = _records(data)
+    lines, numbers = _records(data), _LineNumbers(data)
     if not lines:
         raise ValueError(f"{name} is empty (no OFF header)")
     first = lines[0].split()
@@ -99,6 +112,47 @@ def read_off(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         )
     if nv == 0:
         raise ValueError(f"{name} has no vertices (the header announces 0)")
+    parsed = parse_rows(vrows, integer=False, sentinel=b" nan ")
+    if parsed is not None and parsed[2].min() >= 3:
+        V = take_columns(parsed[0], parsed[1], 0, 3)
+    else:
+        V = _vertices_slow(name, vrows, numbers, body)
+    frows = lines[body + nv : body + nv + nf]
+    if len(frows) < nf:
+        raise ValueError(
+            f"{name}: the header announces {nf} faces but the file has only {len(frows)} "
+            "face lines (file cut off?)"
+        )
+    if nf == 0:
+        raise ValueError(f"{name} has {nv} vertices but no faces (the header announces 0)")
+    fast = _faces_fast(frows, nv)
+    if fast is not None:
+        return V, polygons_to_triangles(*fast, name)
+    return V, _faces_slow(name, frows, numbers, body + nv, nv)
+
+
+def _faces_fast(frows: list[bytes], nv: int):
+    """``(sizes, flat)`` of valid face records parsed in bulk, or None (then row by row)."""
+    parsed = parse_rows(frows, integer=True, sentinel=b" -1 ")
+    if parsed is None:
+        return None
+    values, starts, widths = parsed
+    sizes = values[starts]
+    if sizes.min() < 3 or (widths < sizes + 1).any() or sizes.max() >= 2**31:
+        return None
+    if (sizes == sizes[0]).all():
+        flat = take_columns(values, starts, 1, int(sizes[0])).reshape(-1)
+    else:
+        total = int(sizes.sum())
+        local = np.arange(total) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+        flat = values[np.repeat(starts + 1, sizes) + local]
+    if flat.min() < 0 or flat.max() >= nv:
+        return None
+    return sizes, flat
+
+
+def _vertices_slow(name, vrows, numbers, body):
+    """Vertices row by row, naming the line of the first bad one."""
     try:
         split = [r.split()[:3] for r in vrows]
         if min(map(len, split)) < 3:
@@ -116,15 +170,11 @@ def read_off(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
                     f"{r[:60].decode('latin-1')!r}"
                 ) from None
         raise
-    frows = lines[body + nv : body + nv + nf]
-    if len(frows) < nf:
-        raise ValueError(
-            f"{name}: the header announces {nf} faces but the file has only {len(frows)} "
-            "face lines (file cut off?)"
-        )
-    if nf == 0:
-        raise ValueError(f"{name} has {nv} vertices but no faces (the header announces 0)")
-    fbase = body + nv
+    return V
+
+
+def _faces_slow(name, frows, numbers, fbase, nv):
+    """Faces row by row, naming the line of the first bad one."""
     try:
         split = [r.split() for r in frows]
         sizes = np.array([s[0] for s in split], dtype=np.bytes_).astype(np.int64)
@@ -162,4 +212,4 @@ def read_off(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
             f"{name} line {numbers[fbase + k]}: vertex index {int(flat[j])} outside "
             f"[0, {nv - 1}] (OFF indices are 0-based)"
         )
-    return V, polygons_to_triangles(sizes, flat, name)
+    return polygons_to_triangles(sizes, flat, name)
