@@ -26,7 +26,7 @@ def polygon_meshes(draw):
                 min_size=n,
                 max_size=n,
             )
-        )  # fmt: skip
+        )
     )
     cells = draw(
         st.lists(st.lists(st.integers(0, n - 1), min_size=3, max_size=6), min_size=1, max_size=8)
@@ -52,28 +52,39 @@ def _check(path, V, cells, reader):
 
 
 @SETTINGS
-@given(mesh=polygon_meshes(), style=st.integers(0, 7), sep=st.sampled_from([" ", "  ", "\t"]),
-       relative=st.booleans(), comments=st.booleans())  # fmt: skip
+@given(
+    mesh=polygon_meshes(),
+    style=st.integers(0, 7),
+    sep=st.sampled_from([" ", "  ", "\t"]),
+    relative=st.booleans(),
+    comments=st.booleans(),
+)
 def test_obj(tmp_path, mesh, style, sep, relative, comments):
     V, cells = mesh
     n = len(V)
     lines = ["# obj" if comments else "o x"]
-    lines += [f"v{sep}" + sep.join(repr(float(x)) for x in p) + (" 1" if style & 4 else "")
-              for p in V]  # fmt: skip
+    lines += [
+        f"v{sep}" + sep.join(repr(float(x)) for x in p) + (" 1" if style & 4 else "") for p in V
+    ]
     lines += ["vt 0 0", "vt 1 0", "vn 0 0 1"]
     for c in cells:
         idx = [i - n if relative else i + 1 for i in c]
         corner = ["{}", "{}/1", "{}//1", "{}/2/1"][style % 4]
-        lines.append("f" + sep + sep.join(corner.format(i) for i in idx)
-                     + (" # face" if comments else ""))  # fmt: skip
+        lines.append(
+            "f" + sep + sep.join(corner.format(i) for i in idx) + (" # face" if comments else "")
+        )
     path = tmp_path / "m.obj"
     path.write_text("\n".join(lines) + "\n")
     _check(path, V, cells, "meshcurv obj reader")
 
 
 @SETTINGS
-@given(mesh=polygon_meshes(), colours=st.booleans(), comments=st.booleans(),
-       sep=st.sampled_from([" ", "  ", "\t"]))  # fmt: skip
+@given(
+    mesh=polygon_meshes(),
+    colours=st.booleans(),
+    comments=st.booleans(),
+    sep=st.sampled_from([" ", "  ", "\t"]),
+)
 def test_off(tmp_path, mesh, colours, comments, sep):
     V, cells = mesh
     lines = [
@@ -81,18 +92,24 @@ def test_off(tmp_path, mesh, colours, comments, sep):
         f"{len(V)} {len(cells)} 0" + (" # n" if comments else ""),
     ]
     lines += [sep.join(repr(float(x)) for x in p) + (" 1 0 0 1" if colours else "") for p in V]
-    lines += [sep.join(str(i) for i in [len(c), *c]) + (" 255 0 0" if colours else "")
-              + (" # f" if comments else "") for c in cells]  # fmt: skip
+    lines += [
+        sep.join(str(i) for i in [len(c), *c])
+        + (" 255 0 0" if colours else "")
+        + (" # f" if comments else "")
+        for c in cells
+    ]
     path = tmp_path / "m.off"
     path.write_text("\n".join(lines) + "\n")
     _check(path, V, cells, "meshcurv off reader")
 
 
 @SETTINGS
-@given(mesh=polygon_meshes(), fmt=st.sampled_from(["ascii", "binary_little_endian",
-                                                   "binary_big_endian"]),
-       count=st.sampled_from(["u1", "i4", "u2"]),
-       index=st.sampled_from(["int", "uint", "float", "int16"]))  # fmt: skip
+@given(
+    mesh=polygon_meshes(),
+    fmt=st.sampled_from(["ascii", "binary_little_endian", "binary_big_endian"]),
+    count=st.sampled_from(["u1", "i4", "u2"]),
+    index=st.sampled_from(["int", "uint", "float", "int16"]),
+)
 def test_ply(tmp_path, mesh, fmt, count, index):
     pytest.importorskip("plyfile")
     import plyfile
@@ -103,11 +120,18 @@ def test_ply(tmp_path, mesh, fmt, count, index):
     face = np.empty(len(cells), dtype=[("vertex_indices", object)])
     face["vertex_indices"] = [np.array(c, dtype=code) for c in cells]
     data = plyfile.PlyData(
-        [plyfile.PlyElement.describe(vertex, "vertex"),
-         plyfile.PlyElement.describe(face, "face", len_types={"vertex_indices": count},
-                                     val_types={"vertex_indices": code})],
-        text=fmt == "ascii", byte_order={"binary_big_endian": ">"}.get(fmt, "<"),
-    )  # fmt: skip
+        [
+            plyfile.PlyElement.describe(vertex, "vertex"),
+            plyfile.PlyElement.describe(
+                face,
+                "face",
+                len_types={"vertex_indices": count},
+                val_types={"vertex_indices": code},
+            ),
+        ],
+        text=fmt == "ascii",
+        byte_order={"binary_big_endian": ">"}.get(fmt, "<"),
+    )
     path = tmp_path / "m.ply"
     data.write(str(path))
     _check(path, V, cells, _read(path)[2].reader)

@@ -118,8 +118,11 @@ def _meshio_files(tmp: Path) -> None:
     V = np.array(CASES["off_triangles.off"]["vertices"])
     F = np.array(CASES["off_triangles.off"]["faces"])
     mesh = meshio.Mesh(V, [("triangle", F)])
-    for suffix, kw in ((".vtk", {"binary": False}), (".vtu", {"binary": False}),
-                       (".msh", {"file_format": "gmsh22", "binary": False})):  # fmt: skip
+    for suffix, kw in (
+        (".vtk", {"binary": False}),
+        (".vtu", {"binary": False}),
+        (".msh", {"file_format": "gmsh22", "binary": False}),
+    ):
         path = tmp / f"seed{suffix}"
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -130,15 +133,20 @@ def _meshio_files(tmp: Path) -> None:
 PREFIXES = {
     ".obj": [b"", b"v 0 0 0\nv 1 0 0\nv 0 1 0\n", b"f "],
     ".off": [b"", b"OFF\n", b"OFF\n3 1 0\n", b"COFF 4 2 0\n"],
-    ".ply": [b"", b"ply\n", b"ply\nformat ascii 1.0\n", b"ply\nformat binary_little_endian 1.0\n"
-             b"element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-             b"element face 1\nproperty list uchar int vertex_indices\nend_header\n"],
+    ".ply": [
+        b"",
+        b"ply\n",
+        b"ply\nformat ascii 1.0\n",
+        b"ply\nformat binary_little_endian 1.0\n"
+        b"element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+        b"element face 1\nproperty list uchar int vertex_indices\nend_header\n",
+    ],
     ".stl": [b"", b"solid x\n", b"\0" * 80 + b"\x02\0\0\0"],
     ".npz": [b"", b"PK\x03\x04"],
     ".vtk": [b"", b"# vtk DataFile Version 4.2\n"],
-    ".vtu": [b"", b"<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\">"],
+    ".vtu": [b"", b'<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid">'],
     ".msh": [b"", b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n"],
-}  # fmt: skip
+}
 
 
 def _check(result: dict, what: str) -> None:
@@ -165,8 +173,9 @@ _SETTINGS = settings(
 
 
 @_SETTINGS
-@given(suffix=st.sampled_from(sorted(PREFIXES)), prefix=st.integers(0, 3),
-       body=st.binary(max_size=300))  # fmt: skip
+@given(
+    suffix=st.sampled_from(sorted(PREFIXES)), prefix=st.integers(0, 3), body=st.binary(max_size=300)
+)
 def test_random_bytes(worker, seeds, tmp_path, suffix, prefix, body):
     options = PREFIXES[suffix]
     path = tmp_path / f"random{suffix}"

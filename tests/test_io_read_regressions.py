@@ -190,8 +190,10 @@ def test_obj_relative_indices_resolve_against_the_vertices_above(tmp_path):
 
 
 def test_huge_indices_are_not_printed_in_full(tmp_path):
-    for suffix, text in ((".obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 " + "9" * 300 + "\n"),
-                         (".off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 " + "9" * 300 + "\n")):  # fmt: skip
+    for suffix, text in (
+        (".obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 " + "9" * 300 + "\n"),
+        (".off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 " + "9" * 300 + "\n"),
+    ):
         path = tmp_path / f"big{suffix}"
         path.write_text(text)
         with pytest.raises(ValueError) as info:
@@ -247,8 +249,9 @@ def test_weld_works_for_every_format_and_keeps_order(tmp_path):
     )
     V, F, info = read_mesh_info(path, weld=1e-9)
     assert info.n_welded == 2 and info.n_vertices == 6 and info.reader == "meshcurv obj reader"
-    np.testing.assert_array_equal(V, [[0, 0, 0], [0, 1, 0], [1, 0, 0], [1, 1, 0], [-1, 0, 0],
-                                      [-1, 1, 0]])  # fmt: skip
+    np.testing.assert_array_equal(
+        V, [[0, 0, 0], [0, 1, 0], [1, 0, 0], [1, 1, 0], [-1, 0, 0], [-1, 1, 0]]
+    )
     np.testing.assert_array_equal(F, [[0, 2, 3], [0, 3, 1], [4, 0, 1], [4, 1, 5]])
     # without weld: the file's 8 vertices
     assert read_mesh(path)[0].shape == (8, 3)
@@ -268,9 +271,16 @@ def test_weld_removes_only_the_faces_it_collapses():
     assert weld(V3, np.array([[0, 1, 3], [1, 2, 3]]), 0.05).n_merged == 2
 
 
-@pytest.mark.parametrize("tol, error", [(-1e-9, ValueError), (1.0, ValueError),
-                                        (float("nan"), ValueError), ("1e-9", TypeError),
-                                        (True, TypeError)])  # fmt: skip
+@pytest.mark.parametrize(
+    "tol, error",
+    [
+        (-1e-9, ValueError),
+        (1.0, ValueError),
+        (float("nan"), ValueError),
+        ("1e-9", TypeError),
+        (True, TypeError),
+    ],
+)
 def test_weld_tolerance_is_checked(tol, error):
     with pytest.raises(error, match="weld"):
         read_mesh(CORPUS / "stl_ascii.stl", weld=tol)

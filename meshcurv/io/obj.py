@@ -159,9 +159,9 @@ def _read_slow(path: Path, data: bytes):
         skipped = {"line": n_lines, "point": n_points}
         found = ", ".join(f"{n} {k} record(s)" for k, n in skipped.items() if n)
         raise ValueError(
-            f"{path.name} has {len(V)} vertices but no faces ('f' records)"
-            + (f"; found {found}" if found else "")
-            + ": a surface of triangles or polygons is needed"
+            f"{path.name} has no triangles or polygons ('f' records), only {len(V)} vertices"
+            + (f" and {found}" if found else "")
+            + ": a surface is needed"
         )
     # faces: keep the part of each corner before the first '/'
     corners = [_CORNER_TAIL.sub(b"", ln).split()[1:] for ln in f_lines]

@@ -79,7 +79,8 @@ def read_off(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     keyword = first[0]
     if not _KEYWORD.match(keyword):
         raise ValueError(
-            f"{name} does not start with the OFF keyword (found {keyword[:20].decode('latin-1')!r})"
+            f"could not read {name} as OFF: it does not start with the OFF keyword "
+            f"(found {keyword[:20].decode('latin-1')!r})"
         )
     if b"4" in keyword or keyword.startswith(b"n") or b"nOFF" in keyword:
         raise ValueError(f"{name}: {keyword.decode()} (4-D or n-D positions) is not supported")
