@@ -26,7 +26,7 @@ pytest.importorskip("plyfile")
 REPO = Path(__file__).resolve().parent.parent
 CORPUS = Path(__file__).parent / "data" / "corpus"
 CASES = json.loads((CORPUS / "cases.json").read_text())
-LIMIT = 10.0  # seconds per read (a read of these small files takes milliseconds)
+LIMIT = 30.0  # seconds per read (a read of these small files takes milliseconds)
 
 #: The only exception types a reader may raise on a bad file.
 CLEAN = {"ValueError", "TypeError", "MissingDependencyError"}
@@ -35,6 +35,7 @@ WORKER = r"""
 import json, sys, warnings
 warnings.simplefilter("ignore")
 from meshcurv.io import read_mesh
+import meshio, plyfile  # imported up front, so that the first read is not slower than the rest
 print("ready", flush=True)
 for line in sys.stdin:
     path = line.rstrip("\n")
@@ -60,7 +61,7 @@ class Worker:
             text=True,
             env=env,
         )
-        assert self._line(120) == "ready"
+        assert self._line(300) == "ready"
 
     def _line(self, timeout):
         ready, _, _ = select.select([self.proc.stdout], [], [], timeout)

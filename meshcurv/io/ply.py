@@ -275,12 +275,12 @@ def read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     header = read_header(path)
     _check_faces_declared(header, name)
     known = {}
-    if header.format != "ascii":
-        for e in (header.element("face"),):
-            if e is not None and _index_list_name(e) is not None:
-                lists = [n for n, t in e.properties if t.startswith("list")]
-                if len(lists) == 1:  # fast path: every face a triangle (checked by plyfile)
-                    known = {e.name: {lists[0]: 3}}
+    face = header.element("face")
+    if header.format != "ascii" and face is not None and face.count:
+        lists = [n for n, t in face.properties if t.startswith("list")]
+        n = _first_list_length(path, header, face) if len(lists) == 1 else None
+        if n is not None and n >= 3:  # fast path: every face has n corners (plyfile checks)
+            known = {"face": {lists[0]: n}}
     ply = None
     for attempt in ([known] if known else []) + [{}]:
         try:
@@ -289,8 +289,8 @@ def read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
                 ply = plyfile.PlyData.read(str(path), known_list_len=attempt)
             break
         except plyfile.PlyElementParseError as exc:
-            if attempt and "unexpected list length" in str(exc):
-                continue  # polygons: read again without the fixed-length fast path
+            if attempt:
+                continue  # polygons of other sizes: read again without the fast path
             raise _element_error(exc, name) from None
         except (plyfile.PlyParseError, ValueError, TypeError, OverflowError, MemoryError) as exc:
             raise ValueError(f"could not read {name} as PLY: {exc}") from None
@@ -315,6 +315,33 @@ def read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     if F.shape[0] == 0:
         conversion_notes(name, have_triangles=False)
     return V, F
+
+
+def _first_list_length(path: Path, header: PlyHeader, element: PlyElement) -> int | None:
+    """Corner count of the first record of a binary ``element`` (None when it cannot be found).
+
+    Found only when every element before it, and every property before its list, has a fixed
+    size; used to let plyfile read all records at once when every face has that many corners.
+    """
+    offset = header.length
+    for e in header.elements:
+        if e is element:
+            break
+        if any(t.startswith("list") for _, t in e.properties):
+            return None
+        offset += e.count * sum(_SIZES[t] for _, t in e.properties)
+    order = "<" if header.format == "binary_little_endian" else ">"
+    for _, t in element.properties:
+        if t.startswith("list"):
+            code = {1: "u1", 2: "u2", 4: "u4"}[_SIZES[t.split()[1]]]
+            with open(path, "rb") as fh:
+                fh.seek(offset)
+                raw = fh.read(_SIZES[t.split()[1]])
+            if len(raw) < _SIZES[t.split()[1]]:
+                return None
+            return int(np.frombuffer(raw, dtype=order + code)[0])
+        offset += _SIZES[t]
+    return None
 
 
 def _element_error(exc, name: str) -> ValueError:
