@@ -349,3 +349,22 @@ def test_gmsh_msh_files_are_read(tmp_path):
     np.testing.assert_array_equal(V2, V)
     np.testing.assert_array_equal(F2, F)
     assert info.reader.startswith("meshio")
+
+
+@pytest.mark.filterwarnings("ignore::meshcurv.io.MeshConversionWarning")
+@pytest.mark.parametrize(
+    "name", ["obj_polygons.obj", "off_comments.off", "ply_tristrips_ascii.ply", "stl_binary.stl"]
+)
+def test_defaults_are_pinned(name):
+    V, F = read_mesh(CORPUS / name)
+    V2, F2 = read_mesh(CORPUS / name, weld=0.0, weld_stl=True)
+    np.testing.assert_array_equal(V, V2)
+    np.testing.assert_array_equal(F, F2)
+
+
+def test_obj_line_continuations_and_comments_after_records(tmp_path):
+    path = tmp_path / "c.obj"
+    path.write_text("v 0 0 0 # origin\nv 1 \\\n 0 0\nv 0 1 0\nf 1 \\\n2 3 # the face\n")
+    V, F = read_mesh(path)
+    np.testing.assert_array_equal(V, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    np.testing.assert_array_equal(F, [[0, 1, 2]])
