@@ -368,3 +368,19 @@ def test_obj_line_continuations_and_comments_after_records(tmp_path):
     V, F = read_mesh(path)
     np.testing.assert_array_equal(V, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
     np.testing.assert_array_equal(F, [[0, 1, 2]])
+
+
+@pytest.mark.parametrize("end", ["\n", "\r\n"])
+def test_ply_header_word_in_a_comment_and_no_final_newline(tmp_path, end):
+    pytest.importorskip("plyfile")
+    lines = ["ply", "format ascii 1.0", "comment the end_header line follows", "element vertex 3",
+             "property float x", "property float y", "property float z", "element face 1",
+             "property list uchar int vertex_indices", "end_header", "0 0 0", "1 0 0", "0 1 0",
+             "3 0 1 2"]  # fmt: skip
+    path = tmp_path / "t.ply"
+    path.write_bytes(end.join(lines).encode())  # the last number ends the file
+    V, F = read_mesh(path)
+    np.testing.assert_array_equal(F, [[0, 1, 2]])
+    path.write_bytes(end.join(lines[:-1] + ["3 0 1"]).encode())
+    with pytest.raises(ValueError, match="PLY|announces"):
+        read_mesh(path)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import re
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -51,6 +52,8 @@ _SCALARS = {
     "float64",
 }
 _INDEX_NAMES = ("vertex_indices", "vertex_index")
+#: the line ``end_header`` and its line end (\n, \r\n or \r), not the word inside a comment
+_END_HEADER = re.compile(rb"[\r\n](end_header)[ \t]*(\r\n|\n|\r|$)")
 _SIZES = {
     "char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2, "int16": 2,
     "uint16": 2, "int": 4, "uint": 4, "int32": 4, "uint32": 4, "float": 4, "float32": 4,
@@ -96,15 +99,15 @@ def read_header(path: str | Path) -> PlyHeader:
         head = fh.read(MAX_HEADER_BYTES)
     if not head.startswith(b"ply") or head[3:4] not in (b"\n", b"\r", b" ", b"\t", b""):
         raise ValueError(f"{name} is not a PLY file (it does not start with 'ply')")
-    end = head.find(b"end_header")
+    found = _END_HEADER.search(head)
+    end = found.start(1) if found else -1
     if end < 0:
         where = "1 MB" if len(head) == MAX_HEADER_BYTES else f"{len(head)} bytes"
         raise ValueError(
             f"{name}: the PLY header has no 'end_header' line within {where} "
             "(file cut off inside the header?)"
         )
-    nl = head.find(b"\n", end)
-    length = nl + 1 if nl >= 0 else len(head)
+    length = found.end()
     lines = head[:end].decode("latin-1").replace("\r", "\n").split("\n")
     fmt = None
     elements: list[PlyElement] = []
@@ -159,7 +162,7 @@ def _check_sizes(header: PlyHeader, have: int, name: str) -> None:
             per = sum(_SIZES[t.split()[1] if t.startswith("list") else t] for _, t in e.properties)
         before = need
         need += per * e.count
-        if need > have:
+        if need > have + (header.format == "ascii"):  # ASCII: the last number may end the file
             what = {"vertex": "vertices", "face": "faces"}.get(e.name, f"{e.name} records")
             fixed = header.format != "ascii" and not any(
                 t.startswith("list") for _, t in e.properties
