@@ -275,11 +275,14 @@ def read_mesh_info(
     --------
     >>> import tempfile, pathlib
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "quad.obj"
-    >>> _ = p.write_text("v 0 0 0\\nv 1 0 0\\nv 1 1 0\\nv 0 1 0\\nf 1 2 3 4\\n")
-    >>> import warnings; warnings.simplefilter("ignore")
-    >>> V, F, info = read_mesh_info(p)
+    >>> _ = p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n")
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True):  # the quad is split: a MeshConversionWarning
+    ...     V, F, info = read_mesh_info(p)
     >>> info.reader, F.tolist()
     ('meshcurv obj reader', [[0, 1, 2], [0, 2, 3]])
+    >>> info.notes[0][:40]
+    'quad.obj: triangulated 1 quad(s) into 2 '
     """
     global last_reader
     path = Path(path)
