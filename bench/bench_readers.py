@@ -181,6 +181,21 @@ def speed(size: str) -> None:
         out["seconds"][fmt] = row
         cells = "".join(f"{v:>12.2f}" if v is not None else f"{'fails':>12}" for v in row.values())
         print(f"{fmt:<8}{cells}")
+    from meshcurv.io import weld
+
+    soup_V, soup_F = V[F].reshape(-1, 3), np.arange(3 * len(F)).reshape(-1, 3)
+    out["weld_seconds"] = {}
+    for label, (WV, WF) in {"mesh": (V, F), "soup": (soup_V, soup_F)}.items():
+        times = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            result = weld(WV, WF, 1e-9)
+            times.append(time.perf_counter() - t0)
+        out["weld_seconds"][label] = statistics.median(times)
+        print(
+            f"weld(tol=1e-9) of the {label} ({len(WV)} vertices -> {len(result.vertices)}): "
+            f"{statistics.median(times):.2f} s"
+        )
     (REPO / "bench" / "readers_speed.json").write_text(json.dumps(out, indent=1) + "\n")
 
 
