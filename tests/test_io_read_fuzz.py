@@ -22,6 +22,11 @@ from hypothesis import strategies as st
 
 pytest.importorskip("meshio")
 pytest.importorskip("plyfile")
+# the readers are plain Python and NumPy: one pass (the JIT one) is enough; select() needs POSIX
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(sys.platform == "win32", reason="select() on pipes needs POSIX"),
+]
 
 REPO = Path(__file__).resolve().parent.parent
 CORPUS = Path(__file__).parent / "data" / "corpus"
