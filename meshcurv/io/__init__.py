@@ -1,8 +1,11 @@
 """Mesh files in, per-vertex fields out, and arrays from other libraries' mesh objects.
 
-Reading and writing go through `meshio <https://github.com/nschloe/meshio>`_ (the optional
-``io`` extra: ``pip install "meshcurv[io]"``), so every format meshio knows (OBJ, PLY, OFF, STL,
-VTK/VTU, Gmsh, ...) can be read without a hand-written parser here. Only ``.npz`` is handled
+OBJ and OFF are read by meshcurv's own parsers (:mod:`meshcurv.io.obj`, :mod:`meshcurv.io.off`),
+PLY by `plyfile <https://github.com/dranjan/python-plyfile>`_ after a header check of our own
+(:mod:`meshcurv.io.ply`), every other format (STL, VTK/VTU, Gmsh, ...) by
+`meshio <https://github.com/nschloe/meshio>`_ (the optional ``io`` extra installs both:
+``pip install "meshcurv[io]"``); :func:`read_mesh_info` says which reader read a file, and
+:func:`weld` joins near-coincident vertices (``read_mesh(path, weld=1e-9)``). ``.npz`` is handled
 with NumPy alone, both ways, and ``.csv`` output needs nothing but NumPy.
 
 What reading guarantees
