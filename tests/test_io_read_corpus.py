@@ -78,8 +78,11 @@ def test_every_reader_is_named(tmp_path):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", MeshConversionWarning)
             readers[Path(name).suffix] = read_mesh_info(CORPUS / name)[2].reader
+            readers[name] = readers[Path(name).suffix]
     assert readers[".obj"] == "meshcurv obj reader"
     assert readers[".off"] == "meshcurv off reader"
     assert readers[".ply"].startswith("plyfile")
-    assert readers[".stl"].startswith("meshio") and readers[".stl"].endswith("(stl)")
+    assert readers["stl_ascii.stl"].startswith("meshio") and readers["stl_ascii.stl"].endswith("(stl)")
+    assert readers["stl_binary.stl"] == "meshcurv binary stl reader"
+    assert readers["stl_binary_solid_header.stl"] == "meshcurv binary stl reader"
     assert readers[".npz"] == "numpy"

@@ -384,3 +384,26 @@ def test_ply_header_word_in_a_comment_and_no_final_newline(tmp_path, end):
     path.write_bytes(end.join(lines[:-1] + ["3 0 1"]).encode())
     with pytest.raises(ValueError, match="PLY|announces"):
         read_mesh(path)
+
+
+def test_binary_stl_reader_gives_meshios_arrays(tmp_path):
+    """Own binary STL reader: the arrays meshio gives (corners joined, first appearance)."""
+    import meshio
+
+    rng = np.random.default_rng(3)
+    pool = rng.normal(size=(40, 3)).astype(np.float32)
+    pool[0] = [0.0, 0.0, 0.0]
+    pool[1] = [-0.0, 0.0, -0.0]  # joins with pool[0], as in meshio
+    facets = pool[rng.integers(0, 40, size=(300, 3))]
+    path = tmp_path / "r.stl"
+    _stl_binary(path, facets)
+    V, F, info = read_mesh_info(path)
+    assert info.reader == "meshcurv binary stl reader"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        m = meshio.read(path)
+    np.testing.assert_array_equal(V, m.points)
+    np.testing.assert_array_equal(F, m.cells[0].data)
+    with pytest.raises(ValueError, match="could not read|stl"):
+        path.write_bytes(path.read_bytes()[:-7])  # no longer a binary size: read as ASCII
+        read_mesh(path)

@@ -7,8 +7,9 @@ Which code reads which file (:data:`READERS`, first available entry wins):
 ``.off``    meshcurv's OFF reader (:mod:`meshcurv.io.off`)
 ``.ply``    plyfile, after meshcurv's bounded header check (:mod:`meshcurv.io.ply`);
             meshio (with the same check and a count check) when plyfile is not installed
+``.stl``    meshcurv's binary STL reader (:mod:`meshcurv.io.stl`); meshio for ASCII STL
 ``.npz``    NumPy
-others      meshio (STL, VTK, VTU, Gmsh, Medit, ...)
+others      meshio (VTK, VTU, Gmsh, Medit, ...)
 ==========  ===========================================================================
 
 :func:`read_mesh_info` also says which one read the file (``info.reader``).
@@ -119,6 +120,14 @@ def _read_ply_meshio(path: Path):
     from .ply import read_ply_meshio
 
     return read_ply_meshio(path)
+
+
+def _read_stl(path: Path):
+    from .stl import is_binary_stl, read_stl_binary
+
+    if is_binary_stl(path):
+        return read_stl_binary(path), "meshcurv binary stl reader"
+    return _read_meshio(path, "stl"), f"{_meshio_version()} (stl)"
 
 
 def _read_npz(path: Path):
@@ -240,6 +249,9 @@ def input_format(path: str | os.PathLike) -> str:
 
 
 def _read_raw(path: Path, fmt: str) -> tuple[np.ndarray, np.ndarray, str]:
+    if fmt == "stl":
+        (V, F), name = _read_stl(path)
+        return V, F, name
     chain = READERS.get(fmt)
     if chain is None:
         return (*_read_meshio(path, None if "/" in fmt else fmt), f"{_meshio_version()} ({fmt})")

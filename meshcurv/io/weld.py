@@ -33,6 +33,41 @@ class Welded(NamedTuple):
     """The absolute joining distance ``tol * diagonal``."""
 
 
+def exact_groups(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Group points with identical coordinates (``-0.0`` equals ``0.0``; NaN is never joined).
+
+    Returns ``(group, first)``: the group of every point, and the lowest point index of every
+    group (groups are numbered in the sorted order of their coordinates). One stable
+    ``lexsort`` of the coordinates' bit patterns, much faster than ``np.unique(axis=0)``.
+    """
+    P = np.ascontiguousarray(points)
+    P = P + P.dtype.type(0)  # -0.0 + 0.0 = 0.0: one bit pattern per value
+    n = P.shape[0]
+    bits = P.view(np.uint64 if P.dtype.itemsize == 8 else np.uint32).reshape(n, -1)
+    order = np.lexsort(bits.T[::-1])
+    ordered = bits[order]
+    starts = np.ones(n, dtype=bool)
+    starts[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
+    nan = np.isnan(P[order]).any(axis=1)
+    starts |= nan  # a NaN position is a group of its own
+    group = np.empty(n, dtype=np.int64)
+    group[order] = np.cumsum(starts) - 1
+    return group, order[starts]  # stable sort: a group's first member has its lowest index
+
+
+def first_appearance(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Identical points joined, numbered in order of first appearance: ``(unique, index)``.
+
+    ``unique[index[i]] == points[i]``; ``unique`` lists each position where it first occurs
+    (this is how STL facet corners become vertices).
+    """
+    group, first = exact_groups(points)
+    order = np.argsort(first, kind="stable")
+    rank = np.empty(order.size, dtype=np.int64)
+    rank[order] = np.arange(order.size)
+    return np.asarray(points)[first[order]], rank[group]
+
+
 def check_tolerance(tol: float) -> float:
     """``tol`` as a float in ``[0, 1)``, or a ValueError/TypeError saying what is wrong."""
     if isinstance(tol, bool) or not isinstance(tol, int | float | np.floating | np.integer):
@@ -79,10 +114,7 @@ def weld(vertices: np.ndarray, faces: np.ndarray, tol: float = 0.0) -> Welded:
     n = V.shape[0]
     if n == 0:
         return Welded(V, F, 0, 0, 0.0)
-    # 1. exact groups (adding 0.0 turns -0.0 into 0.0)
-    _, first, group = np.unique(V + 0.0, axis=0, return_index=True, return_inverse=True)
-    group = group.reshape(-1)
-    rep = first  # lowest index of each exact group (np.unique returns first occurrences)
+    group, rep = exact_groups(V)  # 1. rep: lowest index of each group of identical positions
     diagonal = float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
     distance = tol * diagonal
     if distance > 0.0 and rep.size > 1:
