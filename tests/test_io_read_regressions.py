@@ -373,10 +373,22 @@ def test_obj_line_continuations_and_comments_after_records(tmp_path):
 @pytest.mark.parametrize("end", ["\n", "\r\n"])
 def test_ply_header_word_in_a_comment_and_no_final_newline(tmp_path, end):
     pytest.importorskip("plyfile")
-    lines = ["ply", "format ascii 1.0", "comment the end_header line follows", "element vertex 3",
-             "property float x", "property float y", "property float z", "element face 1",
-             "property list uchar int vertex_indices", "end_header", "0 0 0", "1 0 0", "0 1 0",
-             "3 0 1 2"]  # fmt: skip
+    lines = [
+        "ply",
+        "format ascii 1.0",
+        "comment the end_header line follows",
+        "element vertex 3",
+        "property float x",
+        "property float y",
+        "property float z",
+        "element face 1",
+        "property list uchar int vertex_indices",
+        "end_header",
+        "0 0 0",
+        "1 0 0",
+        "0 1 0",
+        "3 0 1 2",
+    ]
     path = tmp_path / "t.ply"
     path.write_bytes(end.join(lines).encode())  # the last number ends the file
     V, F = read_mesh(path)
@@ -407,3 +419,15 @@ def test_binary_stl_reader_gives_meshios_arrays(tmp_path):
     with pytest.raises(ValueError, match="could not read|stl"):
         path.write_bytes(path.read_bytes()[:-7])  # no longer a binary size: read as ASCII
         read_mesh(path)
+
+
+@pytest.mark.parametrize("suffix", [".obj", ".off"])
+def test_a_byte_order_mark_does_not_hide_the_first_record(tmp_path, suffix):
+    text = {
+        ".obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+        ".off": "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    }[suffix]
+    path = tmp_path / f"bom{suffix}"
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    V, F = read_mesh(path)
+    assert V.shape == (3, 3) and F.tolist() == [[0, 1, 2]]

@@ -77,6 +77,7 @@ def read_obj(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     data = path.read_bytes()
     if b"\0" in data:
         raise ValueError(f"{path.name} is not an OBJ text file (it contains NUL bytes)")
+    data = data.removeprefix(b"\xef\xbb\xbf")  # a UTF-8 byte-order mark
     data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n").replace(b"\\\n", b" ")
     fast = _read_fast(data)
     if fast is not None:

@@ -70,6 +70,7 @@ def read_off(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     path = Path(path)
     name = path.name
     data = path.read_bytes().replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    data = data.removeprefix(b"\xef\xbb\xbf")  # a UTF-8 byte-order mark
     if b"\0" in data[:4096] and b"BINARY" not in data[:64]:
         raise ValueError(f"{name} is not an OFF text file (it contains NUL bytes)")
     lines, numbers = _records(data), _LineNumbers(data)
