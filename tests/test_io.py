@@ -162,7 +162,7 @@ def test_npz_input_needs_no_meshio(tmp_path, monkeypatch):
     np.testing.assert_array_equal(V, DUP_V)
     np.testing.assert_array_equal(F, DUP_F)
     with pytest.raises(MissingDependencyError, match=r"pip install 'meshcurv\[io\]'"):
-        read_mesh(_touch(tmp_path / "m.stl", "solid x\nendsolid x\n"))
+        read_mesh(_touch(tmp_path / "m.vtk", "# vtk DataFile Version 4.2\n"))
     with pytest.raises(MissingDependencyError, match="meshio"):
         write_fields(tmp_path / "o.ply", DUP_V, DUP_F, {})
 

@@ -82,8 +82,7 @@ def test_every_reader_is_named(tmp_path):
     assert readers[".obj"] == "meshcurv obj reader"
     assert readers[".off"] == "meshcurv off reader"
     assert readers[".ply"].startswith("plyfile")
-    assert readers["stl_ascii.stl"].startswith("meshio")
-    assert readers["stl_ascii.stl"].endswith("(stl)")
+    assert readers["stl_ascii.stl"] == "meshcurv ascii stl reader"
     assert readers["stl_binary.stl"] == "meshcurv binary stl reader"
     assert readers["stl_binary_solid_header.stl"] == "meshcurv binary stl reader"
     assert readers[".npz"] == "numpy"

@@ -327,13 +327,17 @@ def test_read_mesh_info_names_the_reader_and_last_reader_follows(tmp_path):
 def test_own_readers_need_no_optional_package(tmp_path, monkeypatch):
     for mod in ("meshio", "plyfile", "trimesh"):
         monkeypatch.setitem(sys.modules, mod, None)
-    for name in ("obj_vt_vn_counts_differ.obj", "off_comments.off", "npz_whole.npz"):
+    for name in ("obj_vt_vn_counts_differ.obj", "off_comments.off", "npz_whole.npz"):  # no package
         V, F = read_mesh(CORPUS / name)
         assert V.shape == (8, 3)
     with pytest.raises(MissingDependencyError, match=r"meshcurv\[io\]"):
         read_mesh(CORPUS / "ply_ascii_triangles.ply")
+    for name in ("stl_ascii.stl", "stl_binary.stl"):
+        assert read_mesh(CORPUS / name)[0].shape == (5, 3)
+    vtk = tmp_path / "m.vtk"
+    vtk.write_text("# vtk DataFile Version 4.2\n")
     with pytest.raises(MissingDependencyError, match="meshio"):
-        read_mesh(CORPUS / "stl_ascii.stl")
+        read_mesh(vtk)
 
 
 def test_gmsh_msh_files_are_read(tmp_path):
@@ -431,3 +435,22 @@ def test_a_byte_order_mark_does_not_hide_the_first_record(tmp_path, suffix):
     path.write_bytes(b"\xef\xbb\xbf" + text.encode())
     V, F = read_mesh(path)
     assert V.shape == (3, 3) and F.tolist() == [[0, 1, 2]]
+
+
+def test_ascii_stl_cut_anywhere_is_an_error_and_variants_read(tmp_path):
+    whole = (CORPUS / "stl_ascii.stl").read_bytes()
+    want = read_mesh(CORPUS / "stl_ascii.stl")
+    path = tmp_path / "a.stl"
+    for cut in range(0, len(whole) - len(b"endsolid test\n"), 5):
+        path.write_bytes(whole[:cut])
+        with pytest.raises(ValueError, match="STL|empty|facets"):
+            read_mesh(path)
+    # capitals, CRLF line ends, two solids in one file
+    path.write_bytes(whole.upper().replace(b"\n", b"\r\n"))
+    np.testing.assert_array_equal(read_mesh(path)[1], want[1])
+    text = whole.decode()
+    body = text[text.index("facet") : text.index("endsolid")]
+    path.write_text("solid a\n" + body + "endsolid a\nsolid b\n" + body + "endsolid b\n")
+    V, F = read_mesh(path)
+    np.testing.assert_array_equal(V, want[0])
+    np.testing.assert_array_equal(F, np.vstack([want[1], want[1]]))

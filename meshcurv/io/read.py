@@ -7,7 +7,7 @@ Which code reads which file (:data:`READERS`, first available entry wins):
 ``.off``    meshcurv's OFF reader (:mod:`meshcurv.io.off`)
 ``.ply``    plyfile, after meshcurv's bounded header check (:mod:`meshcurv.io.ply`);
             meshio (with the same check and a count check) when plyfile is not installed
-``.stl``    meshcurv's binary STL reader (:mod:`meshcurv.io.stl`); meshio for ASCII STL
+``.stl``    meshcurv's STL reader (:mod:`meshcurv.io.stl`), binary and ASCII
 ``.npz``    NumPy
 others      meshio (VTK, VTU, Gmsh, Medit, ...)
 ==========  ===========================================================================
@@ -123,11 +123,11 @@ def _read_ply_meshio(path: Path):
 
 
 def _read_stl(path: Path):
-    from .stl import is_binary_stl, read_stl_binary
+    from .stl import is_binary_stl, read_stl_ascii, read_stl_binary
 
     if is_binary_stl(path):
         return read_stl_binary(path), "meshcurv binary stl reader"
-    return _read_meshio(path, "stl"), f"{_meshio_version()} (stl)"
+    return read_stl_ascii(path), "meshcurv ascii stl reader"
 
 
 def _read_npz(path: Path):
@@ -234,7 +234,7 @@ def input_format(path: str | os.PathLike) -> str:
         for a format only meshio reads when meshio is not installed.
     """
     name = Path(path).name.lower()
-    for fmt in NATIVE_FORMATS:
+    for fmt in (*NATIVE_FORMATS, "stl"):
         if name.endswith("." + fmt):
             return fmt
     meshio = _require_meshio(f"reading {Path(path).name}")
