@@ -22,6 +22,7 @@ from ._text import parse_rows, take_columns
 from .weld import first_appearance
 
 _VERTEX = re.compile(rb"\svertex[ \t]+([^\n]*)")
+_FACET_NORMAL = re.compile(rb"facet\s+normal")
 
 _FACET = np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
 
@@ -82,14 +83,15 @@ def read_stl_ascii(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         data = data.lower()  # an all-capitals writer
     rows = _VERTEX.findall(data)
     n = data.count(b"endfacet")
-    if len(rows) != 3 * n or data.count(b"endloop") != n:
+    begun = len(_FACET_NORMAL.findall(data))
+    if len(rows) != 3 * n or data.count(b"endloop") != n or begun != n:
         raise ValueError(
-            f"could not read {name} as STL: {len(rows)} vertex lines for {n} facets "
-            "(each facet needs 'outer loop', three vertex lines, 'endloop', 'endfacet'; "
-            "file cut off?)"
+            f"could not read {name} as STL: {begun} facets begun, {n} ended, {len(rows)} vertex "
+            "lines (each facet needs 'facet normal', 'outer loop', three vertex lines, "
+            "'endloop', 'endfacet'; file cut off?)"
         )
     if n == 0:
-        raise ValueError(f"{name} has no facets")
+        raise ValueError(f"could not read {name} as STL: it has no facets")
     if data.rfind(b"endsolid") < data.rfind(b"endfacet"):
         raise ValueError(
             f"could not read {name} as STL: it ends after facet {n} without 'endsolid' "
