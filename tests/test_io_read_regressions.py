@@ -454,3 +454,25 @@ def test_ascii_stl_cut_anywhere_is_an_error_and_variants_read(tmp_path):
     V, F = read_mesh(path)
     np.testing.assert_array_equal(V, want[0])
     np.testing.assert_array_equal(F, np.vstack([want[1], want[1]]))
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.parametrize("collide", [False, True])
+def test_exact_groups_match_numpy_unique(dtype, collide, monkeypatch):
+    import importlib
+
+    weld_module = importlib.import_module("meshcurv.io.weld")  # the module, not the function
+    if collide:  # every hash equal: the coordinate sort must give the same groups
+        monkeypatch.setattr(weld_module, "_HASH", (0, 0, 0))
+    rng = np.random.default_rng(5)
+    pool = rng.normal(size=(50, 3)).astype(dtype)
+    pool[0], pool[1] = [0, 0, 0], [-0.0, 0, -0.0]
+    P = pool[rng.integers(0, 50, size=2000)]
+    group, first = weld_module.exact_groups(P)
+    _, idx, inv = np.unique(P + dtype(0), axis=0, return_index=True, return_inverse=True)
+    np.testing.assert_array_equal(np.sort(first), np.sort(idx))
+    np.testing.assert_array_equal(first[group], idx[inv.ravel()])
+    Q = P.copy()
+    Q[[3, 7]] = np.nan  # NaN positions stay apart
+    group, first = weld_module.exact_groups(Q)
+    assert group[3] != group[7] and first[group[3]] == 3

@@ -33,23 +33,36 @@ class Welded(NamedTuple):
     """The absolute joining distance ``tol * diagonal``."""
 
 
+#: odd 64-bit multipliers of the coordinate hash in :func:`exact_groups`
+_HASH = (0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9)
+
+
 def exact_groups(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Group points with identical coordinates (``-0.0`` equals ``0.0``; NaN is never joined).
 
     Returns ``(group, first)``: the group of every point, and the lowest point index of every
-    group (groups are numbered in the sorted order of their coordinates). One stable
-    ``lexsort`` of the coordinates' bit patterns, much faster than ``np.unique(axis=0)``.
+    group (groups are numbered in no particular order). One stable sort of a 64-bit hash of the
+    coordinates' bit patterns, each group checked to hold one position only (if a hash collision
+    ever joins two positions, the points are sorted by their coordinates instead); several times
+    faster than ``np.unique(axis=0)``.
     """
     P = np.ascontiguousarray(points)
     P = P + P.dtype.type(0)  # -0.0 + 0.0 = 0.0: one bit pattern per value
     n = P.shape[0]
     bits = P.view(np.uint64 if P.dtype.itemsize == 8 else np.uint32).reshape(n, -1)
-    order = np.lexsort(bits.T[::-1])
+    key = np.zeros(n, dtype=np.uint64)
+    for j, c in enumerate(_HASH):
+        column = bits[:, j].astype(np.uint64)
+        key ^= (column ^ (column >> np.uint64(29))) * np.uint64(c) + np.uint64(j)
+    order = np.argsort(key, kind="stable")
     ordered = bits[order]
     starts = np.ones(n, dtype=bool)
-    starts[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
-    nan = np.isnan(P[order]).any(axis=1)
-    starts |= nan  # a NaN position is a group of its own
+    starts[1:] = key[order][1:] != key[order][:-1]
+    if (~starts[1:] & (ordered[1:] != ordered[:-1]).any(axis=1)).any():  # a collision
+        order = np.lexsort(bits.T[::-1])
+        ordered = bits[order]
+        starts[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
+    starts |= np.isnan(P[order]).any(axis=1)  # a NaN position is a group of its own
     group = np.empty(n, dtype=np.int64)
     group[order] = np.cumsum(starts) - 1
     return group, order[starts]  # stable sort: a group's first member has its lowest index
