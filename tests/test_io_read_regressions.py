@@ -112,6 +112,7 @@ def test_plyfile_is_used_when_installed():
     assert info.reader.startswith("plyfile")
 
 
+@pytest.mark.slow
 @pytest.mark.timeout(60)
 def test_every_cut_point_of_an_npz_is_one_clean_value_error(tmp_path):
     whole = (CORPUS / "npz_whole.npz").read_bytes()
