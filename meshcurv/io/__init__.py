@@ -1,8 +1,11 @@
 """Mesh files in, per-vertex fields out, and arrays from other libraries' mesh objects.
 
-Reading and writing go through `meshio <https://github.com/nschloe/meshio>`_ (the optional
-``io`` extra: ``pip install "meshcurv[io]"``), so every format meshio knows (OBJ, PLY, OFF, STL,
-VTK/VTU, Gmsh, ...) can be read without a hand-written parser here. Only ``.npz`` is handled
+OBJ, OFF and STL are read by meshcurv's own parsers (:mod:`meshcurv.io.obj`, :mod:`~.off`,
+:mod:`~.stl`), PLY by `plyfile <https://github.com/dranjan/python-plyfile>`_ after a header check
+of our own (:mod:`meshcurv.io.ply`), every other format (VTK/VTU, Gmsh, ...) by
+`meshio <https://github.com/nschloe/meshio>`_ (the optional ``io`` extra installs both:
+``pip install "meshcurv[io]"``); :func:`read_mesh_info` says which reader read a file, and
+:func:`weld` joins near-coincident vertices (``read_mesh(path, weld=1e-9)``). ``.npz`` is handled
 with NumPy alone, both ways, and ``.csv`` output needs nothing but NumPy.
 
 What reading guarantees
@@ -57,7 +60,8 @@ from .convert import (
     mesh_arrays,
 )
 from .plan import OutputPlanError, plan_outputs, sweep_temporaries
-from .read import input_format, read_mesh
+from .read import ReadInfo, input_format, read_mesh, read_mesh_info
+from .welding import Welded, weld
 from .write import (
     OUTPUT_FORMATS,
     atomic_path,
@@ -73,6 +77,8 @@ __all__ = [
     "MeshConversionWarning",
     "MissingDependencyError",
     "OutputPlanError",
+    "ReadInfo",
+    "Welded",
     "atomic_path",
     "cells_to_triangles",
     "check_writable_target",
@@ -82,7 +88,9 @@ __all__ = [
     "output_format",
     "plan_outputs",
     "read_mesh",
+    "read_mesh_info",
     "remove_stale_temporaries",
     "sweep_temporaries",
+    "weld",
     "write_fields",
 ]
