@@ -32,7 +32,7 @@ def compute_curvatures(
     fit_normal_weighting: str = "max",
     adjacency: MeshAdjacency | None = None,
     flat_tolerance: float = _shape.DEFAULT_FLAT_TOLERANCE,
-    estimator: str = "lsq",
+    estimator: str = "jet",
     rings: int | None = None,
     radius: float | None = None,
     smooth_iterations: int = 0,
@@ -66,13 +66,16 @@ def compute_curvatures(
         Connectivity from :func:`meshcurv.build_adjacency`, reused instead of rebuilt.
     flat_tolerance : float, default 0.01
         For ``shape_class``: ``|k| * mean_edge_length`` at or below which a curvature is zero.
-    estimator : str, default "lsq"
-        How ``k1, k2, dir1, dir2`` are estimated: one of :data:`meshcurv.estimators.ESTIMATORS`
-        (``"lsq"``, ``"normal_cycle"``, ``"edge_tensor"``, ``"edge_tensor_literal"``,
-        ``"normal_covariance"`` -- unsigned magnitudes --, ``"quadric"``); see
-        :mod:`meshcurv.estimators`.
+    estimator : str, default "jet"
+        How ``k1, k2, dir1, dir2`` are estimated: one of :data:`meshcurv.estimators.ESTIMATORS`:
+        ``"jet"`` (polynomial height fit over the 3-ring, degree 4; exact zeros on planar
+        patches, never across a crease), ``"quadric"`` (libigl's fit), ``"lsq"`` (the C++
+        module's normal-difference least squares over the one-ring), ``"normal_cycle"``,
+        ``"edge_tensor"``, ``"edge_tensor_literal"``, ``"normal_covariance"`` (unsigned
+        magnitudes); see :mod:`meshcurv.estimators`.
     rings : int, optional
-        Neighbourhood of the estimator as a k-ring (default: the estimator's own, 1 or 2).
+        Neighbourhood of the estimator as a k-ring (default: the estimator's own: 3 for
+        ``"jet"``, 2 for ``"quadric"``, 1 otherwise). For noisy scans ``rings=5``.
     radius : float, optional
         Neighbourhood as a Euclidean ball of this radius instead (a length, like ``vertices``).
     smooth_iterations : int, default 0

@@ -9,7 +9,14 @@ one-ring first (:mod:`meshcurv.estimators.smoothing`).
 =========================  =================================================================
 ``estimator``              tensor (module)
 =========================  =================================================================
-``"lsq"`` (default)        least-squares fit of ``dn = S dp`` to neighbour normals
+``"jet"`` (default)        curvature of a least-squares polynomial height function of degree
+                           up to 4 over the 3-ring (Cazals and Pouget 2005;
+                           :mod:`meshcurv.estimators.quadric`)
+``"quadric"``              the same with degree 2 over the 2-ring: libigl's
+                           ``principal_curvature`` (:mod:`meshcurv.estimators.quadric`)
+``"lsq"``                  least-squares fit of ``dn = S dp`` to the neighbours' normals: the
+                           method of the C++ module (btm-framework
+                           ``include/mesh/curvature.h``), the teaching path
                            (:mod:`meshcurv.principal`)
 ``"normal_cycle"``         ``sum beta(e) |e ∩ B| e e^T / |B|``, eigenvalues swapped
                            (Cohen-Steiner and Morvan 2003; :mod:`meshcurv.estimators.edge_tensors`)
@@ -19,9 +26,17 @@ one-ring first (:mod:`meshcurv.estimators.smoothing`).
                            the source article writes it; does not converge (teaching only)
 ``"normal_covariance"``    area-weighted covariance of face normals: ``|k|`` magnitudes and
                            directions, **unsigned** (:mod:`meshcurv.estimators.normal_covariance`)
-``"quadric"``              curvature of a least-squares quadric height function
-                           (:mod:`meshcurv.estimators.quadric`; libigl's ``principal_curvature``)
 =========================  =================================================================
+
+Why the jet is the default: on clean meshes its error falls as ``h^3`` or faster (``h`` the
+edge length) on regular, jittered, alternating-diagonal and geodesic meshes alike, where the
+one-ring normal-difference fit (``"lsq"``) stays at a few percent on irregular meshes (the O(h)
+error of vertex normals enters an O(h) signal) and the quadric falls only about as ``h^1.5`` on
+irregular meshes; it reads only positions, so a vertex whose patch is planar gets the zero of
+the plane (to rounding), and its patch never crosses a crease
+(:data:`~meshcurv.estimators.quadric.CREASE_ANGLE_DEGREES`).
+``docs/accuracy.md`` has the measurements. For noisy scans give more rings (``rings=5``): the
+jet then uses degree 2, the lowest-variance fit (:func:`jet_degree`).
 
 Neighbourhoods (:mod:`meshcurv.estimators.neighbourhoods`)
 ---------------------------------------------------------
@@ -30,13 +45,14 @@ Euclidean ball of radius ``r`` (in the units of the vertices; scale it with the 
 one of them may be given; with neither, the estimator's default ring count
 (:data:`DEFAULT_RINGS`) is used. What "the k-ring" means per family:
 
-* point fits (``lsq``, ``quadric``): the vertices of the closed k-ring;
+* point fits (``jet``, ``quadric``, ``lsq``): the vertices of the closed k-ring;
 * edge tensors: the edges with an endpoint in the closed ``(k - 1)``-ring (``k = 1``: the edges
   at ``v``), or, for a radius, the edges at the vertices in the ball, clipped at the ball;
 * normal covariance: the faces with a corner in the closed ``(k - 1)``-ring, or in the ball.
 
 Larger neighbourhoods average more samples (robust to noise) but blur detail smaller than the
-neighbourhood (curvature varies inside it) -- see ``bench/estimators_table.md``.
+neighbourhood (curvature varies inside it) -- see ``docs/estimators.md``.
+:func:`support_rings` says how far from ``v`` the positions that affect its result can be.
 """
 
 from __future__ import annotations
@@ -48,6 +64,7 @@ import numba
 import numpy as np
 
 from .._jit import parallel_kernel, prange
+from ..geometry import mean_edge_length_kernel
 from ..normals import tangent_frame
 from ..pipeline import MeshPipeline
 from ..principal import principal_curvature_kernel, symmetric_eigen_2x2
@@ -59,11 +76,15 @@ from .neighbourhoods import (
     ring_neighbourhood,
 )
 from .normal_covariance import normal_covariance_tensor_kernel
-from .quadric import quadric_tensor_kernel
+from .quadric import CREASE_ANGLE_DEGREES, height_fit_tensor_kernel
 from .smoothing import smooth_tensors
+
+#: The estimator of ``compute_curvatures`` when none is named.
+DEFAULT_ESTIMATOR = "jet"
 
 #: The estimator names accepted by ``compute_curvatures(..., estimator=...)``.
 ESTIMATORS = (
+    "jet",
     "lsq",
     "normal_cycle",
     "edge_tensor",
@@ -80,10 +101,73 @@ DEFAULT_RINGS = {
     "edge_tensor_literal": 1,
     "normal_covariance": 1,
     "quadric": 2,
+    "jet": 3,
 }
+
+#: Largest ring count (or radius in mean edge lengths) for which the jet uses degree 4.
+JET_HIGH_DEGREE_MAX_RINGS = 3
 
 #: Estimators whose ``k1, k2`` are unsigned magnitudes ``|k|`` (largest first).
 UNSIGNED_ESTIMATORS = ("normal_covariance",)
+
+
+def jet_degree(rings: int | None, radius: float | None, mean_edge: float = 0.0) -> int:
+    """Degree of the jet's height polynomial for a neighbourhood: 4 for small ones, else 2.
+
+    A patch of up to :data:`JET_HIGH_DEGREE_MAX_RINGS` rings (or a ball of up to that many mean
+    edge lengths ``mean_edge``) gets degree 4 (fewer terms where the patch has too few samples,
+    see :data:`~meshcurv.estimators.quadric.JET_MIN_NEIGHBOURS`): on clean meshes its error
+    falls as ``h^3``. Larger neighbourhoods are asked for to average noise, where the variance
+    of the ten extra coefficients costs more than their bias saves (100k torus, 1% normal
+    noise, 5 rings: RMS error 0.23 at degree 4, 0.086 at degree 2), so they get degree 2.
+
+    >>> jet_degree(3, None), jet_degree(5, None), jet_degree(None, 2.0, 1.0)
+    (4, 2, 4)
+    """
+    if radius is not None:
+        small = mean_edge > 0.0 and radius <= JET_HIGH_DEGREE_MAX_RINGS * mean_edge
+    else:
+        small = rings is not None and rings <= JET_HIGH_DEGREE_MAX_RINGS
+    return 4 if small else 2
+
+
+def support_rings(
+    estimator: str = DEFAULT_ESTIMATOR,
+    rings: int | None = None,
+    radius: float | None = None,
+    smooth_iterations: int = 0,
+) -> int | None:
+    """How many rings around ``v`` hold every vertex whose position can change ``v``'s result.
+
+    The halo a chunked computation needs so that ``k1, k2, dir1, dir2`` of its own vertices
+    equal those of the whole mesh: with the vertices within ``support_rings(...)`` edges of the
+    chunk (and the faces among them) the result is exact. None for a ``radius`` neighbourhood
+    (its support is geometric: the ball of that radius, plus one ring for the normals).
+
+    =========================================  =================================================
+    estimator                                  support with ``rings = k`` (default ``k``)
+    =========================================  =================================================
+    ``jet``, ``quadric``, ``lsq``              ``k + 1``: the k-ring's positions, and the vertex
+                                               normals of the k-ring (each reads its one-ring)
+    ``normal_cycle``, ``edge_tensor[_literal]``  ``k``: edges at the ``(k - 1)``-ring and their
+                                               faces
+    ``normal_covariance``                      ``k``: faces at the ``(k - 1)``-ring
+    =========================================  =================================================
+
+    ``smooth_iterations = s`` adds ``s`` (each step averages the one-ring's tensors).
+
+    >>> support_rings(), support_rings("lsq"), support_rings("normal_cycle", rings=2)
+    (4, 2, 2)
+    >>> support_rings("jet", radius=0.1) is None
+    True
+    """
+    estimator, rings, radius, smooth_iterations = check_estimator_options(
+        estimator, rings, radius, smooth_iterations
+    )
+    if radius is not None:
+        return None
+    base = rings + 1 if estimator in ("jet", "quadric", "lsq") else rings
+    return base + smooth_iterations
 
 
 def check_estimator_options(estimator, rings, radius, smooth_iterations):
@@ -218,15 +302,27 @@ def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | N
     adj = mesh.adj
     g = mesh.geometry
     normals = mesh.normals
+    if estimator in ("quadric", "jet"):
+        degree = 2
+        if estimator == "jet":
+            h = 0.0
+            if radius is not None:
+                h = float(mean_edge_length_kernel(mesh.V, adj.vv_indptr, adj.vv_indices))
+            degree = jet_degree(rings, radius, h)
+        return height_fit_tensor_kernel(
+            mesh.V, normals, adj.vv_indptr, adj.vv_indices,
+            mesh.V.shape[0] if radius is not None else rings,
+            0.0 if radius is None else radius,
+            math.cos(math.radians(CREASE_ANGLE_DEGREES)),
+            degree,
+            max(1, min(mesh.V.shape[0], numba.get_num_threads())),
+        )  # fmt: skip
     nb_indptr, nb_indices, inner_end = _vertex_neighbourhood(mesh, rings, radius)
     if estimator == "lsq":
         k1, k2, dir1, _, _ = principal_curvature_kernel(
             mesh.V, normals, mesh.fit_normals, nb_indptr, nb_indices, 0.0
         )
         return principal_to_tensor_kernel(k1, k2, dir1, normals)
-    if estimator == "quadric":
-        n_chunks = max(1, min(mesh.V.shape[0], 8 * numba.get_num_threads()))
-        return quadric_tensor_kernel(mesh.V, normals, nb_indptr, nb_indices, n_chunks)
     if estimator == "normal_covariance":
         nf_indptr, nf_indices = face_neighbourhood(
             adj.vf_indptr, adj.vf_indices, mesh.F.shape[0], nb_indptr, nb_indices, inner_end
@@ -250,15 +346,15 @@ def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | N
 
 def principal_with_estimator(
     mesh,
-    estimator: str = "lsq",
+    estimator: str = DEFAULT_ESTIMATOR,
     rings: int | None = None,
     radius: float | None = None,
     smooth_iterations: int = 0,
 ):
     """``(k1, k2, dir1, dir2, fallback)`` of the chosen estimator on the API's stage cache.
 
-    The default (``"lsq"``, one ring, no smoothing) calls :func:`principal_curvature_kernel`
-    exactly as :func:`meshcurv.compute_curvatures` always has.
+    ``"lsq"`` with one ring and no smoothing calls :func:`principal_curvature_kernel` exactly as
+    the C++ module's fit (``MeshPipeline.principal``).
     """
     estimator, rings, radius, smooth_iterations = check_estimator_options(
         estimator, rings, radius, smooth_iterations
@@ -278,7 +374,7 @@ def estimate_principal(
     vertices,
     faces,
     *,
-    estimator: str = "lsq",
+    estimator: str = DEFAULT_ESTIMATOR,
     rings: int | None = None,
     radius: float | None = None,
     smooth_iterations: int = 0,
@@ -292,7 +388,7 @@ def estimate_principal(
     vertices : (n, 3) array_like of float
     faces : (m, 3) array_like of int
         Counter-clockwise seen from outside (a sphere then has ``k > 0``).
-    estimator : str, default "lsq"
+    estimator : str, default "jet"
         One of :data:`ESTIMATORS` (see the module docstring).
     rings : int, optional
         Neighbourhood as a k-ring (default: :data:`DEFAULT_RINGS` of the estimator).

@@ -1,17 +1,28 @@
-r"""Principal curvatures from a least-squares quadric height function over a neighbourhood.
+r"""Principal curvatures from a least-squares polynomial height function over a neighbourhood.
 
 In the local frame ``(t1, t2, n)`` of vertex ``v`` (origin at ``p_v``), every neighbour ``j``
-(the 2-ring by default, see :mod:`meshcurv.estimators.neighbourhoods`) gives a sample
-``(x_j, y_j, z_j) = ((p_j - p_v) . t1, (p_j - p_v) . t2, (p_j - p_v) . n)`` of a height function,
-fitted in the least-squares sense by
+gives a sample ``(x_j, y_j, z_j) = ((p_j - p_v) . t1, (p_j - p_v) . t2, (p_j - p_v) . n)`` of a
+height function, fitted in the least-squares sense by a polynomial without constant term (the
+surface passes through ``p_v``):
 
-.. math::
+* ``estimator="quadric"`` (order 2, five terms; libigl's ``principal_curvature``):
 
-    z = h(x, y) = a x^2 + b x y + c y^2 + d x + e y .
+  .. math:: z = a x^2 + b x y + c y^2 + d x + e y ;
 
-The linear terms let the fitted surface tilt away from the (estimated) vertex normal; there is
-no constant term, so the surface passes through ``p_v``. The curvature of the graph of ``h``
-at the origin follows from its fundamental forms (do Carmo, section 3-3):
+* ``estimator="jet"`` (order 3, nine terms: the *osculating jet* of Cazals and Pouget 2005):
+
+  .. math:: z = a x^2 + b x y + c y^2 + d x + e y + f x^3 + g x^2 y + h x y^2 + i y^3 .
+
+The linear terms let the fitted surface tilt away from the (estimated) vertex normal, so an
+error of the vertex normal does not become a curvature error. The cubic terms of the jet absorb
+the third-order part of the surface: on a symmetric neighbourhood (a regular grid) they are
+orthogonal to the quadratic terms and change nothing, but on an irregular neighbourhood the
+quadric's ``a, b, c`` pick up the cubic part as an error proportional to the asymmetry times
+the neighbourhood size, which the jet removes (its error is one order higher in the edge length
+``h``). The jet needs more samples: with fewer than :data:`JET_MIN_NEIGHBOURS` neighbours, or a
+cubic system that fails the conditioning test, the vertex gets the quadric fit.
+
+Curvature of the fitted surface at the origin, from its fundamental forms (do Carmo, 3-3):
 
 .. math::
 
@@ -26,13 +37,28 @@ whose height function bends *away* from ``n``, has ``k > 0``.) The principal dir
 ``k1`` solves ``(II - k_1 I) x = 0`` in the parameter plane; it is returned projected on the
 tangent plane of ``v``, and ``dir2 = n x dir1``.
 
-The 5x5 normal equations are solved by Gaussian elimination with partial pivoting on
-coordinates divided by the RMS neighbour distance, so the conditioning test
-(:data:`QUADRIC_MIN_PIVOT`) does not depend on the scale of the mesh. Fewer than 5 neighbours,
-or a neighbourhood that does not determine the quadric, gives NaN (``FIT_FALLBACK``).
+Neighbourhood, creases and planar patches
+-----------------------------------------
+The patch of ``v`` is gathered here, vertex by vertex, by a breadth-first search over the
+one-ring CSR arrays (no neighbourhood table is stored): the closed ``k``-ring (``rings=k``), or
+the vertices connected to ``v`` inside the ball ``|p - p_v| <= r`` (``radius=r``). The search
+neither keeps nor expands a vertex whose normal is more than :data:`CREASE_ANGLE_DEGREES` away
+from ``n_v`` (or undefined), so the patch of a vertex on one side of a sharp crease contains no
+point of the other side -- vertices *on* the crease lie on both sides and are kept. Hence:
 
-This is the estimator of libigl's ``principal_curvature`` (which fits the same five-term
-quadric over a k-ring, by default a larger one).
+* a vertex whose patch is planar gets ``k1 = k2 = 0`` to rounding, even beside a crease
+  (its patch then contains the crease line but nothing beyond it);
+* a vertex *on* a crease sharper than the crease angle has a normal between the two sides and
+  keeps both: its estimate measures the crease itself, ``|k|`` of the order of the dihedral
+  angle over the edge length (it grows under refinement, like the curvature of a rounded edge
+  whose radius shrinks). Detect such vertices with :func:`crease_vertices`;
+* at a boundary vertex the patch is one-sided and the fit extrapolates; the estimate is that
+  of the fitted polynomial (the vertex is flagged ``BOUNDARY``).
+
+The normal equations are solved by Gaussian elimination with partial pivoting on coordinates
+divided by the RMS neighbour distance, so the conditioning test (:data:`QUADRIC_MIN_PIVOT`) does
+not depend on the scale of the mesh. Fewer than 5 neighbours, or a neighbourhood that does not
+determine the quadric, gives NaN (``FIT_FALLBACK``).
 
 References
 ----------
@@ -48,150 +74,300 @@ import math
 
 import numpy as np
 
-from .._jit import parallel_kernel, prange
+from .._jit import kernel, parallel_kernel, prange
 from ..normals import tangent_frame
 
 #: Smallest pivot, relative to the largest diagonal entry of the scaled normal equations, for
-#: which the quadric fit is trusted.
+#: which a polynomial fit is trusted.
 QUADRIC_MIN_PIVOT = 1e-10
+
+#: Fewest neighbours (the vertex itself not counted) for a jet of degree 3 and 4 (index = degree);
+#: with fewer the degree is lowered. About 1.4 samples per coefficient (9 and 14 coefficients):
+#: a full 2-ring (18 neighbours on a regular grid) supports degree 3, a full 3-ring (36) degree 4.
+JET_MIN_NEIGHBOURS = (0, 0, 5, 12, 20)
+
+#: A neighbour whose vertex normal is more than this angle away from ``n_v`` is not part of the
+#: patch of ``v`` (the fit never reaches across a crease sharper than this).
+CREASE_ANGLE_DEGREES = 60.0
+
+
+@kernel
+def gather_patch(v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, stamp, patch):
+    """Breadth-first patch of ``v``: ``v`` first, then the vertices it reaches.
+
+    A vertex ``w`` is kept (and expanded) when it is at most ``rings`` edges from ``v``, inside
+    the ball of ``radius`` around ``p_v`` (``radius <= 0``: no ball) and its normal satisfies
+    ``n_w . n_v >= min_cos``. ``stamp`` (int64, one per vertex) marks visited vertices with
+    ``v + 1`` and is never cleared.
+
+    Returns
+    -------
+    count : the number of vertices written to ``patch`` (which must hold ``n`` items).
+    """
+    r2 = radius * radius
+    nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+    patch[0] = v
+    stamp[v] = v + 1
+    count = 1
+    level_start = 0
+    for _ in range(rings):
+        level_end = count
+        if level_start == level_end:
+            break
+        for q in range(level_start, level_end):
+            u = patch[q]
+            for p in range(vv_indptr[u], vv_indptr[u + 1]):
+                w = vv_indices[p]
+                if stamp[w] == v + 1:
+                    continue
+                stamp[w] = v + 1
+                if radius > 0.0:
+                    dx = V[w, 0] - V[v, 0]
+                    dy = V[w, 1] - V[v, 1]
+                    dz = V[w, 2] - V[v, 2]
+                    if dx * dx + dy * dy + dz * dz > r2:
+                        continue
+                if not (normals[w, 0] * nx + normals[w, 1] * ny + normals[w, 2] * nz >= min_cos):
+                    continue
+                patch[count] = w
+                count += 1
+        level_start = level_end
+    return count
+
+
+@kernel
+def solve_augmented(A, m):
+    """Solve the symmetric positive definite ``m x m`` system with right-hand side ``A[:m, m]``.
+
+    Cholesky factorisation ``A = L L^T`` in place (lower triangle), then forward and back
+    substitution; the solution ends up in ``A[:m, m]``. Returns False when a pivot
+    ``A_kk - sum_j L_kj^2`` is not above :data:`QUADRIC_MIN_PIVOT` times ``A_kk`` (the column
+    is, to that tolerance, a combination of the earlier ones: the neighbourhood does not
+    determine the polynomial). The test is relative to each diagonal entry, so it does not
+    depend on the scale of the coordinates.
+    """
+    for k in range(m):
+        diag = A[k, k]
+        acc = diag
+        for j in range(k):
+            acc -= A[k, j] * A[k, j]
+        if not acc > QUADRIC_MIN_PIVOT * diag:
+            return False
+        lkk = math.sqrt(acc)
+        A[k, k] = lkk
+        for r in range(k + 1, m):
+            acc = A[r, k]
+            for j in range(k):
+                acc -= A[r, j] * A[k, j]
+            A[r, k] = acc / lkk
+    for k in range(m):  # L y = b
+        acc = A[k, m]
+        for j in range(k):
+            acc -= A[k, j] * A[j, m]
+        A[k, m] = acc / A[k, k]
+    for k in range(m - 1, -1, -1):  # L^T x = y
+        acc = A[k, m]
+        for j in range(k + 1, m):
+            acc -= A[j, k] * A[j, m]
+        A[k, m] = acc / A[k, k]
+    return True
+
+
+@kernel
+def basis_exponents(order, ex, ey):
+    """Exponents ``(i, j)`` of the monomials ``x^i y^j`` of the fit, degree by degree.
+
+    Degree 1 to ``order``, ``x`` powers decreasing: ``x, y, x^2, xy, y^2, x^3, ...``; returns
+    the number of terms ``m = (order + 1)(order + 2) / 2 - 1`` (5, 9, 14).
+    """
+    r = 0
+    for d in range(1, order + 1):
+        for i in range(d, -1, -1):
+            ex[r] = i
+            ey[r] = d - i
+            r += 1
+    return r
+
+
+@kernel
+def fit_height_polynomial(order, PX, PY, zs, count, mom, rhs, ex, ey, A):
+    """Least-squares coefficients of the height polynomial of degree ``order`` (2, 3 or 4).
+
+    ``PX[k, q] = x_q^k`` and ``PY[k, q] = y_q^k`` (``k <= 2 order``) and ``zs[q]`` hold the
+    scaled coordinates of the ``count`` patch samples. The normal equations are built from the
+    moments ``sum_q x^i y^j`` (``i + j <= 2 order``) and ``sum_q z x^i y^j``, each a dot
+    product over the samples (about a tenth of the work of summing basis outer products, and
+    it vectorises). The coefficients, in the order of :func:`basis_exponents`, are left in
+    ``A[:m, m]``; returns ``m``, or 0 if the system is ill-conditioned.
+    """
+    top = 2 * order
+    for i in range(top + 1):
+        for j in range(top + 1 - i):
+            acc = 0.0
+            for q in range(count):
+                acc += PX[i, q] * PY[j, q]
+            mom[i, j] = acc
+    for i in range(order + 1):
+        for j in range(order + 1 - i):
+            acc = 0.0
+            for q in range(count):
+                acc += zs[q] * PX[i, q] * PY[j, q]
+            rhs[i, j] = acc
+    m = basis_exponents(order, ex, ey)
+    for r in range(m):
+        for c in range(m):
+            A[r, c] = mom[ex[r] + ex[c], ey[r] + ey[c]]
+        A[r, m] = rhs[ex[r], ey[r]]
+    return m if solve_augmented(A, m) else 0
+
+
+@kernel
+def graph_shape_operator(qa, qb, qc, qd, qe):
+    """Shape operator of ``z = a x^2 + b xy + c y^2 + d x + e y + ...`` at the origin.
+
+    Returns ``(s11, s12, s22)``: ``k1 d1 d1^T + k2 d2 d2^T`` in the parameter plane, with
+    ``d1`` the unit direction of ``k1`` and ``d2`` perpendicular to it.
+    """
+    E = 1.0 + qd * qd
+    Fm = qd * qe
+    G = 1.0 + qe * qe
+    det_i = E * G - Fm * Fm
+    W = math.sqrt(det_i)
+    L = -2.0 * qa / W
+    M = -qb / W
+    N = -2.0 * qc / W
+    K = (L * N - M * M) / det_i
+    H = (E * N - 2.0 * Fm * M + G * L) / (2.0 * det_i)
+    root = math.sqrt(max(H * H - K, 0.0))
+    k1 = H + root
+    k2 = H - root
+    # direction of k1 in the parameter plane: a row of (II - k1 I) rotated by 90 degrees
+    ux = M - k1 * Fm
+    uy = -(L - k1 * E)
+    vx = N - k1 * G
+    vy = -(M - k1 * Fm)
+    if ux * ux + uy * uy >= vx * vx + vy * vy:
+        px, py = ux, uy
+    else:
+        px, py = vx, vy
+    norm = math.hypot(px, py)
+    if norm > 0.0:
+        cs = px / norm
+        sn = py / norm
+    else:  # umbilic: any direction
+        cs = 1.0
+        sn = 0.0
+    return k1 * cs * cs + k2 * sn * sn, (k1 - k2) * cs * sn, k1 * sn * sn + k2 * cs * cs
+
+
+@kernel
+def height_fit_block(
+    V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, start, stop, tensor
+):
+    """Fit the vertices ``start <= v < stop`` (one thread's share; see the kernel below)."""
+    n = normals.shape[0]
+    stamp = np.zeros(n, np.int64)
+    patch = np.empty(n, np.int64)
+    PX = np.ones((9, 64))
+    PY = np.ones((9, 64))
+    zs = np.empty(64)
+    mom = np.zeros((9, 9))
+    rhs = np.zeros((5, 5))
+    ex = np.zeros(14, np.int64)
+    ey = np.zeros(14, np.int64)
+    A = np.zeros((14, 15))
+    for v in range(start, stop):
+        nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+        if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
+            continue
+        count = gather_patch(
+            v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, stamp, patch
+        )
+        neighbours = count - 1
+        if neighbours < 5:
+            continue
+        sq = 0.0
+        for q in range(1, count):
+            j = patch[q]
+            dx = V[j, 0] - V[v, 0]
+            dy = V[j, 1] - V[v, 1]
+            dz = V[j, 2] - V[v, 2]
+            sq += dx * dx + dy * dy + dz * dz
+        if not sq > 0.0:
+            continue
+        rho = math.sqrt(sq / neighbours)
+        t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
+        if neighbours > zs.shape[0]:  # rare: a big patch (large radius or many rings)
+            PX = np.ones((9, 2 * neighbours))
+            PY = np.ones((9, 2 * neighbours))
+            zs = np.empty(2 * neighbours)
+        for q in range(1, count):
+            j = patch[q]
+            dx = (V[j, 0] - V[v, 0]) / rho
+            dy = (V[j, 1] - V[v, 1]) / rho
+            dz = (V[j, 2] - V[v, 2]) / rho
+            x = dx * t1x + dy * t1y + dz * t1z
+            y = dx * t2x + dy * t2y + dz * t2z
+            zs[q - 1] = dx * nx + dy * ny + dz * nz
+            px = 1.0
+            py = 1.0
+            for k in range(1, 2 * order + 1):
+                px *= x
+                py *= y
+                PX[k, q - 1] = px
+                PY[k, q - 1] = py
+        # the highest degree the patch supports, lowered while the system is singular
+        deg = order
+        while deg > 2 and neighbours < JET_MIN_NEIGHBOURS[deg]:
+            deg -= 1
+        m = 0
+        while m == 0 and deg >= 2:
+            m = fit_height_polynomial(deg, PX, PY, zs, neighbours, mom, rhs, ex, ey, A)
+            deg -= 1
+        if m == 0:
+            continue
+        # coefficients x, y, x^2, xy, y^2 (scaled: z/rho = a (x/rho)^2 + ... -> a / rho)
+        s11, s12, s22 = graph_shape_operator(
+            A[2, m] / rho, A[3, m] / rho, A[4, m] / rho, A[0, m], A[1, m]
+        )
+        tensor[v, 0] = s11
+        tensor[v, 1] = s12
+        tensor[v, 2] = s22
 
 
 @parallel_kernel
-def quadric_tensor_kernel(V, normals, nb_indptr, nb_indices, n_chunks):
-    """Fit ``z = a x^2 + b x y + c y^2 + d x + e y`` around every vertex; return its curvature.
+def height_fit_tensor_kernel(
+    V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, n_chunks
+):
+    """Fit a height polynomial around every vertex; return the curvature tensor of the fit.
 
     Parameters
     ----------
     V : (n, 3) float64
     normals : (n, 3) float64
-    nb_indptr, nb_indices : CSR vertex -> neighbourhood vertices (the vertex itself is skipped).
-    n_chunks : int
-        Number of blocks of vertices processed in parallel; each block owns one 5x6 scratch
-        matrix for the normal equations.
+        Unit vertex normals (the frames; also the crease test of :func:`gather_patch`).
+    vv_indptr, vv_indices : CSR vertex -> one-ring neighbours.
+    rings : int
+        Ring count of the patch (with a radius: the search depth, use a large number).
+    radius : float
+        Ball radius; ``<= 0`` for a pure k-ring.
+    min_cos : float
+        ``cos`` of the crease angle (``-2``: no crease test).
+    order : int
+        2 (quadric) or 3 (cubic jet, with the quadric where the jet is not determined).
 
     Returns
     -------
     tensor : (n, 3) float64
-        The shape operator of the fitted surface as ``(s11, s12, s22)`` in the frame
-        ``(t1, t2)`` of ``v``: ``k1 d1 d1^T + k2 d2 d2^T`` with ``d1`` the unit projected
-        direction of ``k1`` and ``d2`` perpendicular to it. NaN rows where the fit fails.
+        ``(s11, s12, s22)`` in the frame ``(t1, t2)`` of each vertex normal; NaN rows where
+        the fit fails.
     """
     n = normals.shape[0]
     tensor = np.full((n, 3), np.nan)
-    scratch = np.zeros((n_chunks, 5, 6))
     block = (n + n_chunks - 1) // n_chunks
     for chunk in prange(n_chunks):
-        A = scratch[chunk]
-        for v in range(chunk * block, min(n, (chunk + 1) * block)):
-            nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
-            if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
-                continue
-            t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
-            count = 0
-            sq = 0.0
-            for q in range(nb_indptr[v], nb_indptr[v + 1]):
-                j = nb_indices[q]
-                if j == v:
-                    continue
-                dx = V[j, 0] - V[v, 0]
-                dy = V[j, 1] - V[v, 1]
-                dz = V[j, 2] - V[v, 2]
-                sq += dx * dx + dy * dy + dz * dz
-                count += 1
-            if count < 5 or not sq > 0.0:
-                continue
-            rho = math.sqrt(sq / count)
-            for r in range(5):
-                for c in range(6):
-                    A[r, c] = 0.0
-            for q in range(nb_indptr[v], nb_indptr[v + 1]):
-                j = nb_indices[q]
-                if j == v:
-                    continue
-                dx = (V[j, 0] - V[v, 0]) / rho
-                dy = (V[j, 1] - V[v, 1]) / rho
-                dz = (V[j, 2] - V[v, 2]) / rho
-                x = dx * t1x + dy * t1y + dz * t1z
-                y = dx * t2x + dy * t2y + dz * t2z
-                z = dx * nx + dy * ny + dz * nz
-                b0 = x * x
-                b1 = x * y
-                b2 = y * y
-                for r in range(5):
-                    br = b0 if r == 0 else b1 if r == 1 else b2 if r == 2 else x if r == 3 else y
-                    A[r, 0] += br * b0
-                    A[r, 1] += br * b1
-                    A[r, 2] += br * b2
-                    A[r, 3] += br * x
-                    A[r, 4] += br * y
-                    A[r, 5] += br * z
-            # Gaussian elimination with partial pivoting on the augmented 5x6 matrix
-            largest = 0.0
-            for r in range(5):
-                largest = max(largest, abs(A[r, r]))
-            ok = largest > 0.0
-            for k in range(5):
-                if not ok:
-                    break
-                piv = k
-                for r in range(k + 1, 5):
-                    if abs(A[r, k]) > abs(A[piv, k]):
-                        piv = r
-                if not abs(A[piv, k]) > QUADRIC_MIN_PIVOT * largest:
-                    ok = False
-                    break
-                if piv != k:
-                    for c in range(k, 6):
-                        tmp = A[k, c]
-                        A[k, c] = A[piv, c]
-                        A[piv, c] = tmp
-                for r in range(k + 1, 5):
-                    factor = A[r, k] / A[k, k]
-                    for c in range(k, 6):
-                        A[r, c] -= factor * A[k, c]
-            if not ok:
-                continue
-            for k in range(4, -1, -1):
-                acc = A[k, 5]
-                for c in range(k + 1, 5):
-                    acc -= A[k, c] * A[c, 5]
-                A[k, 5] = acc / A[k, k]
-            # back to unscaled coordinates: z/rho = a (x/rho)^2 + ... -> a / rho, d unchanged
-            qa = A[0, 5] / rho
-            qb = A[1, 5] / rho
-            qc = A[2, 5] / rho
-            qd = A[3, 5]
-            qe = A[4, 5]
-            E = 1.0 + qd * qd
-            Fm = qd * qe
-            G = 1.0 + qe * qe
-            det_i = E * G - Fm * Fm
-            W = math.sqrt(det_i)
-            L = -2.0 * qa / W
-            M = -qb / W
-            N = -2.0 * qc / W
-            K = (L * N - M * M) / det_i
-            H = (E * N - 2.0 * Fm * M + G * L) / (2.0 * det_i)
-            root = math.sqrt(max(H * H - K, 0.0))
-            k1 = H + root
-            k2 = H - root
-            # direction of k1 in the parameter plane: a row of (II - k1 I) rotated by 90 degrees
-            ux = M - k1 * Fm
-            uy = -(L - k1 * E)
-            vx = N - k1 * G
-            vy = -(M - k1 * Fm)
-            if ux * ux + uy * uy >= vx * vx + vy * vy:
-                px, py = ux, uy
-            else:
-                px, py = vx, vy
-            norm = math.hypot(px, py)
-            if norm > 0.0:
-                cs = px / norm
-                sn = py / norm
-            else:  # umbilic: any direction
-                cs = 1.0
-                sn = 0.0
-            tensor[v, 0] = k1 * cs * cs + k2 * sn * sn
-            tensor[v, 1] = (k1 - k2) * cs * sn
-            tensor[v, 2] = k1 * sn * sn + k2 * cs * cs
+        height_fit_block(
+            V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order,
+            chunk * block, min(n, (chunk + 1) * block), tensor,
+        )  # fmt: skip
     return tensor
