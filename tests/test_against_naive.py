@@ -20,7 +20,7 @@ def pair(request):
     mesh = MESHES[request.param]
     return (
         mesh,
-        meshcurv.compute_curvatures(mesh.vertices, mesh.faces),
+        meshcurv.compute_curvatures(mesh.vertices, mesh.faces, estimator="lsq"),
         naive.naive_curvatures(mesh.vertices, mesh.faces),
     )
 
