@@ -170,8 +170,10 @@ def assert_unchanged_far_away(V, F, V2, F2, rings: int = 2, principal: bool = Tr
 
     Returns the messy mesh's result and the mask of vertices that were compared.
     """
-    clean = meshcurv.compute_curvatures(V, F, principal=principal)
-    messy = meshcurv.compute_curvatures(V2, F2, principal=principal)
+    # the one-ring normal-difference fit: its support is two rings (the default's is wider,
+    # meshcurv.estimators.support_rings)
+    clean = meshcurv.compute_curvatures(V, F, principal=principal, estimator="lsq")
+    messy = meshcurv.compute_curvatures(V2, F2, principal=principal, estimator="lsq")
     n = min(V.shape[0], V2.shape[0])
     compare = far_from(defect_vertices(F, F2, V2.shape[0]), F2, rings)[:n]
     compare &= messy.flags[:n] == 0

@@ -102,7 +102,7 @@ def test_height_fields_interior(kind):
 
 def test_cylinder_is_parabolic():
     cyl = meshes.cylinder(60, 30, radius=1.0)
-    c = meshcurv.compute_curvatures(cyl.vertices, cyl.faces)
+    c = meshcurv.compute_curvatures(cyl.vertices, cyl.faces, estimator="lsq")  # k2 exactly 0
     inner = cyl.interior
     np.testing.assert_allclose(c.gaussian[inner], 0.0, atol=1e-9)
     assert relative_rms(c.mean, cyl.mean, inner) <= 2e-3

@@ -355,7 +355,11 @@ def test_default_pipeline_differs_from_reference_and_is_closer_to_the_truth(resu
     assert not np.allclose(default.k2, k2_ref, rtol=1e-3)
     # with unweighted normals the default fit gives the reference's pair (ordered by value)
     uniform = meshcurv.compute_curvatures(
-        ref["vertices"], ref["faces"], normal_weighting="uniform", fit_normal_weighting="uniform"
+        ref["vertices"],
+        ref["faces"],
+        normal_weighting="uniform",
+        fit_normal_weighting="uniform",
+        estimator="lsq",
     )
     np.testing.assert_allclose(uniform.k1, k1_ref, rtol=0, atol=1e-12)
     np.testing.assert_allclose(uniform.k2, k2_ref, rtol=0, atol=1e-12)

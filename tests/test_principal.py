@@ -50,7 +50,7 @@ def test_symmetric_eigen_2x2_vector(s11, s12, s22):
 
 
 def test_single_triangle_falls_back_and_is_flagged():
-    c = meshcurv.compute_curvatures([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    c = meshcurv.compute_curvatures([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], estimator="lsq")
     # each vertex has two neighbours that do span the plane: the fit is solvable and flat
     np.testing.assert_allclose(c.k1, 0.0, atol=1e-15)
     assert not (c.flags & flags.FIT_FALLBACK).any()
@@ -60,11 +60,15 @@ def test_single_triangle_falls_back_and_is_flagged():
 def test_nearly_collinear_ring_falls_back():
     # a sliver: at every vertex the two neighbour offsets are nearly parallel (angle 1e-5 rad),
     # so the three equations for s11, s12, s22 are nearly dependent
-    sliver = meshcurv.compute_curvatures([[0, 0, 0], [1, 0, 0], [1, 1e-5, 0]], [[0, 1, 2]])
+    sliver = meshcurv.compute_curvatures(
+        [[0, 0, 0], [1, 0, 0], [1, 1e-5, 0]], [[0, 1, 2]], estimator="lsq"
+    )
     assert np.all(sliver.flags & flags.FIT_FALLBACK)
     assert np.all(np.isnan(sliver.k1))
     # the same vertex in a fat triangle is fine
-    fat = meshcurv.compute_curvatures([[0, 0, 0], [1, 0, 0], [1, 1, 0]], [[0, 1, 2]])
+    fat = meshcurv.compute_curvatures(
+        [[0, 0, 0], [1, 0, 0], [1, 1, 0]], [[0, 1, 2]], estimator="lsq"
+    )
     assert not np.any(fat.flags & flags.FIT_FALLBACK)
 
 
@@ -77,14 +81,16 @@ SLIVER_FAN = (
 
 def test_fallback_rule_is_scale_free():
     V, F = SLIVER_FAN
-    reference = meshcurv.compute_curvatures(V, F).flags
+    reference = meshcurv.compute_curvatures(V, F, estimator="lsq").flags
     assert (reference & flags.FIT_FALLBACK).any() and not (reference & flags.FIT_FALLBACK).all()
     for s in (1e-6, 1e-3, 1e3, 1e6):
-        np.testing.assert_array_equal(meshcurv.compute_curvatures(V * s, F).flags, reference)
+        np.testing.assert_array_equal(
+            meshcurv.compute_curvatures(V * s, F, estimator="lsq").flags, reference
+        )
 
 
 def test_fallback_values_are_documented():
-    c = meshcurv.compute_curvatures(*SLIVER_FAN)
+    c = meshcurv.compute_curvatures(*SLIVER_FAN, estimator="lsq")
     fb = (c.flags & flags.FIT_FALLBACK) != 0
     assert np.all(np.isnan(c.k1[fb])) and np.all(np.isnan(c.k2[fb]))
     assert np.all(np.isfinite(c.k1[~fb]))
@@ -104,17 +110,19 @@ def test_principal_false_skips_the_stage():
 
 def test_derived_quantities_on_a_sphere_and_torus():
     sphere = meshes.icosphere(3, radius=2.0)
-    c = meshcurv.compute_curvatures(sphere.vertices, sphere.faces)
+    c = meshcurv.compute_curvatures(sphere.vertices, sphere.faces, estimator="lsq")
     np.testing.assert_allclose(c.gaussian_fit, 0.25, rtol=1e-9)
     np.testing.assert_allclose(c.mean_fit, 0.5, rtol=1e-9)
     np.testing.assert_allclose(c.shape_index, 1.0, atol=1e-6)
     np.testing.assert_allclose(c.curvedness, 0.5, rtol=1e-9)
     assert np.all(c.shape_class == shape.ELLIPTIC)
-    inside_out = meshcurv.compute_curvatures(sphere.vertices, sphere.faces[:, ::-1])
+    inside_out = meshcurv.compute_curvatures(
+        sphere.vertices, sphere.faces[:, ::-1], estimator="lsq"
+    )
     np.testing.assert_allclose(inside_out.shape_index, -1.0, atol=1e-6)
 
     torus = meshes.torus(60, 30)
-    t = meshcurv.compute_curvatures(torus.vertices, torus.faces)
+    t = meshcurv.compute_curvatures(torus.vertices, torus.faces, estimator="lsq")
     outer = torus.gaussian > 0.05
     inner = torus.gaussian < -0.05
     assert np.all(t.shape_class[outer] == shape.ELLIPTIC)

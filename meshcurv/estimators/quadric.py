@@ -30,12 +30,14 @@ Curvature of the fitted surface at the origin, from its fundamental forms (do Ca
     L = -\frac{2a}{W},\ M = -\frac{b}{W},\ N = -\frac{2c}{W},
 
     K = \frac{L N - M^2}{E G - F^2},\qquad H = \frac{E N - 2 F M + G L}{2 (E G - F^2)},\qquad
-    k_{1,2} = H \pm \sqrt{H^2 - K} .
+    k_{1,2} = H \pm \sqrt{H^2 - K}
+
+(computed as the eigenvalues of a symmetric matrix, :func:`graph_shape_operator`).
 
 (The minus signs give the package's convention ``dn = S dp``: a sphere with outward normal,
-whose height function bends *away* from ``n``, has ``k > 0``.) The principal direction of
-``k1`` solves ``(II - k_1 I) x = 0`` in the parameter plane; it is returned projected on the
-tangent plane of ``v``, and ``dir2 = n x dir1``.
+whose height function bends *away* from ``n``, has ``k > 0``.) The shape operator of the fit
+is carried from its own tangent plane to that of ``n`` by the smallest rotation
+(:func:`graph_shape_operator`), so ``dir1, dir2`` are orthonormal in the plane of ``n``.
 
 Neighbourhood, creases and planar patches
 -----------------------------------------
@@ -225,39 +227,56 @@ def fit_height_polynomial(order, PX, PY, zs, count, mom, rhs, ex, ey, A):
 def graph_shape_operator(qa, qb, qc, qd, qe):
     """Shape operator of ``z = a x^2 + b xy + c y^2 + d x + e y + ...`` at the origin.
 
-    Returns ``(s11, s12, s22)``: ``k1 d1 d1^T + k2 d2 d2^T`` in the parameter plane, with
-    ``d1`` the unit direction of ``k1`` and ``d2`` perpendicular to it.
+    With the fundamental forms ``I = [[E, F], [F, G]]`` and ``II = [[L, M], [M, N]]`` of the
+    graph (module docstring) and ``P = I^(-1/2)`` (closed form for a 2x2 matrix:
+    ``I^(1/2) = (I + W Id) / sqrt(E + G + 2 W)``, ``W = sqrt(det I)``), the symmetric matrix
+    ``S = P II P`` is the shape operator in the orthonormal tangent basis ``(f1, f2)`` of the
+    fitted surface, ``f_j = sum_i P_ij X_i`` with ``X_x = (1, 0, d)``, ``X_y = (0, 1, e)``.
+    That tangent plane is tilted by the fit's slope; the smallest rotation taking its normal
+    ``(-d, -e, 1) / W`` to ``n`` (Rodrigues' formula) carries ``f1, f2`` to an orthonormal basis
+    ``g1, g2`` of the plane of ``n``, and the tensor returned is ``S`` in that basis. Its
+    eigenvalues are the principal curvatures of the fit exactly (no ``sqrt(H^2 - K)``, whose
+    rounding near an umbilic is ``sqrt(eps) ~ 1e-8``), and flipping the normal flips it exactly.
+
+    Returns ``(s11, s12, s22)`` in the frame ``(t1, t2)`` of ``n``.
     """
     E = 1.0 + qd * qd
     Fm = qd * qe
     G = 1.0 + qe * qe
-    det_i = E * G - Fm * Fm
-    W = math.sqrt(det_i)
+    W = math.sqrt(E * G - Fm * Fm)
     L = -2.0 * qa / W
     M = -qb / W
     N = -2.0 * qc / W
-    K = (L * N - M * M) / det_i
-    H = (E * N - 2.0 * Fm * M + G * L) / (2.0 * det_i)
-    root = math.sqrt(max(H * H - K, 0.0))
-    k1 = H + root
-    k2 = H - root
-    # direction of k1 in the parameter plane: a row of (II - k1 I) rotated by 90 degrees
-    ux = M - k1 * Fm
-    uy = -(L - k1 * E)
-    vx = N - k1 * G
-    vy = -(M - k1 * Fm)
-    if ux * ux + uy * uy >= vx * vx + vy * vy:
-        px, py = ux, uy
-    else:
-        px, py = vx, vy
-    norm = math.hypot(px, py)
-    if norm > 0.0:
-        cs = px / norm
-        sn = py / norm
-    else:  # umbilic: any direction
-        cs = 1.0
-        sn = 0.0
-    return k1 * cs * cs + k2 * sn * sn, (k1 - k2) * cs * sn, k1 * sn * sn + k2 * cs * cs
+    scale = 1.0 / (math.sqrt(E + G + 2.0 * W) * W)
+    p11 = (G + W) * scale
+    p12 = -Fm * scale
+    p22 = (E + W) * scale
+    # S = P II P (P symmetric)
+    a11 = p11 * L + p12 * M
+    a12 = p11 * M + p12 * N
+    a21 = p12 * L + p22 * M
+    a22 = p12 * M + p22 * N
+    s11 = a11 * p11 + a12 * p12
+    s12 = a11 * p12 + a12 * p22
+    s22 = a21 * p12 + a22 * p22
+    # orthonormal tangent vectors of the fit, f_j = P_1j X_x + P_2j X_y
+    f1x, f1y, f1z = p11, p12, p11 * qd + p12 * qe
+    f2x, f2y, f2z = p12, p22, p12 * qd + p22 * qe
+    # rotation taking m = (-d, -e, 1) / W to (0, 0, 1): axis k = m x z, cosine c = 1 / W
+    c = 1.0 / W
+    kx = -qe / W
+    ky = qd / W
+    kf1 = kx * f1x + ky * f1y
+    kf2 = kx * f2x + ky * f2y
+    # R f = c f + k x f + (k . f) k / (1 + c), first two components (k_z = 0)
+    g1x = c * f1x + ky * f1z + kf1 * kx / (1.0 + c)
+    g1y = c * f1y - kx * f1z + kf1 * ky / (1.0 + c)
+    g2x = c * f2x + ky * f2z + kf2 * kx / (1.0 + c)
+    g2y = c * f2y - kx * f2z + kf2 * ky / (1.0 + c)
+    t11 = s11 * g1x * g1x + 2.0 * s12 * g1x * g2x + s22 * g2x * g2x
+    t12 = s11 * g1x * g1y + s12 * (g1x * g2y + g2x * g1y) + s22 * g2x * g2y
+    t22 = s11 * g1y * g1y + 2.0 * s12 * g1y * g2y + s22 * g2y * g2y
+    return t11, t12, t22
 
 
 @kernel
