@@ -241,14 +241,51 @@ def big_tables(big):
     return lines
 
 
+NOISE_OPTIONS = [
+    ("default (`jet`, 3 rings)", "jet", {}),
+    ("`rings=5`", "jet", {"rings": 5}),
+    ("`rings=5, smooth_iterations=2`", "jet", {"rings": 5, "smooth_iterations": 2}),
+    ("`rings=8`", "jet", {"rings": 8}),
+    ("`quadric` (2 rings)", "quadric", {}),
+    ("`lsq` (one ring)", "lsq", {}),
+    ("`lsq`, `smooth_iterations=3`", "lsq", {"smooth_iterations": 3}),
+    ("`normal_cycle`, radius 3h", "normal_cycle", {"radius": 3.0}),
+]
+
+
+def noise_table(levels=(0.0, 0.001, 0.01, 0.05)):
+    """RMS of the k1 and k2 errors on an 18k-vertex torus for several noise levels and knobs."""
+    base = torus(192, 96)
+    h = meshcurv.compute_curvatures(base.vertices, base.faces, principal=False).mean_edge_length
+    head = [
+        "| knobs | " + " | ".join(f"noise {x:.1%}" for x in levels) + " |",
+        "|---|" + "---:|" * len(levels),
+    ]
+    rows = []
+    for label, estimator, options in NOISE_OPTIONS:
+        if "radius" in options:
+            options = {"radius": options["radius"] * h}
+        cells = []
+        for level in levels:
+            mesh = noisy(base, level) if level else base
+            k1, k2 = ours(estimator, **options)(mesh)
+            cells.append(fmt(float(np.sqrt(np.mean(np.square(rel_errors(mesh, k1, k2)))))))
+        rows.append(f"| {label} | " + " | ".join(cells) + " |")
+    return head + rows
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small meshes only")
+    parser.add_argument("--noise", action="store_true", help="only print the noise table")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--md", default=str(REPO / "docs" / "accuracy.md"))
     parser.add_argument("--out", default=str(REPO / "bench" / "accuracy.json"))
     args = parser.parse_args(argv)
     numba.set_num_threads(1)
+    if args.noise:
+        print("\n".join(noise_table()))
+        return
     results = run_tables()
     lines = [
         "# Accuracy of the principal-curvature estimators",
@@ -269,6 +306,16 @@ def main(argv=None):
         "",
     ]
     lines += accuracy_table(results)
+    lines += [
+        "",
+        "## Noise",
+        "",
+        "Torus 192 x 96 (R = 3, r = 1, 18,432 vertices); every vertex moved along its normal "
+        "by the noise level times the mean edge length h times N(0, 1) (seed 7). Cells: RMS "
+        "of the k1 and k2 relative errors.",
+        "",
+    ]
+    lines += noise_table()
     big = None
     if not args.quick:
         big = big_comparisons(args.repeats)

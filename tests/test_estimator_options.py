@@ -148,7 +148,9 @@ def test_smoothing_keeps_a_sphere_exact_and_is_frame_transported():
     assert abs(np.mean(smooth[0] + smooth[1]) - np.mean(plain[0] + plain[1])) < 0.01
     assert np.std(smooth[0] - smooth[1]) < np.std(plain[0] - plain[1])
     # an exactly constant field (lsq with Max normals is exact on a sphere) is a fixed point
-    k1, k2, _, _ = estimate_principal(mesh.vertices, mesh.faces, smooth_iterations=4)
+    k1, k2, _, _ = estimate_principal(
+        mesh.vertices, mesh.faces, estimator="lsq", smooth_iterations=4
+    )
     assert np.allclose(k1, 0.5, rtol=1e-10) and np.allclose(k2, 0.5, rtol=1e-10)
 
 
@@ -212,16 +214,19 @@ def test_smoothing_reduces_noise(estimator):
 # --- API -----------------------------------------------------------------------------------
 
 
-def test_default_is_unchanged_and_explicit_lsq_matches():
+def test_explicit_lsq_is_the_pipeline_fit_and_the_default_is_the_jet():
     mesh = SMALL_TORUS
     default = meshcurv.compute_curvatures(mesh.vertices, mesh.faces)
+    jet = meshcurv.compute_curvatures(mesh.vertices, mesh.faces, estimator="jet", rings=3)
+    lsq = meshcurv.compute_curvatures(mesh.vertices, mesh.faces, estimator="lsq")
     explicit = meshcurv.compute_curvatures(
         mesh.vertices, mesh.faces, estimator="lsq", rings=1, smooth_iterations=0
     )
     direct = MeshPipeline(mesh.vertices, mesh.faces, None, "angle").principal()
     for name, ref in zip(("k1", "k2", "dir1", "dir2"), direct[:4], strict=True):
-        assert np.array_equal(getattr(default, name), ref)
+        assert np.array_equal(getattr(lsq, name), ref)
         assert np.array_equal(getattr(explicit, name), ref)
+        assert np.array_equal(getattr(default, name), getattr(jet, name))
 
 
 def test_tensor_path_reproduces_the_lsq_fit():
