@@ -88,6 +88,7 @@ DEFAULT_BOUNDS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(DEFAULT_BOUNDS))
 def test_default_accuracy_bounds(name):
     make, bound, libigl = DEFAULT_BOUNDS[name]
@@ -100,6 +101,7 @@ def test_default_accuracy_bounds(name):
     assert np.hypot(e1, e2) <= np.hypot(*libigl)
 
 
+@pytest.mark.slow
 def test_directions_of_the_default_on_a_jittered_torus():
     mesh = torus(96, 48, jitter=0.3, seed=1)
     c = meshcurv.compute_curvatures(mesh.vertices, mesh.faces)
@@ -244,6 +246,7 @@ NOT_CONVERGENT = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("family", sorted(FAMILIES))
 @pytest.mark.parametrize("estimator", ESTIMATORS)
 def test_convergence_under_refinement(estimator, family):
@@ -258,6 +261,7 @@ def test_convergence_under_refinement(estimator, family):
         assert errors[1] <= errors[0] + 1e-12
 
 
+@pytest.mark.slow
 def test_the_jet_converges_faster_than_the_quadric_on_jittered_meshes():
     rates = {}
     for estimator in ("jet", "quadric"):
