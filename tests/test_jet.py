@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import meshcurv
@@ -320,3 +322,36 @@ def test_moving_a_vertex_outside_the_support_changes_nothing(estimator, options)
     # on its edge (point fits read ring k only through the crease test of the normals there)
     inside[dist == (k - 1 if estimator in ("jet", "quadric") else k)] *= 1.01
     assert estimate_principal(inside, mesh.faces, estimator=estimator, **options)[0][0] != before
+
+
+# --- invariances of the default (hypothesis) --------------------------------------------------
+
+_INV_MESH = torus(24, 12, jitter=0.3, seed=11)
+_INV_REF = meshcurv.compute_curvatures(_INV_MESH.vertices, _INV_MESH.faces)
+
+
+@pytest.mark.slow
+@settings(max_examples=10, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    exponent=st.floats(-6, 6),
+    shift=st.tuples(*[st.floats(-100, 100)] * 3),
+)
+def test_default_is_invariant_under_rotation_scale_and_relabelling(seed, exponent, shift):
+    mesh, ref = _INV_MESH, _INV_REF
+    rng = np.random.default_rng(seed)
+    R = Rotation.random(random_state=seed).as_matrix()
+    s = 2.0**exponent
+    perm = rng.permutation(mesh.n_vertices)  # new vertex i is old vertex perm[i]
+    inverse = np.argsort(perm)
+    V = (mesh.vertices[perm] @ R.T) * s + np.array(shift)
+    F = inverse[mesh.faces][rng.permutation(mesh.n_faces)]
+    F = np.roll(F, int(rng.integers(3)), axis=1)  # same winding, other first corner
+    c = meshcurv.compute_curvatures(V, F)
+    scale = np.max(np.abs(ref.k1))
+    np.testing.assert_allclose(c.k1 * s, ref.k1[perm], rtol=1e-8, atol=1e-8 * scale)
+    np.testing.assert_allclose(c.k2 * s, ref.k2[perm], rtol=1e-8, atol=1e-8 * scale)
+    distinct = np.abs(ref.k1 - ref.k2)[perm] > 1e-3 * scale
+    cos = np.abs(np.sum(c.dir1 * (ref.dir1[perm] @ R.T), axis=1))
+    assert np.all(cos[distinct] >= 1 - 1e-8)
+    np.testing.assert_array_equal(c.flags, ref.flags[perm])
