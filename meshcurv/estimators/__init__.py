@@ -68,10 +68,9 @@ from ..geometry import mean_edge_length_kernel
 from ..normals import tangent_frame
 from ..pipeline import MeshPipeline
 from ..principal import principal_curvature_kernel, symmetric_eigen_2x2
-from .edge_tensors import edge_bending_kernel, normal_cycle_tensor_kernel, normal_jump_tensor_kernel
+from .edge_tensors import edge_bending_kernel, edge_tensor_patch_kernel
 from .neighbourhoods import (
     ball_neighbourhood,
-    edge_neighbourhood,
     face_neighbourhood,
     ring_neighbourhood,
 )
@@ -106,6 +105,9 @@ DEFAULT_RINGS = {
 
 #: Largest ring count (or radius in mean edge lengths) for which the jet uses degree 4.
 JET_HIGH_DEGREE_MAX_RINGS = 3
+
+#: The edge-tensor estimators and their ``mode`` in :func:`edge_tensor_patch_kernel`.
+EDGE_MODES = {"normal_cycle": 0, "edge_tensor": 1, "edge_tensor_literal": 2}
 
 #: Estimators whose ``k1, k2`` are unsigned magnitudes ``|k|`` (largest first).
 UNSIGNED_ESTIMATORS = ("normal_covariance",)
@@ -317,6 +319,17 @@ def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | N
             degree,
             max(1, min(mesh.V.shape[0], numba.get_num_threads())),
         )  # fmt: skip
+    if estimator in EDGE_MODES:
+        beta, jump, edge_area = edge_bending_kernel(
+            mesh.V, mesh.F, g.normals, g.areas, g.degenerate, adj.edges, adj.edge_faces,
+            adj.edge_face_count,
+        )  # fmt: skip
+        return edge_tensor_patch_kernel(
+            mesh.V, normals, adj.edges, beta, jump, edge_area, adj.vv_indptr, adj.vv_indices,
+            adj.vv_edge, 1 if rings is None else rings, 0.0 if radius is None else radius,
+            EDGE_MODES[estimator],
+            max(1, min(mesh.V.shape[0], numba.get_num_threads())),
+        )  # fmt: skip
     nb_indptr, nb_indices, inner_end = _vertex_neighbourhood(mesh, rings, radius)
     if estimator == "lsq":
         k1, k2, dir1, _, _ = principal_curvature_kernel(
@@ -330,18 +343,6 @@ def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | N
         return normal_covariance_tensor_kernel(
             mesh.V, mesh.F, g.normals, g.areas, g.degenerate, normals, nf_indptr, nf_indices
         )
-    beta, jump, edge_area = edge_bending_kernel(
-        mesh.V, mesh.F, g.normals, g.areas, g.degenerate, adj.edges, adj.edge_faces,
-        adj.edge_face_count,
-    )  # fmt: skip
-    ne = edge_neighbourhood(
-        mesh.V, adj.vv_indptr, adj.vv_indices, adj.vv_edge, adj.edges,
-        nb_indptr, nb_indices, inner_end, -1.0 if radius is None else radius,
-    )  # fmt: skip
-    if estimator == "normal_cycle":
-        return normal_cycle_tensor_kernel(mesh.V, normals, adj.edges, beta, edge_area, *ne)
-    literal = estimator == "edge_tensor_literal"
-    return normal_jump_tensor_kernel(mesh.V, normals, adj.edges, jump, edge_area, *ne, literal)
 
 
 def principal_with_estimator(

@@ -79,8 +79,9 @@ import math
 
 import numpy as np
 
-from .._jit import parallel_kernel, prange
+from .._jit import kernel, parallel_kernel, prange
 from ..normals import tangent_frame
+from .neighbourhoods import gather_edge_patch
 
 
 @parallel_kernel
@@ -145,6 +146,143 @@ def edge_bending_kernel(V, F, face_normals, areas, degenerate, edges, edge_faces
         jump[e, 2] = pz - mz
         edge_area[e] = (areas[f0] + areas[f1]) / 3.0
     return beta, jump, edge_area
+
+
+@kernel
+def normal_cycle_at(v, V, normals, edges, beta, edge_area, e_ids, e_weight, start, stop, tensor):
+    """``tensor[v] = S_v`` of the normal cycle over the edges ``e_ids[start:stop]`` (weights)."""
+    nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+    t11 = 0.0
+    t12 = 0.0
+    t22 = 0.0
+    area = 0.0
+    if math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz):
+        t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
+        for q in range(start, stop):
+            e = e_ids[q]
+            angle = beta[e]
+            if not math.isfinite(angle):
+                continue
+            a = edges[e, 0]
+            b = edges[e, 1]
+            ex = V[b, 0] - V[a, 0]
+            ey = V[b, 1] - V[a, 1]
+            ez = V[b, 2] - V[a, 2]
+            length = math.sqrt(ex * ex + ey * ey + ez * ez)
+            u = (ex * t1x + ey * t1y + ez * t1z) / length
+            w = (ex * t2x + ey * t2y + ez * t2z) / length
+            c = angle * length * e_weight[q]
+            t11 += c * u * u
+            t12 += c * u * w
+            t22 += c * w * w
+            area += e_weight[q] * edge_area[e]
+    if area > 0.0:
+        # S = tr(T) I - T: the eigenvalue of the edge direction belongs to the binormal
+        tensor[v, 0] = t22 / area
+        tensor[v, 1] = -t12 / area
+        tensor[v, 2] = t11 / area
+    else:
+        tensor[v, 0] = np.nan
+        tensor[v, 1] = np.nan
+        tensor[v, 2] = np.nan
+
+
+@kernel
+def normal_jump_at(v, V, normals, edges, jump, edge_area, e_ids, e_weight, start, stop, literal,
+                   tensor):  # fmt: skip
+    """``tensor[v]`` of the normal-jump tensor over the edges ``e_ids[start:stop]``."""
+    nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+    m11 = 0.0
+    m12 = 0.0
+    m21 = 0.0
+    m22 = 0.0
+    area = 0.0
+    if math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz):
+        t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
+        for q in range(start, stop):
+            e = e_ids[q]
+            jx, jy, jz = jump[e, 0], jump[e, 1], jump[e, 2]
+            if not math.isfinite(jx):
+                continue
+            a = edges[e, 0]
+            b = edges[e, 1]
+            ex = V[b, 0] - V[a, 0]
+            ey = V[b, 1] - V[a, 1]
+            ez = V[b, 2] - V[a, 2]
+            length = math.sqrt(ex * ex + ey * ey + ez * ez)
+            tu = (ex * t1x + ey * t1y + ez * t1z) / length
+            tw = (ex * t2x + ey * t2y + ez * t2z) / length
+            if literal:
+                du = tu
+                dw = tw
+            else:
+                # n x (tu t1 + tw t2) = tu t2 - tw t1, normalised in the plane
+                planar = math.sqrt(tu * tu + tw * tw)
+                if not planar > 0.0:
+                    continue
+                du = -tw / planar
+                dw = tu / planar
+            gu = jx * t1x + jy * t1y + jz * t1z
+            gw = jx * t2x + jy * t2y + jz * t2z
+            c = length * e_weight[q]
+            m11 += c * gu * du
+            m12 += c * gu * dw
+            m21 += c * gw * du
+            m22 += c * gw * dw
+            area += e_weight[q] * edge_area[e]
+    if area > 0.0:
+        tensor[v, 0] = m11 / area
+        tensor[v, 1] = 0.5 * (m12 + m21) / area
+        tensor[v, 2] = m22 / area
+    else:
+        tensor[v, 0] = np.nan
+        tensor[v, 1] = np.nan
+        tensor[v, 2] = np.nan
+
+
+@kernel
+def edge_tensor_block(V, normals, edges, beta, jump, edge_area, vv_indptr, vv_indices, vv_edge,
+                      rings, radius, mode, start, stop, tensor):  # fmt: skip
+    """Tensors of the vertices ``start <= v < stop``, each gathering its own edge patch."""
+    n = normals.shape[0]
+    vstamp = np.zeros(n, np.int64)
+    estamp = np.zeros(edges.shape[0], np.int64)
+    vbuf = np.empty(n, np.int64)
+    ebuf = np.empty(64, np.int64)
+    wbuf = np.empty(64)
+    for v in range(start, stop):
+        ebuf, wbuf, count = gather_edge_patch(
+            v, V, vv_indptr, vv_indices, vv_edge, edges, rings, radius, vstamp, estamp, vbuf,
+            ebuf, wbuf,
+        )  # fmt: skip
+        if mode == 0:
+            normal_cycle_at(v, V, normals, edges, beta, edge_area, ebuf, wbuf, 0, count, tensor)
+        else:
+            normal_jump_at(
+                v, V, normals, edges, jump, edge_area, ebuf, wbuf, 0, count, mode == 2, tensor
+            )
+
+
+@parallel_kernel
+def edge_tensor_patch_kernel(V, normals, edges, beta, jump, edge_area, vv_indptr, vv_indices,
+                             vv_edge, rings, radius, mode, n_chunks):  # fmt: skip
+    """Edge tensors of every vertex with per-vertex patches (no neighbourhood table).
+
+    ``mode``: 0 normal cycle, 1 normal jump, 2 literal normal jump. ``rings``/``radius`` as in
+    :func:`meshcurv.estimators.neighbourhoods.gather_edge_patch`; ``n_chunks`` blocks of
+    vertices run in parallel, each with its own stamp arrays. Same values as
+    :func:`normal_cycle_tensor_kernel` / :func:`normal_jump_tensor_kernel` on the tables of
+    :func:`~meshcurv.estimators.neighbourhoods.edge_neighbourhood` (same edges, same order).
+    """
+    n = normals.shape[0]
+    tensor = np.empty((n, 3))
+    block = (n + n_chunks - 1) // n_chunks
+    for chunk in prange(n_chunks):
+        edge_tensor_block(
+            V, normals, edges, beta, jump, edge_area, vv_indptr, vv_indices, vv_edge, rings,
+            radius, mode, chunk * block, min(n, (chunk + 1) * block), tensor,
+        )  # fmt: skip
+    return tensor
 
 
 @parallel_kernel

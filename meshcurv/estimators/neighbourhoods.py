@@ -142,6 +142,9 @@ def ball_neighbourhood(V, vv_indptr, vv_indices, radius):
         while q < size:
             u = out[q]
             q += 1
+            # room for every neighbour of u at once: growing per item would touch the array's
+            # reference count in the innermost loop
+            out = _grown(out, size, size + vv_indptr[u + 1] - vv_indptr[u])
             for p in range(vv_indptr[u], vv_indptr[u + 1]):
                 w = vv_indices[p]
                 if stamp[w] == v + 1:
@@ -152,7 +155,6 @@ def ball_neighbourhood(V, vv_indptr, vv_indices, radius):
                 if dx * dx + dy * dy + dz * dz > r2:
                     continue
                 stamp[w] = v + 1
-                out = _grown(out, size, size + 1)
                 out[size] = w
                 size += 1
         nb_indptr[v + 1] = size
@@ -222,6 +224,8 @@ def edge_neighbourhood(
     for v in range(n):
         for q in range(nb_indptr[v], inner_end[v]):
             u = nb_indices[q]
+            out = _grown(out, size, size + vv_indptr[u + 1] - vv_indptr[u])
+            weight = _grown(weight, size, out.shape[0])
             for p in range(vv_indptr[u], vv_indptr[u + 1]):
                 e = vv_edge[p]
                 if stamp[e] == v + 1:
@@ -237,8 +241,6 @@ def edge_neighbourhood(
                     )  # fmt: skip
                     if frac <= 0.0:
                         continue
-                out = _grown(out, size, size + 1)
-                weight = _grown(weight, size, out.shape[0])
                 out[size] = e
                 weight[size] = frac
                 size += 1
@@ -272,13 +274,89 @@ def face_neighbourhood(vf_indptr, vf_indices, n_faces, nb_indptr, nb_indices, in
     for v in range(n):
         for q in range(nb_indptr[v], inner_end[v]):
             u = nb_indices[q]
+            out = _grown(out, size, size + vf_indptr[u + 1] - vf_indptr[u])
             for p in range(vf_indptr[u], vf_indptr[u + 1]):
                 f = vf_indices[p]
                 if stamp[f] == v + 1:
                     continue
                 stamp[f] = v + 1
-                out = _grown(out, size, size + 1)
                 out[size] = f
                 size += 1
         nf_indptr[v + 1] = size
     return nf_indptr, out[:size].copy()
+
+
+@kernel
+def gather_edge_patch(
+    v, V, vv_indptr, vv_indices, vv_edge, edges, rings, radius, vstamp, estamp, vbuf, ebuf, wbuf
+):
+    """The edge neighbourhood of one vertex without a table (as in :func:`edge_neighbourhood`).
+
+    The vertices are the closed ``(rings - 1)``-ring of ``v`` (``radius <= 0``) or the ball
+    neighbourhood of :func:`ball_neighbourhood` (``radius > 0``), in breadth-first order; their
+    edges are listed with the weight ``|e ∩ B| / |e|`` (1 without a ball), in the same order as
+    :func:`edge_neighbourhood` lists them. ``vstamp`` / ``estamp`` (one per vertex / edge) are
+    marked with ``v + 1`` and never cleared; ``vbuf`` must hold ``n`` items.
+
+    Returns
+    -------
+    (ebuf, wbuf, count) : the edge and weight buffers (grown if needed) and the edge count.
+    """
+    r2 = radius * radius
+    vbuf[0] = v
+    vstamp[v] = v + 1
+    nv = 1
+    if radius > 0.0:
+        q = 0
+        while q < nv:
+            u = vbuf[q]
+            q += 1
+            for p in range(vv_indptr[u], vv_indptr[u + 1]):
+                w = vv_indices[p]
+                if vstamp[w] == v + 1:
+                    continue
+                dx = V[w, 0] - V[v, 0]
+                dy = V[w, 1] - V[v, 1]
+                dz = V[w, 2] - V[v, 2]
+                if dx * dx + dy * dy + dz * dz > r2:
+                    continue
+                vstamp[w] = v + 1
+                vbuf[nv] = w
+                nv += 1
+    else:
+        level_start = 0
+        for _ in range(rings - 1):
+            level_end = nv
+            for q in range(level_start, level_end):
+                u = vbuf[q]
+                for p in range(vv_indptr[u], vv_indptr[u + 1]):
+                    w = vv_indices[p]
+                    if vstamp[w] != v + 1:
+                        vstamp[w] = v + 1
+                        vbuf[nv] = w
+                        nv += 1
+            level_start = level_end
+    count = 0
+    for q in range(nv):
+        u = vbuf[q]
+        ebuf = _grown(ebuf, count, count + vv_indptr[u + 1] - vv_indptr[u])
+        wbuf = _grown(wbuf, count, ebuf.shape[0])
+        for p in range(vv_indptr[u], vv_indptr[u + 1]):
+            e = vv_edge[p]
+            if estamp[e] == v + 1:
+                continue
+            estamp[e] = v + 1
+            frac = 1.0
+            if radius > 0.0:
+                a = edges[e, 0]
+                b = edges[e, 1]
+                frac = segment_fraction_in_ball(
+                    V[a, 0], V[a, 1], V[a, 2], V[b, 0], V[b, 1], V[b, 2],
+                    V[v, 0], V[v, 1], V[v, 2], radius,
+                )  # fmt: skip
+                if frac <= 0.0:
+                    continue
+            ebuf[count] = e
+            wbuf[count] = frac
+            count += 1
+    return ebuf, wbuf, count
