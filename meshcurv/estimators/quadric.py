@@ -9,18 +9,27 @@ surface passes through ``p_v``):
 
   .. math:: z = a x^2 + b x y + c y^2 + d x + e y ;
 
-* ``estimator="jet"`` (order 3, nine terms: the *osculating jet* of Cazals and Pouget 2005):
+* ``estimator="jet"`` (the *osculating jet* of Cazals and Pouget 2005): all monomials
+  ``x^i y^j`` with ``1 <= i + j <= 4`` (14 terms) over the 3-ring by default,
 
-  .. math:: z = a x^2 + b x y + c y^2 + d x + e y + f x^3 + g x^2 y + h x y^2 + i y^3 .
+  .. math:: z = a x^2 + b x y + c y^2 + d x + e y + \sum_{3 \le i + j \le 4} c_{ij} x^i y^j ,
+
+  with the degree chosen by :func:`meshcurv.estimators.jet_degree` (4 for small
+  neighbourhoods, 2 for the large ones asked for to average noise).
 
 The linear terms let the fitted surface tilt away from the (estimated) vertex normal, so an
-error of the vertex normal does not become a curvature error. The cubic terms of the jet absorb
-the third-order part of the surface: on a symmetric neighbourhood (a regular grid) they are
-orthogonal to the quadratic terms and change nothing, but on an irregular neighbourhood the
-quadric's ``a, b, c`` pick up the cubic part as an error proportional to the asymmetry times
-the neighbourhood size, which the jet removes (its error is one order higher in the edge length
-``h``). The jet needs more samples: with fewer than :data:`JET_MIN_NEIGHBOURS` neighbours, or a
-cubic system that fails the conditioning test, the vertex gets the quadric fit.
+error of the vertex normal does not become a curvature error. The higher terms absorb the
+higher-order part of the surface: a quadric's ``a, b, c`` pick up the cubic part of the surface
+as an error proportional to the asymmetry of the neighbourhood (O(h) on irregular meshes) and
+the quartic part as an O(h^2) error on any mesh (about ``(h/r)^2`` relative on a circle of
+radius ``r`` sampled at spacing ``h`` over two rings); the degree-4 jet removes both, and its
+error falls as ``h^3`` or faster. The jet needs more samples: with fewer than
+:data:`JET_MIN_NEIGHBOURS` neighbours for its degree, or a system that fails the conditioning
+test, the vertex gets the next lower degree. The higher degree costs robustness to noise:
+noise in the positions is amplified more by 14 coefficients than by 5 (``docs/estimators.md``).
+
+The normal equations are built from moments ``sum x^i y^j`` and solved by Cholesky
+factorisation (:func:`solve_augmented`).
 
 Curvature of the fitted surface at the origin, from its fundamental forms (do Carmo, 3-3):
 
@@ -57,10 +66,10 @@ point of the other side -- vertices *on* the crease lie on both sides and are ke
 * at a boundary vertex the patch is one-sided and the fit extrapolates; the estimate is that
   of the fitted polynomial (the vertex is flagged ``BOUNDARY``).
 
-The normal equations are solved by Gaussian elimination with partial pivoting on coordinates
-divided by the RMS neighbour distance, so the conditioning test (:data:`QUADRIC_MIN_PIVOT`) does
-not depend on the scale of the mesh. Fewer than 5 neighbours, or a neighbourhood that does not
-determine the quadric, gives NaN (``FIT_FALLBACK``).
+Coordinates are divided by the RMS neighbour distance and the conditioning test
+(:data:`QUADRIC_MIN_PIVOT`) is relative, so neither depends on the scale of the mesh. Fewer
+than 5 neighbours, or a neighbourhood that does not determine the quadric, gives NaN
+(``FIT_FALLBACK``).
 
 References
 ----------
@@ -373,7 +382,11 @@ def height_fit_tensor_kernel(
     min_cos : float
         ``cos`` of the crease angle (``-2``: no crease test).
     order : int
-        2 (quadric) or 3 (cubic jet, with the quadric where the jet is not determined).
+        Highest degree of the polynomial: 2 (quadric), 3 or 4 (jets); lowered per vertex
+        where the patch has fewer than :data:`JET_MIN_NEIGHBOURS` neighbours or the system is
+        singular.
+    n_chunks : int
+        Blocks of vertices processed in parallel, each with its own stamp and scratch arrays.
 
     Returns
     -------
