@@ -106,7 +106,10 @@ def methods():
 
 
 def fmt(x):
-    return "–" if not np.isfinite(x) else f"{x:.4f}"
+    """Four decimals; two significant digits below 0.001 (the default reaches 1e-5)."""
+    if not np.isfinite(x):
+        return "–"
+    return f"{x:.4f}" if x >= 1e-3 or x == 0.0 else f"{x:.1e}"
 
 
 def accuracy_table(results):
