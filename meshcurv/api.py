@@ -41,8 +41,9 @@ def compute_curvatures(
 
     The pipeline: adjacency (CSR) -> face normals, areas, angles, cotangents -> vertex normals,
     mixed areas, angle sums -> Gaussian curvature (angle defect / mixed area) -> mean curvature
-    (cotangent Laplacian) -> principal curvatures and directions (normal-difference least
-    squares). Each stage is one Numba kernel; see the stage modules for the formulas.
+    (cotangent Laplacian) -> principal curvatures and directions (``estimator``: by default a
+    polynomial jet fit; ``"lsq"`` is the C++ module's normal-difference least squares). Each
+    stage is one Numba kernel; see the stage modules for the formulas.
 
     Parameters
     ----------
