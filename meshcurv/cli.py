@@ -53,7 +53,7 @@ from .io import (
     MissingDependencyError,
     curvature_fields,
     plan_outputs,
-    read_mesh,
+    read_mesh_info,
     sweep_temporaries,
     write_fields,
 )
@@ -196,13 +196,6 @@ def _read_options(args) -> dict:
         options["weld_stl"] = False
     weld = getattr(args, "weld", None)
     if weld is not None:
-        import inspect
-
-        if "weld" not in inspect.signature(read_mesh).parameters:
-            raise MissingDependencyError(
-                "--weld is not available in this meshcurv (its read_mesh has no weld= option); "
-                "drop --weld"
-            )
         options["weld"] = weld
     return options
 
@@ -217,7 +210,14 @@ def _read(path: Path, reporter: _Reporter, weld_stl: bool = True):
     options = _read_options(args)
     if not weld_stl:
         options["weld_stl"] = False
-    V, F = read_mesh(path, **options)
+    V, F, info = read_mesh_info(path, **options)
+    if getattr(args, "verbose", False):
+        reporter.note(f"read by {info.reader} ({info.n_vertices} vertices, {info.n_faces} faces)")
+    if info.n_welded or info.n_faces_removed:
+        reporter.note(
+            f"--weld {info.weld:g} (distance {info.weld_distance:.3g}) joined {info.n_welded} "
+            f"vertices and removed {info.n_faces_removed} collapsed faces"
+        )
     if getattr(args, "orient", False):
         from .orientation import orient_faces
 

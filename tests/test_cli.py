@@ -530,28 +530,23 @@ def test_orient_option_writes_the_oriented_faces(tmp_path, capsys):
     assert line.startswith("meshcurv: warning: ") and "orient" in line
 
 
-def test_weld_option_reaches_read_mesh_or_says_it_is_missing(npz, tmp_path, monkeypatch, capsys):
-    import meshcurv.cli as cli
+def test_weld_joins_near_coincident_vertices_and_says_so(tmp_path, capsys):
+    # the square as two triangles whose shared corners are 1e-12 apart: --weld joins them
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1 + 1e-12, 0, 0], [1, 1, 0], [0, 1e-12 + 1, 0]])
+    path = tmp_path / "seam.npz"
+    np.savez(path, vertices=V, faces=np.array([[0, 1, 2], [3, 4, 2 + 3]]))
+    out = tmp_path / "o.npz"
+    assert main(["compute", str(path), "-o", str(out), "--weld", "1e-9"]) == 0
+    err = capsys.readouterr().err
+    assert "joined 2 vertices" in err
+    assert len(np.load(out)["vertices"]) == 4
+    assert main(["compute", str(path), "-o", str(tmp_path / "p.npz")]) == 0  # default: no weld
+    assert len(np.load(tmp_path / "p.npz")["vertices"]) == 6
 
-    seen = {}
-    real = cli.read_mesh
 
-    def with_weld(path, *, weld=0.0, weld_stl=True):
-        seen["weld"] = weld
-        return real(path)
-
-    def without_weld(path, *, weld_stl=True):
-        return real(path)
-
-    monkeypatch.setattr(cli, "read_mesh", with_weld)
-    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz"), "--weld", "1e-6"]) == 0
-    assert seen == {"weld": 1e-6}
-    assert main(["info", str(npz)]) == 0 and seen == {"weld": 0.0}  # not passed: the default
-    monkeypatch.setattr(cli, "read_mesh", without_weld)
-    assert main(["compute", str(npz), "-o", str(tmp_path / "p.npz"), "--weld", "1e-6"]) == 2
-    (line,) = _lines(capsys.readouterr().err)
-    assert "--weld is not available" in line
-    assert not (tmp_path / "p.npz").exists()
+def test_verbose_names_the_reader(npz, tmp_path, capsys):
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz"), "--verbose"]) == 0
+    assert "read by numpy" in capsys.readouterr().err
 
 
 def test_compute_prints_one_summary_line_per_file(npz, tmp_path, capsys):
