@@ -1,4 +1,4 @@
-"""Input validation of the public API: each error path, and inputs that must simply work."""
+"""The public API functions: the error path of each argument, and odd inputs that simply work."""
 
 import numpy as np
 import pytest

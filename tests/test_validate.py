@@ -1,4 +1,4 @@
-"""Input errors raise before any kernel runs; odd but valid inputs work and are never modified."""
+"""meshcurv._validate: input errors raise before any kernel runs; odd valid inputs are kept."""
 
 import numpy as np
 import pytest
