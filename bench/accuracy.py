@@ -304,7 +304,7 @@ def main(argv=None):
         "estimate converges; 0.25 is second order, 0.125 third order).",
         "* Noisy torus: every vertex moved along its normal by 1% of the mean edge length "
         "times N(0, 1) (seed 7).",
-        "* `edge_tensor_literal` is the source article's formula as written; it does not "
+        "* `edge_tensor_literal` is the curvature-theory article's formula as written; it does not "
         "estimate curvature (listed for teaching).",
         "",
     ]

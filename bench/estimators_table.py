@@ -150,7 +150,7 @@ def main():
         "(– where the surface is umbilic everywhere).",
         "* `normal_covariance` returns unsigned magnitudes: it is compared with `|k|` (larger "
         "first) and the direction of the larger `|k|`.",
-        "* `edge_tensor_literal` is the source article's formula as written "
+        "* `edge_tensor_literal` is the curvature-theory article's formula as written "
         "(Δn ⊗ t_e): it does not estimate curvature and is listed for teaching.",
         "* *saddle 4-8*: alternating diagonals, vertices of valence 4 and 8.",
         "* Time: best of seven calls of `estimate_principal` (adjacency, normals and the "

@@ -23,7 +23,7 @@ one-ring first (:mod:`meshcurv.estimators.smoothing`).
 ``"edge_tensor"``          ``sum |e ∩ B| sym(dn_e ⊗ d_e) / |B|``: normal jump across the edge
                            (:mod:`meshcurv.estimators.edge_tensors`)
 ``"edge_tensor_literal"``  the same with the edge direction ``t_e`` in place of ``d_e``, as
-                           the source article writes it; does not converge (teaching only)
+                           the theory article writes it; does not converge (teaching only)
 ``"normal_covariance"``    area-weighted covariance of face normals: ``|k|`` magnitudes and
                            directions, **unsigned** (:mod:`meshcurv.estimators.normal_covariance`)
 =========================  =================================================================

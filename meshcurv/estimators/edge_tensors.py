@@ -36,10 +36,10 @@ with ``P`` the projection on the tangent plane of ``v``. Along a sharp edge the 
 direction of *minimal* curvature and vice versa. In 2D the swap is ``S_v = tr(T_v) I - T_v``,
 which has the same eigenvectors with the eigenvalues exchanged; it is what is returned. The
 same ``S_v`` is the sum with the *binormal* ``b = n \times \bar e`` in place of ``\bar e``
-(``\bar e \bar e^T + b b^T = P`` for a tangent ``\bar e``), which is how the source article
-writes it ("Tensor from Edge-Based Normal Cycles").
+(``\bar e \bar e^T + b b^T = P`` for a tangent ``\bar e``), which is how the curvature-theory
+article writes it ("Tensor from Edge-Based Normal Cycles").
 
-Normal-jump tensor (the source article's "area-weighted curvature tensor")
+Normal-jump tensor (the curvature-theory article's "area-weighted curvature tensor")
 -----------------------------------------------------------------------------
 As written in the article,
 
@@ -366,8 +366,8 @@ def normal_jump_tensor_kernel(
     edge_area : (E,) float64
     ne_indptr, ne_indices, ne_weight : CSR vertex -> edges with ``|e ∩ B| / |e|``.
     literal : bool
-        True: pair the jump with the edge direction ``t_e`` as the source article writes it
-        (does not converge; for teaching). False: with the in-plane edge normal ``d_e``.
+        True: pair the jump with the edge direction ``t_e`` as the curvature-theory article
+        writes it (does not converge; for teaching). False: with the in-plane edge normal ``d_e``.
 
     Returns
     -------

@@ -3,7 +3,8 @@ r"""Principal directions and unsigned curvature magnitudes from the covariance o
 Over the faces ``f`` of a neighbourhood of ``v`` (the faces at ``v`` for ``rings=1``; see
 :mod:`meshcurv.estimators.neighbourhoods`) with areas ``A_f``, unit normals ``n_f`` and
 centroids ``c_f``,
-the source article's normal covariance is
+the normal covariance of the curvature-theory article ("Curvature on Surfaces:
+Theoretical Foundations for Discrete Curvature on Triangle Meshes", section 5 of its estimators) is
 
 .. math::
 
