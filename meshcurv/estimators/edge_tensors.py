@@ -40,7 +40,7 @@ same ``S_v`` is the sum with the *binormal* ``b = n \times \bar e`` in place of 
 article writes it ("Tensor from Edge-Based Normal Cycles").
 
 Normal-jump tensor (the curvature-theory article's "area-weighted curvature tensor")
------------------------------------------------------------------------------
+------------------------------------------------------------------------------------
 As written in the article,
 
 .. math::
