@@ -303,6 +303,7 @@ def compute_curvatures(
     rings: int | None = None,
     radius: float | None = None,
     smooth_iterations: int = 0,
+    neighbourhood: str = "euclidean",
 ) -> Curvatures:
     """Compute every per-vertex curvature quantity of a triangle mesh.
 
@@ -344,6 +345,9 @@ def compute_curvatures(
         Neighbourhood as a Euclidean ball of this radius instead (a length, like ``vertices``).
     smooth_iterations : int, default 0
         Steps of one-ring smoothing of the curvature tensors (:mod:`meshcurv.smoothing`).
+    neighbourhood : {"euclidean", "geodesic"}, default "euclidean"
+        How ``radius`` is measured; ``"geodesic"``: the geodesic ball
+        (:func:`meshcurv.geodesic.geodesic_ball`).
 
     Returns
     -------
@@ -391,7 +395,7 @@ def compute_curvatures(
     k1 = k2 = dir1 = dir2 = None
     if principal:
         k1, k2, dir1, dir2, fallback = _estimators.principal_with_estimator(
-            mesh, estimator, rings, radius, smooth_iterations
+            mesh, estimator, rings, radius, smooth_iterations, neighbourhood
         )
         flags[fallback] |= _flags.FIT_FALLBACK
     adj = mesh.adj

@@ -199,16 +199,25 @@ def principal_to_tensor_kernel(k1, k2, dir1, normals):
     return tensor
 
 
-def _vertex_neighbourhood(mesh, rings, radius):
+def _vertex_neighbourhood(mesh, rings, radius, neighbourhood="euclidean"):
     """Closed k-ring or ball CSR ``(indptr, indices, inner_end)`` of every vertex."""
     adj = mesh.adj
+    if radius is not None and neighbourhood == "geodesic":
+        from .geodesic import geodesic_ball_neighbourhood
+
+        indptr, indices, _ = geodesic_ball_neighbourhood(
+            mesh.V, mesh.F, adj.vf_indptr, adj.vf_indices, radius
+        )
+        return indptr, indices, indptr[1:].copy()
     if radius is not None:
         indptr, indices = ball_neighbourhood(mesh.V, adj.vv_indptr, adj.vv_indices, radius)
         return indptr, indices, indptr[1:].copy()
     return ring_neighbourhood(adj.vv_indptr, adj.vv_indices, rings)
 
 
-def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | None):
+def curvature_tensors(
+    mesh, estimator: str, rings: int | None, radius: float | None, neighbourhood="euclidean"
+):
     """Per-vertex curvature tensors ``(n, 3)`` of one estimator on a validated mesh.
 
     ``mesh`` is the API's stage cache (attributes ``V``, ``F``, ``adj``, ``geometry``,
@@ -217,7 +226,7 @@ def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | N
     adj = mesh.adj
     g = mesh.geometry
     normals = mesh.normals
-    nb_indptr, nb_indices, inner_end = _vertex_neighbourhood(mesh, rings, radius)
+    nb_indptr, nb_indices, inner_end = _vertex_neighbourhood(mesh, rings, radius, neighbourhood)
     if estimator == "lsq":
         k1, k2, dir1, _, _ = principal_curvature_kernel(
             mesh.V, normals, mesh.fit_normals, nb_indptr, nb_indices, 0.0
@@ -253,6 +262,7 @@ def principal_with_estimator(
     rings: int | None = None,
     radius: float | None = None,
     smooth_iterations: int = 0,
+    neighbourhood: str = "euclidean",
 ):
     """``(k1, k2, dir1, dir2, fallback)`` of the chosen estimator on the API's stage cache.
 
@@ -262,10 +272,13 @@ def principal_with_estimator(
     estimator, rings, radius, smooth_iterations = check_estimator_options(
         estimator, rings, radius, smooth_iterations
     )
+    from .geodesic import check_neighbourhood
+
+    check_neighbourhood(neighbourhood, radius)
     adj = mesh.adj
     if estimator == "lsq" and rings == 1 and radius is None and smooth_iterations == 0:
         return mesh.principal()
-    tensor = curvature_tensors(mesh, estimator, rings, radius)
+    tensor = curvature_tensors(mesh, estimator, rings, radius, neighbourhood)
     if smooth_iterations:
         tensor = smooth_tensors(
             tensor, mesh.normals, mesh.mixed_area, adj.vv_indptr, adj.vv_indices, smooth_iterations
@@ -283,6 +296,7 @@ def estimate_principal(
     smooth_iterations: int = 0,
     normal_weighting: str = "angle",
     adjacency=None,
+    neighbourhood: str = "euclidean",
 ):
     """Principal curvatures and directions ``(k1, k2, dir1, dir2)`` by the chosen estimator.
 
@@ -303,6 +317,9 @@ def estimate_principal(
         Vertex normals that define the tangent planes.
     adjacency : MeshAdjacency, optional
         Reused connectivity.
+    neighbourhood : {"euclidean", "geodesic"}, default "euclidean"
+        How ``radius`` is measured: the connected part of the Euclidean ball, or the geodesic
+        ball (:func:`meshcurv.geodesic.geodesic_ball`).
 
     Returns
     -------
@@ -324,6 +341,6 @@ def estimate_principal(
 
     mesh = _Mesh(vertices, faces, adjacency, normal_weighting)
     k1, k2, dir1, dir2, _ = principal_with_estimator(
-        mesh, estimator, rings, radius, smooth_iterations
+        mesh, estimator, rings, radius, smooth_iterations, neighbourhood
     )
     return k1, k2, dir1, dir2
