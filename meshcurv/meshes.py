@@ -38,6 +38,7 @@ import numpy as np
 __all__ = [
     "EXAMPLES",
     "ExampleMesh",
+    "capsule",
     "cylinder",
     "ellipsoid",
     "example",
@@ -645,6 +646,95 @@ def cylinder(
         dir2=np.tile([0.0, 0.0, 1.0], (n, 1)),
         interior=(j > 0) & (j < n_along - 1),
         params=dict(n_around=n_around, n_along=n_along, radius=r, length=L, diagonal=diagonal),
+    )
+
+
+def capsule(
+    n_around: int = 48, radius: float = 1.0, length: float = 2.0, n_rings: int | None = None
+) -> ExampleMesh:
+    r"""Closed capsule: a cylinder of radius ``r`` and length ``L`` with two hemispherical caps.
+
+    The axis is ``z``; the tube spans ``-L/2 <= z <= L/2``, the caps reach ``z = +-(L/2 + r)``.
+    Vertex rings are spaced evenly in arc length along the meridian, every other ring turned by
+    half a cell (nearly equilateral triangles), with one vertex at each pole. Analytic values:
+    on the caps ``k1 = k2 = 1/r`` (``K = 1/r^2``, ``H = 1/r``), on the tube ``k1 = 1/r`` around
+    and ``k2 = 0`` along the axis (``K = 0``, ``H = 1/(2r)``); rings on the seams
+    ``z = +-L/2`` take the tube's values (the curvature jumps there: the surface is only
+    C^1). ``dir1`` points around the axis, ``dir2 = n x dir1`` along the meridian.
+
+    Parameters
+    ----------
+    n_around : int, default 48
+        Vertices per ring (>= 3).
+    radius, length : float
+        Positive.
+    n_rings : int, optional
+        Rings between the poles (default: the number that makes the meridian spacing about
+        ``sqrt(3)/2`` times the spacing around).
+    """
+    n_around = int(n_around)
+    r, L = float(radius), float(length)
+    if n_around < 3:
+        raise ValueError(f"n_around must be >= 3; got {n_around}")
+    if not (r > 0 and L > 0):
+        raise ValueError("radius and length must be positive")
+    total = np.pi * r + L  # meridian length, pole to pole
+    if n_rings is None:
+        n_rings = max(3, int(round(total / (2 * np.pi * r / n_around * np.sqrt(3) / 2))) - 1)
+    n_rings = int(n_rings)
+    if n_rings < 3:
+        raise ValueError(f"n_rings must be >= 3; got {n_rings}")
+    s = np.arange(1, n_rings + 1) * total / (n_rings + 1)  # arc length from the south pole
+    quarter = 0.5 * np.pi * r
+    south, north = s < quarter, s > quarter + L
+    alpha = np.where(south, s / r, np.where(north, (total - s) / r, 0.5 * np.pi))
+    rho = r * np.sin(alpha)
+    z = np.where(
+        south,
+        -0.5 * L - r * np.cos(alpha),
+        np.where(north, 0.5 * L + r * np.cos(alpha), s - quarter - 0.5 * L),
+    )
+    k, i = np.meshgrid(np.arange(n_rings), np.arange(n_around), indexing="ij")
+    phi = 2 * np.pi * (i + 0.5 * (k % 2)) / n_around
+    ring_V = np.stack([rho[k] * np.cos(phi), rho[k] * np.sin(phi), z[k]], -1).reshape(-1, 3)
+    V = np.concatenate([[[0.0, 0.0, -0.5 * L - r]], ring_V, [[0.0, 0.0, 0.5 * L + r]]])
+    top = V.shape[0] - 1
+    kk, ii = (
+        a.ravel() for a in np.meshgrid(np.arange(n_rings - 1), np.arange(n_around), indexing="ij")
+    )
+    a = 1 + kk * n_around + ii
+    b = 1 + kk * n_around + (ii + 1) % n_around
+    c, d = a + n_around, b + n_around
+    even = (kk % 2 == 0)[:, None]
+    t1 = np.where(even, np.stack([a, b, c], 1), np.stack([a, b, d], 1))
+    t2 = np.where(even, np.stack([b, d, c], 1), np.stack([a, d, c], 1))
+    ring0 = 1 + np.arange(n_around)
+    last = 1 + (n_rings - 1) * n_around + np.arange(n_around)
+    fan_s = np.stack([np.zeros(n_around, np.int64), np.roll(ring0, -1), ring0], 1)
+    fan_n = np.stack([np.full(n_around, top), last, np.roll(last, -1)], 1)
+    F = np.concatenate([fan_s, t1, t2, fan_n]).astype(np.int64)
+    n = V.shape[0]
+    cap = np.concatenate([[True], (south | north)[k.ravel()], [True]])
+    around = np.stack(
+        [-np.sin(np.arctan2(V[:, 1], V[:, 0])), np.cos(np.arctan2(V[:, 1], V[:, 0])), np.zeros(n)],
+        1,
+    )
+    normal = V - np.stack([np.zeros(n), np.zeros(n), np.clip(V[:, 2], -0.5 * L, 0.5 * L)], 1)
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    k1 = np.full(n, 1.0 / r)
+    k2 = np.where(cap, 1.0 / r, 0.0)
+    return ExampleMesh(
+        name="capsule",
+        vertices=V,
+        faces=F,
+        gaussian=k1 * k2,
+        mean=0.5 * (k1 + k2),
+        k1=k1,
+        k2=k2,
+        dir1=around,
+        dir2=np.cross(normal, around),
+        interior=np.ones(n, dtype=bool),
+        params=dict(n_around=n_around, radius=r, length=L, n_rings=n_rings),
     )
 
 
