@@ -214,9 +214,7 @@ class HeatGeodesics:
         if boundary == "average" and boundary_vertices.any():
             inner = np.flatnonzero(~boundary_vertices)
             self._inner = inner
-            self._dirichlet = scipy.sparse.linalg.splu(
-                heat[inner][:, inner].tocsc(), **_SPLU
-            )
+            self._dirichlet = scipy.sparse.linalg.splu(heat[inner][:, inner].tocsc(), **_SPLU)
         # one pinned vertex per connected component makes -L positive definite
         n_comp, self.component = scipy.sparse.csgraph.connected_components(
             _edge_graph(F, n), directed=False
@@ -300,7 +298,9 @@ def distance(vertices, faces, sources, *, time_factor: float = 1.0, boundary: st
     )
 
 
-def _edge_graph(F: np.ndarray, n: int, weights: np.ndarray | None = None) -> scipy.sparse.csr_matrix:
+def _edge_graph(
+    F: np.ndarray, n: int, weights: np.ndarray | None = None
+) -> scipy.sparse.csr_matrix:
     rows = np.concatenate([F[:, 0], F[:, 1], F[:, 2]])
     cols = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])
     w = np.ones(rows.size) if weights is None else weights

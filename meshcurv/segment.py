@@ -181,7 +181,9 @@ def segment_classes(
     """
     classes = np.asarray(classes)
     if classes.ndim != 1 or classes.dtype.kind not in "iub":
-        raise ValueError(f"classes must be a 1-D integer array; got {classes.dtype} {classes.shape}")
+        raise ValueError(
+            f"classes must be a 1-D integer array; got {classes.dtype} {classes.shape}"
+        )
     n = classes.shape[0]
     F = check_faces(faces, n)
     if isinstance(min_region, bool) or not isinstance(min_region, numbers.Integral):
@@ -206,7 +208,9 @@ def segment_classes(
     ok = np.isfinite(mean)
     weight = np.bincount(labels, weights=np.where(ok, area, 0.0), minlength=k)
     with np.errstate(invalid="ignore", divide="ignore"):
-        region_mean = np.bincount(labels, weights=np.where(ok, area * mean, 0.0), minlength=k) / weight
+        region_mean = (
+            np.bincount(labels, weights=np.where(ok, area * mean, 0.0), minlength=k) / weight
+        )
     return Segmentation(
         labels=labels,
         classes=classes,
@@ -257,9 +261,7 @@ def by_shape_class(c, faces, *, min_region: int = 0) -> Segmentation:
     )
 
 
-def by_curvature_sign(
-    c, faces, *, quantity: str = "gaussian", min_region: int = 0
-) -> Segmentation:
+def by_curvature_sign(c, faces, *, quantity: str = "gaussian", min_region: int = 0) -> Segmentation:
     """Regions where a curvature is positive, zero or negative.
 
     Parameters

@@ -13,7 +13,10 @@ def sphere():
     return icosphere(3, radius=1.5)
 
 
-@pytest.mark.parametrize("method, step, steps", [("implicit", 0.005, 20), ("conformal", 0.005, 20), ("explicit", 0.001, 100)])
+@pytest.mark.parametrize(
+    "method, step, steps",
+    [("implicit", 0.005, 20), ("conformal", 0.005, 20), ("explicit", 0.001, 100)],
+)
 def test_sphere_radius_follows_sqrt_r0sq_minus_4t(sphere, method, step, steps):
     V = mean_curvature_flow(sphere.vertices, sphere.faces, step, steps, method=method)
     r = np.linalg.norm(V, axis=1)
@@ -59,7 +62,9 @@ def test_zero_steps_and_defaults_pinned(sphere):
     V = mean_curvature_flow(sphere.vertices, sphere.faces, 0.01, 0)
     np.testing.assert_array_equal(V, sphere.vertices)
     a = mean_curvature_flow(sphere.vertices, sphere.faces, 0.01, 2)
-    b = mean_curvature_flow(sphere.vertices, sphere.faces, 0.01, 2, method="implicit", history=False)
+    b = mean_curvature_flow(
+        sphere.vertices, sphere.faces, 0.01, 2, method="implicit", history=False
+    )
     np.testing.assert_array_equal(a, b)
 
 

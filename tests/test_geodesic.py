@@ -17,7 +17,9 @@ def triangulated_cylinder(n_around, n_rings, radius=1.0):
     phi = 2 * np.pi * (i + 0.5 * (j % 2)) / n_around
     z = (j - (n_rings - 1) / 2) * dz
     V = np.stack([radius * np.cos(phi), radius * np.sin(phi), z], -1).reshape(-1, 3)
-    jj, ii = (a.ravel() for a in np.meshgrid(np.arange(n_rings - 1), np.arange(n_around), indexing="ij"))
+    jj, ii = (
+        a.ravel() for a in np.meshgrid(np.arange(n_rings - 1), np.arange(n_around), indexing="ij")
+    )
     a, b = jj * n_around + ii, jj * n_around + (ii + 1) % n_around
     c, d = a + n_around, b + n_around
     even = (jj % 2 == 0)[:, None]
@@ -55,7 +57,9 @@ def test_heat_sphere_small():
 @pytest.mark.slow
 def test_heat_sphere_40k_within_one_percent():
     s = icosphere(6)  # 40962 vertices
-    check_within_one_percent(HeatGeodesics(s.vertices, s.faces).distance(0), great_circle(s.vertices, 0))
+    check_within_one_percent(
+        HeatGeodesics(s.vertices, s.faces).distance(0), great_circle(s.vertices, 0)
+    )
 
 
 @pytest.mark.slow
@@ -77,7 +81,9 @@ def test_heat_cylinder_small_and_average_boundary():
 def test_factorisations_are_reused(monkeypatch):
     calls = []
     real = scipy.sparse.linalg.splu
-    monkeypatch.setattr(scipy.sparse.linalg, "splu", lambda *a, **k: calls.append(1) or real(*a, **k))
+    monkeypatch.setattr(
+        scipy.sparse.linalg, "splu", lambda *a, **k: calls.append(1) or real(*a, **k)
+    )
     s = icosphere(3)
     heat = HeatGeodesics(s.vertices, s.faces)
     assert len(calls) == 2  # heat step and Poisson step

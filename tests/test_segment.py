@@ -21,7 +21,9 @@ def test_torus_one_elliptic_one_hyperbolic_band(torus_case):
     assert s.n_regions == 2
     (e,) = s.regions_of("elliptic")
     (h,) = s.regions_of("hyperbolic")
-    outer = np.cos(np.arctan2(t.vertices[:, 2], np.hypot(t.vertices[:, 0], t.vertices[:, 1]) - 3.0)) > 0
+    outer = (
+        np.cos(np.arctan2(t.vertices[:, 2], np.hypot(t.vertices[:, 0], t.vertices[:, 1]) - 3.0)) > 0
+    )
     np.testing.assert_array_equal(s.labels == e, outer)
     np.testing.assert_array_equal(s.labels == h, ~outer)
     assert s.region_area.sum() == pytest.approx(c.mixed_area.sum())
@@ -86,7 +88,9 @@ def test_label_regions_and_fields():
     assert set(s.fields()) == {"region", "region_class"}
     assert "region" in s.table()
     adj = meshcurv.build_adjacency(F, 5)
-    np.testing.assert_array_equal(label_regions(adj.vv_indptr, adj.vv_indices, np.zeros(5, np.int64)), 0)
+    np.testing.assert_array_equal(
+        label_regions(adj.vv_indptr, adj.vv_indices, np.zeros(5, np.int64)), 0
+    )
 
 
 def test_segmentation_written_as_vertex_field(tmp_path, torus_case):
