@@ -437,7 +437,8 @@ def write_vtp(path: str | os.PathLike, *lines: FeatureLines) -> Path:
     Examples
     --------
     >>> import tempfile, pathlib
-    >>> fl = FeatureLines(np.zeros((2, 3)), np.array([[0, 1]]), np.ones(1), np.zeros((1, 3)), "ridge")
+    >>> seg, one = np.array([[0, 1]]), np.ones(1)
+    >>> fl = FeatureLines(np.zeros((2, 3)), seg, one, np.zeros((1, 3)), "ridge")
     >>> p = write_vtp(pathlib.Path(tempfile.mkdtemp()) / "lines.vtp", fl)
     >>> "<PolyData>" in p.read_text()
     True

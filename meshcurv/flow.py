@@ -1,4 +1,4 @@
-r"""Mean curvature flow: the implicit (backward Euler) step, its conformalized variant, and the explicit step.
+r"""Mean curvature flow: implicit (backward Euler), conformalized, and explicit steps.
 
 Convention
 ----------

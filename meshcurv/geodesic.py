@@ -69,9 +69,9 @@ import scipy.sparse.csgraph
 import scipy.sparse.linalg
 
 from ._jit import kernel
+from ._validate import check_mesh
 from .adjacency import MeshAdjacency, build_adjacency
 from .api import cotangent_laplacian, face_geometry, mixed_area
-from ._validate import check_mesh
 
 __all__ = [
     "NEIGHBOURHOODS",

@@ -27,7 +27,7 @@ def test_sphere_radius_follows_sqrt_r0sq_minus_4t(sphere, method, step, steps):
 
 
 def test_flow_direction_follows_the_sign_convention(sphere):
-    """dp/dt = -2 H n: with H = 1/r > 0 and outward n, the sphere shrinks; the winding is irrelevant."""
+    """dp/dt = -2 H n: H = 1/r > 0, outward n: the sphere shrinks, whatever the winding."""
     V1 = implicit_step(sphere.vertices, sphere.faces, 0.01)
     V2 = implicit_step(sphere.vertices, sphere.faces[:, ::-1], 0.01)
     assert np.linalg.norm(V1, axis=1).max() < 1.5
