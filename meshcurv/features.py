@@ -399,8 +399,8 @@ def ridges(vertices, faces, curvatures=None, *, threshold: float = 0.0) -> Featu
     --------
     >>> from meshcurv.meshes import ellipsoid
     >>> e = ellipsoid(4, axes=(3.0, 2.0, 1.0))
-    >>> lines = ridges(e.vertices, e.faces, threshold=1.0)
-    >>> bool(np.abs(lines.points[:, 1]).max() < 0.1)  # the sharp ridge: the xz ellipse
+    >>> lines = ridges(e.vertices, e.faces, threshold=2.5)
+    >>> bool(np.abs(lines.points[:, 2]).max() < 1e-9)  # the sharpest ridge: the z = 0 ellipse
     True
     """
     c = _principal(curvatures, vertices, faces)
