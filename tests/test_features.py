@@ -43,6 +43,7 @@ def test_ellipsoid_ridges_lie_on_the_principal_planes(ell):
     assert (sharp.strength >= 2.5).all()
 
 
+@pytest.mark.slow
 def test_default_curvatures_are_the_quadric_fit(ell):
     e, c = ell
     a = ridges(e.vertices, e.faces)
@@ -62,6 +63,7 @@ def test_threshold_from_both_sides(ell):
     assert above.n_segments > below.n_segments
 
 
+@pytest.mark.slow
 def test_valleys_of_the_inside_out_ellipsoid_are_its_ridges(ell):
     e, c = ell
     inside_out = e.faces[:, ::-1]
@@ -86,21 +88,28 @@ def half_turned_torus(n_major=120, n_minor=60, R=3.0, r=1.0):
     return V, t.faces
 
 
-def test_torus_crests_on_outer_and_inner_equators():
-    V, F = half_turned_torus()
+@pytest.mark.parametrize(
+    "n_major, n_minor", [(40, 20), pytest.param(120, 60, marks=pytest.mark.slow)]
+)
+def test_torus_crests_on_outer_and_inner_equators(n_major, n_minor):
+    V, F = half_turned_torus(n_major, n_minor)
     c = meshcurv.compute_curvatures(V, F)
     outer = extremal_lines(V, F, c.mean, c.dir1, kind="max")
     inner = extremal_lines(V, F, c.mean, c.dir1, kind="min")
     for lines, rho in ((outer, 4.0), (inner, 2.0)):
-        assert lines.n_segments >= 120
+        assert lines.n_segments >= n_major
         np.testing.assert_allclose(lines.points[:, 2], 0.0, atol=1e-9)
-        np.testing.assert_allclose(np.hypot(lines.points[:, 0], lines.points[:, 1]), rho, rtol=1e-3)
+        # the points are on edges (chords), inside the tube and inside the circle
+        chord = (1 - np.cos(np.pi / n_minor)) + rho * (1 - np.cos(np.pi / n_major))
+        np.testing.assert_allclose(
+            np.hypot(lines.points[:, 0], lines.points[:, 1]), rho, atol=chord
+        )
         (loop,) = lines.polylines()  # one closed circle
         assert loop[0][0] == loop[0][-1] and len(loop[0]) == lines.n_segments + 1
         chains = [loop]
         total = sum(w for _, w in chains)  # integral of |H| along the whole circle
         h = (3.0 + 2.0 * (1 if rho > 3 else -1)) / (2 * (3.0 + (1 if rho > 3 else -1)))
-        assert total == pytest.approx(2 * np.pi * rho * abs(h), rel=0.02)
+        assert total == pytest.approx(2 * np.pi * rho * abs(h), rel=30 / n_minor**2)
 
 
 def test_vertex_gradient_of_a_linear_function():

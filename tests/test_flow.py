@@ -15,7 +15,11 @@ def sphere():
 
 @pytest.mark.parametrize(
     "method, step, steps",
-    [("implicit", 0.005, 20), ("conformal", 0.005, 20), ("explicit", 0.001, 100)],
+    [
+        ("implicit", 0.005, 20),
+        ("conformal", 0.005, 20),
+        pytest.param("explicit", 0.001, 100, marks=pytest.mark.slow),
+    ],
 )
 def test_sphere_radius_follows_sqrt_r0sq_minus_4t(sphere, method, step, steps):
     V = mean_curvature_flow(sphere.vertices, sphere.faces, step, steps, method=method)
@@ -36,12 +40,19 @@ def test_flow_direction_follows_the_sign_convention(sphere):
     np.testing.assert_allclose(np.linalg.norm(V1, axis=1), r / (1 + 2 * 0.01 / r**2), rtol=1e-3)
 
 
+def test_explicit_flow_short(sphere):
+    V = mean_curvature_flow(sphere.vertices, sphere.faces, 0.001, 5, method="explicit")
+    r = np.linalg.norm(V, axis=1)
+    assert abs(r.mean() / np.sqrt(1.5**2 - 4 * 0.005) - 1) < 1e-3
+
+
 def test_explicit_step_is_minus_two_tau_hn(sphere):
     hn = meshcurv.compute_curvatures(sphere.vertices, sphere.faces, principal=False).mean_normal
     V = explicit_step(sphere.vertices, sphere.faces, 1e-3)
     np.testing.assert_allclose(V, sphere.vertices - 2e-3 * hn, rtol=0, atol=1e-15)
 
 
+@pytest.mark.slow
 def test_noisy_sphere_curvature_spread_falls_monotonically():
     s = icosphere(3)
     rng = np.random.default_rng(0)

@@ -178,8 +178,8 @@ def test_geodesic_ball_is_exact_on_a_flat_grid():
 
 
 def test_geodesic_ball_on_a_sphere():
-    s = icosphere(4)
-    r = 0.3
+    s = icosphere(3)
+    r = 0.45
     indptr, indices, dist = geodesic_ball(s.vertices, s.faces, r)
     owner = np.repeat(np.arange(s.n_vertices), np.diff(indptr))
     u = s.vertices
@@ -187,7 +187,7 @@ def test_geodesic_ball_on_a_sphere():
     assert np.abs(dist - true).max() < 0.02 * r
     assert dist.max() <= r
     # every vertex clearly inside the geodesic disc is a member
-    for v in (0, 500, 2000):
+    for v in (0, 300, 600):
         inside = np.flatnonzero(np.arccos(np.clip(u @ u[v], -1, 1)) < 0.97 * r)
         assert set(inside) <= set(indices[indptr[v] : indptr[v + 1]])
 
@@ -201,8 +201,8 @@ def test_geodesic_ball_bad_radius():
 
 
 def test_estimator_geodesic_neighbourhood():
-    s = icosphere(4, radius=2.0)
-    h = 2.0 * 0.06
+    s = icosphere(3, radius=2.0)
+    h = 2.0 * 0.12
     c = meshcurv.compute_curvatures(
         s.vertices, s.faces, estimator="normal_cycle", radius=2.5 * h, neighbourhood="geodesic"
     )

@@ -20,6 +20,7 @@ def bumpy():
     return s.vertices * (1 + EPS * g)[:, None], s.faces, 1 - EPS * g - 0.5 * EPS * lap
 
 
+@pytest.mark.slow
 def test_bumpy_sphere_radius_scales(bumpy):
     V, F, H_bumps = bumpy
     ms = multiscale(V, F, scales=[0, 12])
@@ -32,6 +33,7 @@ def test_bumpy_sphere_radius_scales(bumpy):
     np.testing.assert_allclose(ms.lengths, [0, 12 * ms.mean_edge_length])
 
 
+@pytest.mark.slow
 def test_bumpy_sphere_flow_scales_and_selection(bumpy):
     V, F, H_bumps = bumpy
     ms = multiscale(V, F, scales=[0, 1, 10, 100], kind="flow")
