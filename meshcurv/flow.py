@@ -44,10 +44,11 @@ import numbers
 
 import numpy as np
 import scipy.sparse
-import scipy.sparse.linalg
 
 from ._validate import check_mesh
+from .adjacency import build_adjacency
 from .api import compute_curvatures, cotangent_laplacian, mixed_area
+from .ordering import SPDFactor, nested_dissection_order
 
 __all__ = ["METHODS", "explicit_step", "implicit_step", "mean_curvature_flow"]
 
@@ -95,15 +96,27 @@ def implicit_step(vertices, faces, time_step: float, laplacian=None) -> np.ndarr
     0.98
     """
     V, F = check_mesh(vertices, faces)
-    tau = _check_step(time_step)
+    return _implicit_step(V, F, _check_step(time_step), laplacian, None)
+
+
+def _order(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    adj = build_adjacency(F, V.shape[0])
+    return nested_dissection_order(V, adj.vv_indptr, adj.vv_indices)
+
+
+def _implicit_step(V, F, tau, laplacian, order):
+    """:func:`implicit_step` on checked arrays, with a reusable elimination ``order``."""
     L = cotangent_laplacian(V, F) if laplacian is None else laplacian
     area = _mass(V, F)
     fixed = ~(area > 0)
     # a vertex without area keeps its position: its row becomes the identity
     diag = np.where(fixed, 1.0, area)
     A = scipy.sparse.diags(diag) - tau * scipy.sparse.diags(~fixed * 1.0) @ L
-    lu = scipy.sparse.linalg.splu(A.tocsc(), permc_spec="COLAMD")
-    return lu.solve(diag[:, None] * V)
+    if order is None:
+        order = _order(V, F)
+    # symmetric positive definite, except that the rows of fixed vertices are the identity
+    # (their columns keep -tau L entries): diagonal pivots remain valid
+    return SPDFactor(A, order).solve(diag[:, None] * V)
 
 
 def explicit_step(vertices, faces, time_step: float) -> np.ndarray:
@@ -173,12 +186,13 @@ def mean_curvature_flow(
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}; got {method!r}")
     L0 = cotangent_laplacian(V, F) if method == "conformal" else None
+    order = _order(V, F) if method != "explicit" and steps > 0 else None
     states = [V]
     for _ in range(int(steps)):
         if method == "explicit":
             V = explicit_step(V, F, tau)
         else:
-            V = implicit_step(V, F, tau, laplacian=L0)
+            V = _implicit_step(V, F, tau, L0, order)
         if history:
             states.append(V)
     return np.stack(states) if history else V

@@ -22,8 +22,9 @@ Voronoi areas (:func:`meshcurv.mixed_area`):
    the edges of face ``f`` leaving vertex ``i``, ``theta_1, theta_2`` the opposite angles);
    ``phi`` is shifted so that its smallest value on the sources is 0.
 
-Both matrices depend only on the mesh, so :class:`HeatGeodesics` factorises them once (SuperLU)
-and every further source costs two pairs of triangular solves. On each connected component
+Both matrices depend only on the mesh, so :class:`HeatGeodesics` factorises them once (SuperLU
+in nested-dissection order, :mod:`meshcurv.ordering`) and every further source costs two pairs
+of triangular solves. On each connected component
 ``L`` is pinned at one vertex (its null space is the constants); components without a source get
 ``inf``. The boundary condition of the heat step is Neumann (the natural one of ``M - t L``);
 ``boundary="average"`` averages it with the Dirichlet solution (``u = 0`` on the boundary), as
@@ -66,12 +67,12 @@ import numbers
 import numpy as np
 import scipy.sparse
 import scipy.sparse.csgraph
-import scipy.sparse.linalg
 
 from ._jit import kernel
 from ._validate import check_mesh
 from .adjacency import MeshAdjacency, build_adjacency
 from .api import cotangent_laplacian, face_geometry, mixed_area
+from .ordering import SPDFactor, nested_dissection_order
 
 __all__ = [
     "NEIGHBOURHOODS",
@@ -88,8 +89,13 @@ NEIGHBOURHOODS = ("euclidean", "geodesic")
 
 _BOUNDARY_CONDITIONS = ("neumann", "average")
 
-# SuperLU options (COLAMD ordering: the fastest of those scipy offers on these matrices)
-_SPLU = {"permc_spec": "COLAMD"}
+
+def _suborder(order: np.ndarray, keep: np.ndarray, n: int) -> np.ndarray:
+    """``order`` restricted to the vertices ``keep``, numbered as positions in ``keep``."""
+    position = np.full(n, -1, np.int64)
+    position[keep] = np.arange(keep.size)
+    sub = position[order]
+    return sub[sub >= 0]
 
 
 def check_neighbourhood(neighbourhood, radius) -> str:
@@ -207,14 +213,15 @@ class HeatGeodesics:
         area = mixed_area(V, F)
         lonely = ~(area > 0)  # isolated vertices: their own component, identity rows
         area = np.where(lonely, 1.0, area)
-        heat = (scipy.sparse.diags(area) - self.time * L).tocsc()
-        self._heat = scipy.sparse.linalg.splu(heat, **_SPLU)
+        order = nested_dissection_order(V, adjacency.vv_indptr, adjacency.vv_indices)
+        heat = (scipy.sparse.diags(area) - self.time * L).tocsr()
+        self._heat = SPDFactor(heat, order)
         self._dirichlet = None
         boundary_vertices = adjacency.is_boundary
         if boundary == "average" and boundary_vertices.any():
             inner = np.flatnonzero(~boundary_vertices)
             self._inner = inner
-            self._dirichlet = scipy.sparse.linalg.splu(heat[inner][:, inner].tocsc(), **_SPLU)
+            self._dirichlet = SPDFactor(heat[inner][:, inner], _suborder(order, inner, n))
         # one pinned vertex per connected component makes -L positive definite
         n_comp, self.component = scipy.sparse.csgraph.connected_components(
             _edge_graph(F, n), directed=False
@@ -222,10 +229,10 @@ class HeatGeodesics:
         pinned = np.zeros(n, bool)
         pinned[np.unique(self.component, return_index=True)[1]] = True
         self._free = np.flatnonzero(~pinned)
-        poisson = (-L)[self._free][:, self._free].tocsc()
+        poisson = (-L)[self._free][:, self._free].tocsr()
         if lonely.any():
-            poisson = poisson + scipy.sparse.diags(lonely[self._free].astype(float)).tocsc()
-        self._poisson = scipy.sparse.linalg.splu(poisson, **_SPLU)
+            poisson = poisson + scipy.sparse.diags(lonely[self._free].astype(float))
+        self._poisson = SPDFactor(poisson, _suborder(order, self._free, n))
 
     def _check_sources(self, sources) -> np.ndarray:
         s = np.atleast_1d(np.asarray(sources))
