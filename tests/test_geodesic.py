@@ -224,3 +224,22 @@ def test_estimator_neighbourhood_default_pinned_and_checked():
         meshcurv.estimate_principal(s.vertices, s.faces, radius=0.2, neighbourhood="ball")
     with pytest.raises(ValueError, match="give radius"):
         meshcurv.estimate_principal(s.vertices, s.faces, neighbourhood="geodesic")
+
+
+def test_nested_dissection_order_and_factor():
+    import scipy.sparse
+
+    from meshcurv.ordering import SPDFactor, nested_dissection_order
+
+    s = icosphere(3)
+    adj = meshcurv.build_adjacency(s.faces, s.n_vertices)
+    order = nested_dissection_order(s.vertices, adj.vv_indptr, adj.vv_indices, leaf=16)
+    np.testing.assert_array_equal(np.sort(order), np.arange(s.n_vertices))
+    L = meshcurv.cotangent_laplacian(s.vertices, s.faces)
+    A = scipy.sparse.diags(meshcurv.mixed_area(s.vertices, s.faces)) - 0.01 * L
+    b = np.random.default_rng(0).standard_normal((s.n_vertices, 3))
+    x = SPDFactor(A, order).solve(b)
+    np.testing.assert_allclose(A @ x, b, atol=1e-10)
+    # all vertices on one point: nothing to split, still a permutation
+    same = nested_dissection_order(np.zeros((200, 3)), adj.vv_indptr[:201], adj.vv_indices)
+    np.testing.assert_array_equal(np.sort(same), np.arange(200))
