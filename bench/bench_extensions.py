@@ -63,10 +63,11 @@ def bench_size(name: str, repeats: int) -> dict:
     rows = {"n_vertices": n}
     print(f"\n== {name}: {n} vertices", flush=True)
     true = _great_circle(V, 0)
+    warm = 1 if n < 500_000 else 0  # 1M: every call once, no warm-up (kernels are cached)
 
     # geodesic distance -----------------------------------------------------------------------
     out = {}
-    t = time_calls(lambda _: HeatGeodesics(V, F).distance(0), repeats, warmup=1)
+    t = time_calls(lambda _: HeatGeodesics(V, F).distance(0), repeats, warmup=warm)
     out["meshcurv_one_source_s"] = t["median_s"]
     solver = HeatGeodesics(V, F)
     t10 = time_calls(lambda _: [solver.distance(s) for s in range(10)], repeats, warmup=0)
@@ -79,7 +80,9 @@ def bench_size(name: str, repeats: int) -> dict:
         out["potpourri3d"] = "not installed"
     else:
         tp = time_calls(
-            lambda _: pp3d.MeshHeatMethodDistanceSolver(V, F).compute_distance(0), repeats
+            lambda _: pp3d.MeshHeatMethodDistanceSolver(V, F).compute_distance(0),
+            repeats,
+            warmup=warm,
         )
         pp = pp3d.MeshHeatMethodDistanceSolver(V, F)
         tp10 = time_calls(lambda _: [pp.compute_distance(s) for s in range(10)], repeats, warmup=0)
@@ -91,16 +94,16 @@ def bench_size(name: str, repeats: int) -> dict:
     print("geodesic heat", out, flush=True)
 
     h = float(np.mean(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1)))
-    tb = time_calls(lambda _: geodesic_ball(V, F, 2.0 * h), max(1, repeats - 2))
+    tb = time_calls(lambda _: geodesic_ball(V, F, 2.0 * h), max(1, repeats - 2), warmup=warm)
     rows["geodesic_ball_2h_s"] = tb["median_s"]
     print("geodesic ball (2h)", tb["median_s"], flush=True)
 
     # flow --------------------------------------------------------------------------------------
     out = {}
     tau = h * h
-    out["meshcurv_implicit_step_s"] = time_calls(lambda _: implicit_step(V, F, tau), repeats)[
-        "median_s"
-    ]
+    out["meshcurv_implicit_step_s"] = time_calls(
+        lambda _: implicit_step(V, F, tau), repeats, warmup=warm
+    )["median_s"]
     try:
         import igl
         import scipy.sparse.linalg
@@ -113,7 +116,7 @@ def bench_size(name: str, repeats: int) -> dict:
             M = igl.massmatrix(V, F, igl.MASSMATRIX_TYPE_VORONOI)
             return scipy.sparse.linalg.spsolve((M - tau * L).tocsc(), M @ V)
 
-        out["libigl_scipy_step_s"] = time_calls(igl_step, repeats)["median_s"]
+        out["libigl_scipy_step_s"] = time_calls(igl_step, repeats, warmup=warm)["median_s"]
         out["libigl_over_meshcurv"] = out["libigl_scipy_step_s"] / out["meshcurv_implicit_step_s"]
         ours = implicit_step(V, F, tau)
         out["max_difference"] = float(np.abs(ours - igl_step(None)).max())
@@ -125,11 +128,11 @@ def bench_size(name: str, repeats: int) -> dict:
     t0 = time.perf_counter()
     c = compute_curvatures(E, F, estimator="quadric")
     rows["quadric_curvatures_s"] = time.perf_counter() - t0
-    rows["ridges_s"] = time_calls(lambda _: ridges(E, F, c), repeats)["median_s"]
+    rows["ridges_s"] = time_calls(lambda _: ridges(E, F, c), repeats, warmup=warm)["median_s"]
     ct = compute_curvatures(V, F)
-    rows["segment_by_shape_class_s"] = time_calls(lambda _: by_shape_class(ct, F), repeats)[
-        "median_s"
-    ]
+    rows["segment_by_shape_class_s"] = time_calls(
+        lambda _: by_shape_class(ct, F), repeats, warmup=warm
+    )["median_s"]
     t0 = time.perf_counter()
     multiscale(V, F, scales=[0, 4])
     rows["multiscale_0_4_s"] = time.perf_counter() - t0
