@@ -56,54 +56,81 @@ def _accuracy(d, true):
     }
 
 
-def bench_size(name: str, repeats: int) -> dict:
+RESULT: dict = {}
+OUT_PATH = ""
+
+
+def _save(size: str, key: str, value) -> None:
+    """Record one measurement and rewrite the JSON file, so a long run keeps what it measured."""
+    RESULT["sizes"].setdefault(size, {})[key] = value
+    write_json(OUT_PATH, RESULT)
+    print(size, key, value, flush=True)
+
+
+def _timed(build, repeats: int, warm: int):
+    """``(median seconds, last result)`` of ``build()``; at 1M one call, no warm-up."""
+    box = {}
+    t = time_calls(lambda _: box.update(value=build()), repeats, warmup=warm)
+    return t["median_s"], box["value"]
+
+
+def bench_size(name: str, repeats: int) -> None:
     mesh = geodesic_sphere(FREQUENCY[name])
     V, F = mesh.vertices, mesh.faces
     n = V.shape[0]
-    rows = {"n_vertices": n}
     print(f"\n== {name}: {n} vertices", flush=True)
+    _save(name, "n_vertices", n)
     true = _great_circle(V, 0)
     warm = 1 if n < 500_000 else 0  # 1M: every call once, no warm-up (kernels are cached)
 
-    # geodesic distance -----------------------------------------------------------------------
+    # geodesic distance: a timed build + first distance, then ten more from the same solver
+    def ours():
+        solver = HeatGeodesics(V, F)
+        return solver, solver.distance(0)
+
     out = {}
-    t = time_calls(lambda _: HeatGeodesics(V, F).distance(0), repeats, warmup=warm)
-    out["meshcurv_one_source_s"] = t["median_s"]
-    solver = HeatGeodesics(V, F)
+    out["meshcurv_one_source_s"], (solver, d) = _timed(ours, repeats, warm)
+    out["meshcurv_accuracy"] = _accuracy(d, true)
+    _save(name, "geodesic_heat", out)
     t10 = time_calls(lambda _: [solver.distance(s) for s in range(10)], repeats, warmup=0)
     out["meshcurv_ten_more_sources_s"] = t10["median_s"]
-    out["meshcurv_ten_sources_over_one"] = (t["median_s"] + t10["median_s"]) / t["median_s"]
-    out["meshcurv_accuracy"] = _accuracy(solver.distance(0), true)
+    out["meshcurv_ten_sources_over_one"] = (out["meshcurv_one_source_s"] + t10["median_s"]) / out[
+        "meshcurv_one_source_s"
+    ]
+    solver = None  # free the factors before the peer runs
+    _save(name, "geodesic_heat", out)
     try:
         import potpourri3d as pp3d
     except ImportError:
         out["potpourri3d"] = "not installed"
     else:
-        tp = time_calls(
-            lambda _: pp3d.MeshHeatMethodDistanceSolver(V, F).compute_distance(0),
-            repeats,
-            warmup=warm,
+
+        def peer():
+            pp = pp3d.MeshHeatMethodDistanceSolver(V, F)
+            return pp, pp.compute_distance(0)
+
+        out["potpourri3d_one_source_s"], (pp, d) = _timed(peer, repeats, warm)
+        out["potpourri3d_accuracy"] = _accuracy(d, true)
+        out["potpourri3d_over_meshcurv_one_source"] = (
+            out["potpourri3d_one_source_s"] / out["meshcurv_one_source_s"]
         )
-        pp = pp3d.MeshHeatMethodDistanceSolver(V, F)
+        _save(name, "geodesic_heat", out)
         tp10 = time_calls(lambda _: [pp.compute_distance(s) for s in range(10)], repeats, warmup=0)
-        out["potpourri3d_one_source_s"] = tp["median_s"]
         out["potpourri3d_ten_more_sources_s"] = tp10["median_s"]
-        out["potpourri3d_accuracy"] = _accuracy(pp.compute_distance(0), true)
-        out["potpourri3d_over_meshcurv_one_source"] = tp["median_s"] / t["median_s"]
-    rows["geodesic_heat"] = out
-    print("geodesic heat", out, flush=True)
+        pp = None
+    _save(name, "geodesic_heat", out)
 
     h = float(np.mean(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1)))
-    tb = time_calls(lambda _: geodesic_ball(V, F, 2.0 * h), max(1, repeats - 2), warmup=warm)
-    rows["geodesic_ball_2h_s"] = tb["median_s"]
-    print("geodesic ball (2h)", tb["median_s"], flush=True)
+    t, _ = _timed(lambda: geodesic_ball(V, F, 2.0 * h), max(1, repeats - 2), warm)
+    _save(name, "geodesic_ball_2h_s", t)
 
-    # flow --------------------------------------------------------------------------------------
-    out = {}
+    # one implicit flow step ----------------------------------------------------------------------
     tau = h * h
-    out["meshcurv_implicit_step_s"] = time_calls(
-        lambda _: implicit_step(V, F, tau), repeats, warmup=warm
-    )["median_s"]
+    out = {}
+    out["meshcurv_implicit_step_s"], ours_step = _timed(
+        lambda: implicit_step(V, F, tau), repeats, warm
+    )
+    _save(name, "flow_step", out)
     try:
         import igl
         import scipy.sparse.linalg
@@ -111,38 +138,27 @@ def bench_size(name: str, repeats: int) -> dict:
         out["libigl"] = "not installed"
     else:
 
-        def igl_step(_):
+        def igl_step():
             L = igl.cotmatrix(V, F)
             M = igl.massmatrix(V, F, igl.MASSMATRIX_TYPE_VORONOI)
             return scipy.sparse.linalg.spsolve((M - tau * L).tocsc(), M @ V)
 
-        out["libigl_scipy_step_s"] = time_calls(igl_step, repeats, warmup=warm)["median_s"]
+        out["libigl_scipy_step_s"], igl_result = _timed(igl_step, repeats, warm)
         out["libigl_over_meshcurv"] = out["libigl_scipy_step_s"] / out["meshcurv_implicit_step_s"]
-        ours = implicit_step(V, F, tau)
-        out["max_difference"] = float(np.abs(ours - igl_step(None)).max())
-    rows["flow_step"] = out
-    print("flow step", out, flush=True)
+        out["max_difference"] = float(np.abs(ours_step - igl_result).max())
+    _save(name, "flow_step", out)
 
-    # features, segmentation, multiscale ----------------------------------------------------------
+    # features, segmentation, multiscale (no peer) ------------------------------------------------
     E = V * np.array([3.0, 2.0, 1.0])
     t0 = time.perf_counter()
     c = compute_curvatures(E, F, estimator="quadric")
-    rows["quadric_curvatures_s"] = time.perf_counter() - t0
-    rows["ridges_s"] = time_calls(lambda _: ridges(E, F, c), repeats, warmup=warm)["median_s"]
+    _save(name, "quadric_curvatures_s", time.perf_counter() - t0)
+    _save(name, "ridges_s", _timed(lambda: ridges(E, F, c), repeats, warm)[0])
     ct = compute_curvatures(V, F)
-    rows["segment_by_shape_class_s"] = time_calls(
-        lambda _: by_shape_class(ct, F), repeats, warmup=warm
-    )["median_s"]
+    _save(name, "segment_by_shape_class_s", _timed(lambda: by_shape_class(ct, F), repeats, warm)[0])
     t0 = time.perf_counter()
     multiscale(V, F, scales=[0, 4])
-    rows["multiscale_0_4_s"] = time.perf_counter() - t0
-    print(
-        {k: rows[k] for k in ("quadric_curvatures_s", "ridges_s", "segment_by_shape_class_s")},
-        "multiscale",
-        rows["multiscale_0_4_s"],
-        flush=True,
-    )
-    return rows
+    _save(name, "multiscale_0_4_s", time.perf_counter() - t0)
 
 
 def main(argv=None) -> int:
@@ -151,10 +167,11 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--out", default="bench/extensions.json", help="JSON output path")
     args = parser.parse_args(argv)
-    result = {"machine": machine_info(), "sizes": {}}
+    global OUT_PATH
+    OUT_PATH = args.out
+    RESULT.update(machine=machine_info(), sizes={})
     for name in args.sizes:
-        result["sizes"][name] = bench_size(name, 1 if name == "1M" else args.repeats)
-        write_json(args.out, result)  # after each size, so a long run keeps what it measured
+        bench_size(name, 1 if name == "1M" else args.repeats)
     print(f"\nwrote {args.out}")
     return 0
 
