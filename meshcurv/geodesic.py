@@ -138,8 +138,12 @@ def normalized_gradient_kernel(V, F, normals, areas, u):
             gx += u[i] * (ny * ez - nz * ey)
             gy += u[i] * (nz * ex - nx * ez)
             gz += u[i] * (nx * ey - ny * ex)
+        big = max(abs(gx), abs(gy), abs(gz))  # u may be near 1e280: scale before squaring
+        if not (big > 0.0 and math.isfinite(big)):
+            continue
+        gx, gy, gz = gx / big, gy / big, gz / big
         norm = math.sqrt(gx * gx + gy * gy + gz * gz)
-        if norm > 0.0 and math.isfinite(norm):
+        if norm > 0.0:
             X[f, 0] = -gx / norm
             X[f, 1] = -gy / norm
             X[f, 2] = -gz / norm
@@ -213,6 +217,7 @@ class HeatGeodesics:
         area = mixed_area(V, F)
         lonely = ~(area > 0)  # isolated vertices: their own component, identity rows
         area = np.where(lonely, 1.0, area)
+        self._source_scale = 1e280 * float(area.min()) if n else 1.0
         order = nested_dissection_order(V, adjacency.vv_indptr, adjacency.vv_indices)
         heat = (scipy.sparse.diags(area) - self.time * L).tocsr()
         self._heat = SPDFactor(heat, order)
@@ -248,10 +253,18 @@ class HeatGeodesics:
         return s.astype(np.int64)
 
     def heat(self, sources) -> np.ndarray:
-        """Step 1: the heat ``u`` after time ``t`` from unit sources (``(n,)`` float64)."""
+        """Step 1: the heat ``u`` after time ``t`` from the sources (``(n,)`` float64).
+
+        The heat falls by a factor of about 2.6 per ring of edges (for ``t = h^2``), so from a
+        unit source it would underflow to 0 some 740 rings away (a 1M-vertex sphere is ~800
+        rings across) and the direction of its gradient would be lost. Only that direction is
+        used, so the sources are scaled to put ``u`` at the top of the float64 range
+        (``u <= delta_s / A_s``, diagonal dominance): ``delta_s = 1e280 min(A)``, which gives
+        about 1400 rings.
+        """
         s = self._check_sources(sources)
         delta = np.zeros(self.n_vertices)
-        delta[s] = 1.0
+        delta[s] = self._source_scale
         u = self._heat.solve(delta)
         if self._dirichlet is not None:
             ud = np.zeros(self.n_vertices)

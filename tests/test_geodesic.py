@@ -243,3 +243,22 @@ def test_nested_dissection_order_and_factor():
     # all vertices on one point: nothing to split, still a permutation
     same = nested_dissection_order(np.zeros((200, 3)), adj.vv_indptr[:201], adj.vv_indices)
     np.testing.assert_array_equal(np.sort(same), np.arange(200))
+
+
+def flat_strip(nx, ny=4):
+    x, y = np.meshgrid(np.arange(nx, dtype=float), np.arange(ny, dtype=float), indexing="ij")
+    V = np.stack([x.ravel(), y.ravel(), np.zeros(nx * ny)], 1)
+    i, j = (a.ravel() for a in np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="ij"))
+    a, b = i * ny + j, (i + 1) * ny + j
+    return V, np.concatenate([np.stack([a, b, b + 1], 1), np.stack([a, b + 1, a + 1], 1)])
+
+
+def test_heat_reaches_far_vertices():
+    """Regression: from a unit source the heat underflowed to 0 some 740 rings away (a
+    1M-vertex sphere is ~800 rings across), and the distance was lost beyond."""
+    V, F = flat_strip(1200)
+    heat = HeatGeodesics(V, F)
+    assert (heat.heat(0) > 0).all()
+    d = heat.distance(0)
+    true = np.linalg.norm(V - V[0], axis=1)
+    assert np.abs(d - true).max() < 1.0  # 1 edge length over 1200
