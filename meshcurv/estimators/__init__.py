@@ -68,9 +68,15 @@ from ..geometry import mean_edge_length_kernel
 from ..normals import tangent_frame
 from ..pipeline import MeshPipeline
 from ..principal import principal_curvature_kernel, symmetric_eigen_2x2
-from .edge_tensors import edge_bending_kernel, edge_tensor_patch_kernel
+from .edge_tensors import (
+    edge_bending_kernel,
+    edge_tensor_patch_kernel,
+    normal_cycle_tensor_kernel,
+    normal_jump_tensor_kernel,
+)
 from .neighbourhoods import (
     ball_neighbourhood,
+    edge_neighbourhood,
     face_neighbourhood,
     ring_neighbourhood,
 )
@@ -291,16 +297,25 @@ def principal_to_tensor_kernel(k1, k2, dir1, normals):
     return tensor
 
 
-def _vertex_neighbourhood(mesh, rings, radius):
+def _vertex_neighbourhood(mesh, rings, radius, neighbourhood="euclidean"):
     """Closed k-ring or ball CSR ``(indptr, indices, inner_end)`` of every vertex."""
     adj = mesh.adj
+    if radius is not None and neighbourhood == "geodesic":
+        from ..geodesic import geodesic_ball_neighbourhood
+
+        indptr, indices, _ = geodesic_ball_neighbourhood(
+            mesh.V, mesh.F, adj.vf_indptr, adj.vf_indices, radius
+        )
+        return indptr, indices, indptr[1:].copy()
     if radius is not None:
         indptr, indices = ball_neighbourhood(mesh.V, adj.vv_indptr, adj.vv_indices, radius)
         return indptr, indices, indptr[1:].copy()
     return ring_neighbourhood(adj.vv_indptr, adj.vv_indices, rings)
 
 
-def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | None):
+def curvature_tensors(
+    mesh, estimator: str, rings: int | None, radius: float | None, neighbourhood="euclidean"
+):
     """Per-vertex curvature tensors ``(n, 3)`` of one estimator on a validated mesh.
 
     ``mesh`` is the API's stage cache (attributes ``V``, ``F``, ``adj``, ``geometry``,
@@ -309,7 +324,14 @@ def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | N
     adj = mesh.adj
     g = mesh.geometry
     normals = mesh.normals
+    geodesic = neighbourhood == "geodesic"
     if estimator in ("quadric", "jet"):
+        if geodesic:
+            raise ValueError(
+                f'neighbourhood="geodesic" is not available for estimator={estimator!r} (its '
+                'patch grows inside the kernel); use it with "lsq", "normal_cycle", '
+                '"edge_tensor" or "normal_covariance"'
+            )
         degree = 2
         if estimator == "jet":
             h = 0.0
@@ -324,7 +346,7 @@ def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | N
             degree,
             max(1, min(mesh.V.shape[0], numba.get_num_threads())),
         )  # fmt: skip
-    if estimator in EDGE_MODES:
+    if estimator in EDGE_MODES and not geodesic:
         beta, jump, edge_area = edge_bending_kernel(
             mesh.V, mesh.F, g.normals, g.areas, g.degenerate, adj.edges, adj.edge_faces,
             adj.edge_face_count,
@@ -335,7 +357,7 @@ def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | N
             EDGE_MODES[estimator],
             max(1, min(mesh.V.shape[0], numba.get_num_threads())),
         )  # fmt: skip
-    nb_indptr, nb_indices, inner_end = _vertex_neighbourhood(mesh, rings, radius)
+    nb_indptr, nb_indices, inner_end = _vertex_neighbourhood(mesh, rings, radius, neighbourhood)
     if estimator == "lsq":
         k1, k2, dir1, _, _ = principal_curvature_kernel(
             mesh.V, normals, mesh.fit_normals, nb_indptr, nb_indices, 0.0
@@ -348,6 +370,19 @@ def curvature_tensors(mesh, estimator: str, rings: int | None, radius: float | N
         return normal_covariance_tensor_kernel(
             mesh.V, mesh.F, g.normals, g.areas, g.degenerate, normals, nf_indptr, nf_indices
         )
+    # edge tensors over a geodesic ball: the edges at the ball's vertices, clipped at the radius
+    beta, jump, edge_area = edge_bending_kernel(
+        mesh.V, mesh.F, g.normals, g.areas, g.degenerate, adj.edges, adj.edge_faces,
+        adj.edge_face_count,
+    )  # fmt: skip
+    ne = edge_neighbourhood(
+        mesh.V, adj.vv_indptr, adj.vv_indices, adj.vv_edge, adj.edges,
+        nb_indptr, nb_indices, inner_end, radius,
+    )  # fmt: skip
+    if estimator == "normal_cycle":
+        return normal_cycle_tensor_kernel(mesh.V, normals, adj.edges, beta, edge_area, *ne)
+    literal = estimator == "edge_tensor_literal"
+    return normal_jump_tensor_kernel(mesh.V, normals, adj.edges, jump, edge_area, *ne, literal)
 
 
 def principal_with_estimator(
@@ -356,6 +391,7 @@ def principal_with_estimator(
     rings: int | None = None,
     radius: float | None = None,
     smooth_iterations: int = 0,
+    neighbourhood: str = "euclidean",
 ):
     """``(k1, k2, dir1, dir2, fallback)`` of the chosen estimator on the API's stage cache.
 
@@ -365,10 +401,13 @@ def principal_with_estimator(
     estimator, rings, radius, smooth_iterations = check_estimator_options(
         estimator, rings, radius, smooth_iterations
     )
+    from ..geodesic import check_neighbourhood
+
+    check_neighbourhood(neighbourhood, radius)
     adj = mesh.adj
     if estimator == "lsq" and rings == 1 and radius is None and smooth_iterations == 0:
         return mesh.principal()
-    tensor = curvature_tensors(mesh, estimator, rings, radius)
+    tensor = curvature_tensors(mesh, estimator, rings, radius, neighbourhood)
     if smooth_iterations:
         tensor = smooth_tensors(
             tensor, mesh.normals, mesh.mixed_area, adj.vv_indptr, adj.vv_indices, smooth_iterations
@@ -386,6 +425,7 @@ def estimate_principal(
     smooth_iterations: int = 0,
     normal_weighting: str = "angle",
     adjacency=None,
+    neighbourhood: str = "euclidean",
 ):
     """Principal curvatures and directions ``(k1, k2, dir1, dir2)`` by the chosen estimator.
 
@@ -406,6 +446,9 @@ def estimate_principal(
         Vertex normals that define the tangent planes.
     adjacency : MeshAdjacency, optional
         Reused connectivity.
+    neighbourhood : {"euclidean", "geodesic"}, default "euclidean"
+        How ``radius`` is measured: the connected part of the Euclidean ball, or the geodesic
+        ball (:func:`meshcurv.geodesic.geodesic_ball`).
 
     Returns
     -------
@@ -425,6 +468,6 @@ def estimate_principal(
     """
     mesh = MeshPipeline(vertices, faces, adjacency, normal_weighting)
     k1, k2, dir1, dir2, _ = principal_with_estimator(
-        mesh, estimator, rings, radius, smooth_iterations
+        mesh, estimator, rings, radius, smooth_iterations, neighbourhood
     )
     return k1, k2, dir1, dir2
