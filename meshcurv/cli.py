@@ -903,7 +903,9 @@ def _parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     p.add_argument("--no-picture", action="store_true", help="only print the comparison")
     p.set_defaults(func=_cmd_demo)
-    __import__("meshcurv.cli_tools").cli_tools.add_commands(sub, [common])
+    from .cli_tools import add_commands  # geodesic, flow, features, segment
+
+    add_commands(sub, [common])
     return parser
 
 
