@@ -482,7 +482,7 @@ def test_estimator_options_equal_the_library(npz, tmp_path, torus, capsys):
     default = tmp_path / "default.npz"
     assert main(["compute", str(npz), "-o", str(default)]) == 0
     explicit = tmp_path / "explicit.npz"
-    assert main(["compute", str(npz), "-o", str(explicit), "--estimator", "lsq"]) == 0
+    assert main(["compute", str(npz), "-o", str(explicit), "--estimator", "jet"]) == 0
     for name, value in _written(default).items():  # pinned default
         np.testing.assert_array_equal(_written(explicit)[name], value, err_msg=name)
     h = _mean_edge_length(V, F)
@@ -646,7 +646,7 @@ def test_decoder_errors_of_a_damaged_file_are_user_errors(npz, tmp_path, monkeyp
     def damaged(path, **kwargs):
         raise zipfile.BadZipFile("File is not a zip file")
 
-    monkeypatch.setattr(cli, "read_mesh", damaged)
+    monkeypatch.setattr(cli, "read_mesh_info", damaged)
     assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz")]) == 2
     (line,) = _lines(capsys.readouterr().err)
     assert line == (

@@ -47,13 +47,15 @@ def test_tiny_edge_threshold_from_both_sides(factor, tiny):
     longest = e.max(axis=1)
     # every edge just above, or every face's longest edge just below, the threshold
     s = factor * TINY_EDGE_LENGTH / (e.min() if not tiny else longest.max())
-    c = meshcurv.compute_curvatures(np.vstack([V * s, [[1.0, 1, 1]]]), F)
+    # the one-ring fit: on this 42-vertex sphere the jet's 3-ring patches are near the limit of
+    # its degree-4 system, whose degree choice moves with rounding under a non-power-of-2 scale
+    c = meshcurv.compute_curvatures(np.vstack([V * s, [[1.0, 1, 1]]]), F, estimator="lsq")
     inner = c.flags[:-1]
     if tiny:
         assert (inner & fl.ZERO_AREA).all()
     else:
         assert (inner == 0).all()
-        ref = meshcurv.compute_curvatures(V, F)
+        ref = meshcurv.compute_curvatures(V, F, estimator="lsq")
         np.testing.assert_allclose(c.gaussian[:-1] * s * s, ref.gaussian, rtol=1e-9)
         np.testing.assert_allclose(c.mean[:-1] * s, ref.mean, rtol=1e-9)
         np.testing.assert_allclose(c.k1[:-1] * s, ref.k1, rtol=1e-7)
