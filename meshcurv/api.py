@@ -37,6 +37,7 @@ def compute_curvatures(
     radius: float | None = None,
     smooth_iterations: int = 0,
     neighbourhood: str = "euclidean",
+    jet_degree: int | None = None,
 ) -> Curvatures:
     """Compute every per-vertex curvature quantity of a triangle mesh.
 
@@ -86,6 +87,9 @@ def compute_curvatures(
         How ``radius`` is measured; ``"geodesic"``: the geodesic ball
         (:func:`meshcurv.geodesic.geodesic_ball`), for the estimators ``"lsq"``,
         ``"normal_cycle"``, ``"edge_tensor"`` and ``"normal_covariance"``.
+    jet_degree : {2, 3, 4}, optional
+        Degree of the ``"jet"`` estimator's height polynomial (default: 4 up to three rings or
+        a radius of three mean edge lengths, else 2; :func:`meshcurv.estimators.jet_degree`).
 
     Returns
     -------
@@ -134,7 +138,7 @@ def compute_curvatures(
     k1 = k2 = dir1 = dir2 = None
     if principal:
         k1, k2, dir1, dir2, fallback = _estimators.principal_with_estimator(
-            mesh, estimator, rings, radius, smooth_iterations, neighbourhood
+            mesh, estimator, rings, radius, smooth_iterations, neighbourhood, jet_degree
         )
         flags[fallback] |= _flags.FIT_FALLBACK
     adj = mesh.adj

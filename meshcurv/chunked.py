@@ -66,7 +66,7 @@ LOCAL_OPTIONS = frozenset(
     {"principal", "normal_weighting", "fit_normal_weighting", "flat_tolerance"}
 )
 #: Options that set how far the principal-curvature estimate looks (see :func:`halo_support`).
-SUPPORT_OPTIONS = frozenset({"estimator", "rings", "radius", "smooth_iterations"})
+SUPPORT_OPTIONS = frozenset({"estimator", "rings", "radius", "smooth_iterations", "jet_degree"})
 
 #: Rows per block when reading inputs and writing outputs (about 6 MB of (n, 3) float64).
 BLOCK_ROWS = 1 << 18
@@ -729,6 +729,24 @@ def _run(client, func, items: list, progress: bool, desc: str) -> list:
     return results
 
 
+def _mean_edge_length(metas: list[dict]) -> float:
+    """The whole mesh's mean edge length from the chunks' sums over their own edges."""
+    edge_count = sum(m["edge_count"] for m in metas)
+    edge_sum = math.fsum(m["edge_sum"] for m in metas)
+    return edge_sum / edge_count if edge_count > 0 else 0.0
+
+
+def _jet_degree_needs_the_whole_mesh(options: Mapping[str, Any]) -> bool:
+    """A jet over a radius whose degree is not given: it depends on the global edge length."""
+    opts = {**_api_defaults(), **options}
+    return (
+        opts.get("principal", True)
+        and opts.get("estimator") == "jet"
+        and opts.get("radius") is not None
+        and opts.get("jet_degree") is None
+    )
+
+
 def compute_curvatures(
     vertices: Any,
     faces: Any,
@@ -843,10 +861,17 @@ def compute_curvatures(
             }
             for i in range(min(n_chunks, n))
         ]
+        if _jet_degree_needs_the_whole_mesh(options):
+            # the jet's degree for a radius follows the mesh's mean edge length: a first pass
+            # without the principal stage gives the global value, which is then pinned
+            pre = [{**s, "options": {**options, "principal": False}} for s in specs]
+            pre_mel = _mean_edge_length(_run(client, _compute_chunk, pre, False, "chunks"))
+            from .estimators import jet_degree
+
+            degree = jet_degree(options.get("rings"), options["radius"], pre_mel)
+            specs = [{**s, "options": {**options, "jet_degree": degree}} for s in specs]
         metas = _run(client, _compute_chunk, specs, progress, "chunks")
-        edge_count = sum(m["edge_count"] for m in metas)
-        edge_sum = math.fsum(m["edge_sum"] for m in metas)
-        mel = edge_sum / edge_count if edge_count > 0 else 0.0
+        mel = _mean_edge_length(metas)
         scalars = metas[0]["scalars"]
         seen = set()
         for meta in metas:

@@ -355,3 +355,15 @@ def test_default_is_invariant_under_rotation_scale_and_relabelling(seed, exponen
     cos = np.abs(np.sum(c.dir1 * (ref.dir1[perm] @ R.T), axis=1))
     assert np.all(cos[distinct] >= 1 - 1e-8)
     np.testing.assert_array_equal(c.flags, ref.flags[perm])
+
+
+def test_jet_degree_pins_the_default_choice_and_is_checked():
+    t = torus(24, 12)
+    h = meshcurv.compute_curvatures(t.vertices, t.faces, principal=False).mean_edge_length
+    for kwargs, degree in (({}, 4), ({"rings": 5}, 2), ({"radius": 2.5 * h}, 4)):
+        default = meshcurv.compute_curvatures(t.vertices, t.faces, **kwargs)
+        pinned = meshcurv.compute_curvatures(t.vertices, t.faces, jet_degree=degree, **kwargs)
+        np.testing.assert_array_equal(default.k1, pinned.k1)
+    for bad in (1, 5, 2.0, True):
+        with pytest.raises(ValueError, match="jet_degree must be"):
+            meshcurv.compute_curvatures(t.vertices, t.faces, jet_degree=bad)

@@ -314,7 +314,12 @@ def _vertex_neighbourhood(mesh, rings, radius, neighbourhood="euclidean"):
 
 
 def curvature_tensors(
-    mesh, estimator: str, rings: int | None, radius: float | None, neighbourhood="euclidean"
+    mesh,
+    estimator: str,
+    rings: int | None,
+    radius: float | None,
+    neighbourhood="euclidean",
+    degree: int | None = None,
 ):
     """Per-vertex curvature tensors ``(n, 3)`` of one estimator on a validated mesh.
 
@@ -332,8 +337,9 @@ def curvature_tensors(
                 'patch grows inside the kernel); use it with "lsq", "normal_cycle", '
                 '"edge_tensor" or "normal_covariance"'
             )
-        degree = 2
-        if estimator == "jet":
+        if estimator == "quadric":
+            degree = 2
+        elif degree is None:
             h = 0.0
             if radius is not None:
                 h = float(mean_edge_length_kernel(mesh.V, adj.vv_indptr, adj.vv_indices))
@@ -392,8 +398,12 @@ def principal_with_estimator(
     radius: float | None = None,
     smooth_iterations: int = 0,
     neighbourhood: str = "euclidean",
+    jet_degree: int | None = None,
 ):
     """``(k1, k2, dir1, dir2, fallback)`` of the chosen estimator on the API's stage cache.
+
+    ``jet_degree`` (2, 3 or 4) fixes the degree of the jet's polynomial; None chooses it from
+    the neighbourhood (:func:`jet_degree`).
 
     ``"lsq"`` with one ring and no smoothing calls :func:`principal_curvature_kernel` exactly as
     the C++ module's fit (``MeshPipeline.principal``).
@@ -404,10 +414,16 @@ def principal_with_estimator(
     from ..geodesic import check_neighbourhood
 
     check_neighbourhood(neighbourhood, radius)
+    if jet_degree is not None and (
+        isinstance(jet_degree, bool)
+        or not isinstance(jet_degree, int)
+        or jet_degree not in (2, 3, 4)
+    ):
+        raise ValueError(f"jet_degree must be 2, 3, 4 or None; got {jet_degree!r}")
     adj = mesh.adj
     if estimator == "lsq" and rings == 1 and radius is None and smooth_iterations == 0:
         return mesh.principal()
-    tensor = curvature_tensors(mesh, estimator, rings, radius, neighbourhood)
+    tensor = curvature_tensors(mesh, estimator, rings, radius, neighbourhood, jet_degree)
     if smooth_iterations:
         tensor = smooth_tensors(
             tensor, mesh.normals, mesh.mixed_area, adj.vv_indptr, adj.vv_indices, smooth_iterations
