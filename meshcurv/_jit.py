@@ -15,6 +15,32 @@ fastmath
     deliberately *not* enabled: the degenerate-geometry guards rely on NaN/inf checks, which
     ``nnan``/``ninf`` would remove.
 
+Cache directory
+---------------
+Numba stores compiled kernels next to the source (``meshcurv/__pycache__``), or in the user's
+cache directory when that is not writable. On a read-only install with an unwritable home (a
+service account, a container) neither works and Numba refuses ``cache=True``; meshcurv then
+caches in a private directory under the system temporary directory (``meshcurv-numba-<uid>``)
+and says so in one line on stderr, or, if even that fails, compiles without a cache. Set
+``NUMBA_CACHE_DIR`` to choose the directory yourself.
+
+Threads
+-------
+Per-vertex kernels run on Numba's threads (``NUMBA_NUM_THREADS``, default: every core; change it
+at run time with ``numba.set_num_threads``). Three rules keep threads from ever making a call
+slower than one thread, or crashing it:
+
+* a call on a mesh with fewer than :data:`SERIAL_BELOW` vertices runs on one thread
+  (:func:`threads_for`): below that, starting and joining threads costs more than it saves;
+* ``OMP_WAIT_POLICY`` defaults to ``PASSIVE`` (set at import unless already set), so OpenMP
+  worker threads sleep instead of spinning between kernels: on a machine where other processes
+  keep the cores busy, a spinning worker that the scheduler has descheduled stalls every parallel
+  kernel at its barrier (measured: 0.2 s instead of 0.7 ms for a 256-vertex call);
+* under the ``workqueue`` threading layer (Numba's fallback when neither OpenMP nor TBB is
+  available, or ``NUMBA_THREADING_LAYER=workqueue``), which aborts the process when two Python
+  threads launch parallel kernels at once, parallel kernels are called under one lock, so
+  concurrent calls wait for each other instead.
+
 With ``NUMBA_DISABLE_JIT=1`` every kernel runs as plain Python (``prange`` becomes ``range``),
 which is how the test-suite covers the loops and how a student can step through them.
 
@@ -32,20 +58,182 @@ place that does this; everything else is plain ``np`` code.
 
 from __future__ import annotations
 
-import numba
-import numpy as np
+import contextlib
+import functools
+import importlib
+import os
+import sys
+import tempfile
+import threading
+
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before Numba loads OpenMP (see "Threads")
+
+import numba  # noqa: E402
+import numpy as np  # noqa: E402
 
 KERNEL_OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
+
+#: Meshes with fewer vertices than this are computed on one thread (see "Threads" above).
+SERIAL_BELOW = 20_000
+
+_JIT_DISABLED = bool(numba.config.DISABLE_JIT)
+
+
+# --- the cache directory (see "Cache directory" above) ------------------------------------------
+
+_cache_state = {"fallback_dir": None, "tried": False, "noted": set()}
+
+
+def _note(outcome: str) -> None:
+    """Say once per process, in one line on stderr, where compiled kernels go instead."""
+    if outcome in _cache_state["noted"]:
+        return
+    _cache_state["noted"].add(outcome)
+    sys.stderr.write(
+        f"meshcurv: note: no writable Numba cache directory (read-only install?); {outcome} "
+        "(set NUMBA_CACHE_DIR to choose a cache directory)\n"
+    )
+
+
+def _private_temp_dir() -> str | None:
+    """A directory under the system temporary directory that only this user can write, or None."""
+    try:
+        uid = os.getuid()
+    except AttributeError:  # not POSIX
+        uid = None
+    base = tempfile.gettempdir()
+    if uid is not None:
+        path = os.path.join(base, f"meshcurv-numba-{uid}")
+        try:
+            os.makedirs(path, mode=0o700, exist_ok=True)
+            st = os.stat(path)
+            if st.st_uid == uid and not st.st_mode & 0o022:
+                return path
+        except OSError:
+            pass
+    try:  # somebody else's (or an unsafe) directory of that name: a fresh one
+        return tempfile.mkdtemp(prefix="meshcurv-numba-")
+    except OSError:
+        return None
+
+
+def _njit(fn, **options):
+    """``numba.njit(**options)(fn)``; if Numba finds no writable cache directory, fall back.
+
+    The fallback is a private temporary directory (``numba.config.CACHE_DIR`` is set only while
+    ``fn`` is decorated, so other Numba users in the process are not redirected), and failing
+    that, no cache. Either is announced once, in one line on stderr.
+    """
+    try:
+        return numba.njit(**options)(fn)
+    except RuntimeError as exc:
+        if "cache" not in str(exc) or not options.get("cache"):
+            raise
+    state = _cache_state
+    if not state["tried"]:
+        state["tried"] = True
+        state["fallback_dir"] = _private_temp_dir()
+    if state["fallback_dir"] is not None:
+        previous = numba.config.CACHE_DIR
+        numba.config.CACHE_DIR = state["fallback_dir"]
+        try:
+            compiled = numba.njit(**options)(fn)
+        except RuntimeError:
+            pass
+        else:
+            _note(f"caching compiled kernels in {state['fallback_dir']}")
+            return compiled
+        finally:
+            numba.config.CACHE_DIR = previous
+    _note("compiling without a cache")
+    return numba.njit(**{**options, "cache": False})(fn)
+
+
+# --- the threading layer and the thread count (see "Threads" above) -----------------------------
+
+
+def _layer_importable(name: str) -> bool:
+    module = {"tbb": "tbbpool", "omp": "omppool", "workqueue": "workqueue"}[name]
+    try:
+        importlib.import_module(f"numba.np.ufunc.{module}")
+    except ImportError:
+        return False
+    return True
+
+
+def _will_use_workqueue() -> bool:
+    """Whether Numba will pick the ``workqueue`` layer (its own choice, predicted before it)."""
+    layer = str(numba.config.THREADING_LAYER).lower()
+    if layer == "workqueue":
+        return True
+    if layer == "default":
+        candidates = list(numba.config.THREADING_LAYER_PRIORITY)
+    elif layer == "forksafe":
+        candidates = ["tbb", "workqueue"] if sys.platform.startswith("linux") else ["tbb", "omp"]
+    else:  # tbb, omp, safe, threadsafe: never workqueue
+        return False
+    for name in candidates:
+        if name == "workqueue":
+            return True
+        if _layer_importable(name):
+            return False
+    return False
+
+
+#: Held around every parallel kernel call when the layer is ``workqueue`` (not thread-safe).
+PARALLEL_LOCK = threading.RLock()
+SERIALISE_PARALLEL = not _JIT_DISABLED and _will_use_workqueue()
+
+
+def _serialised(dispatcher):
+    """``dispatcher`` called under :data:`PARALLEL_LOCK` (the compiled function is ``.kernel``)."""
+
+    @functools.wraps(dispatcher.py_func)
+    def call(*args, **kwargs):
+        with PARALLEL_LOCK:
+            return dispatcher(*args, **kwargs)
+
+    call.kernel = dispatcher
+    call.py_func = dispatcher.py_func
+    return call
+
+
+@contextlib.contextmanager
+def threads_for(n_vertices: int):
+    """Run the block on one thread when the mesh has fewer than :data:`SERIAL_BELOW` vertices.
+
+    ``numba.set_num_threads`` is per calling thread, so this never affects other threads.
+    """
+    if _JIT_DISABLED or n_vertices >= SERIAL_BELOW:
+        yield
+        return
+    previous = numba.get_num_threads()
+    if previous == 1:
+        yield
+        return
+    numba.set_num_threads(1)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
+
+
+# --- the two decorators -------------------------------------------------------------------------
 
 
 def kernel(fn):
     """Compile ``fn`` as a serial meshcurv kernel (``numba.njit`` with :data:`KERNEL_OPTIONS`)."""
-    return numba.njit(**KERNEL_OPTIONS)(fn)
+    return _njit(fn, **KERNEL_OPTIONS)
 
 
 def parallel_kernel(fn):
-    """Compile ``fn`` as a per-element parallel kernel (its outer loop uses ``numba.prange``)."""
-    return numba.njit(parallel=True, **KERNEL_OPTIONS)(fn)
+    """Compile ``fn`` as a per-element parallel kernel (its outer loop uses ``numba.prange``).
+
+    Parallel kernels are called from Python only (never from another kernel), so that under the
+    ``workqueue`` layer each call can take :data:`PARALLEL_LOCK`.
+    """
+    dispatcher = _njit(fn, parallel=True, **KERNEL_OPTIONS)
+    return _serialised(dispatcher) if SERIALISE_PARALLEL else dispatcher
 
 
 prange = numba.prange
@@ -56,7 +244,7 @@ prange = numba.prange
 
 def _allocator(fn):
     """Compile an ``empty_*`` function (cached; without ``nogil``: the block takes the GIL)."""
-    return numba.njit(cache=True)(fn)
+    return _njit(fn, cache=True)
 
 
 @_allocator

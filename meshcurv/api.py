@@ -8,12 +8,15 @@ the connectivity across many position sets of the same mesh.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import scipy.sparse
 
 from . import estimators as _estimators
 from . import flags as _flags
 from . import shape as _shape
+from ._jit import threads_for
 from ._validate import check_faces, check_vertices
 from .adjacency import MeshAdjacency, adjacency_from_checked_faces
 from .geometry import face_geometry_kernel, mean_edge_length_kernel
@@ -116,6 +119,36 @@ def compute_curvatures(
 
         vertices, faces = mesh_arrays(vertices)
     _estimators.check_estimator_options(estimator, rings, radius, smooth_iterations)
+    with threads_for(_n_rows(vertices)):
+        return _compute_curvatures(
+            vertices, faces, principal, normal_weighting, fit_normal_weighting, adjacency,
+            flat_tolerance, estimator, rings, radius, smooth_iterations,
+        )  # fmt: skip
+
+
+def _n_rows(vertices) -> int:
+    """Number of vertices, for the choice of thread count (0 when it cannot be told cheaply)."""
+    try:
+        return len(vertices)
+    except TypeError:
+        return 0
+
+
+def _threads_by_size(fn):
+    """Run a stage function on one thread for small meshes (:func:`meshcurv._jit.threads_for`)."""
+
+    @functools.wraps(fn)
+    def call(vertices, *args, **kwargs):
+        with threads_for(_n_rows(vertices)):
+            return fn(vertices, *args, **kwargs)
+
+    return call
+
+
+def _compute_curvatures(
+    vertices, faces, principal, normal_weighting, fit_normal_weighting, adjacency,
+    flat_tolerance, estimator, rings, radius, smooth_iterations,
+) -> Curvatures:  # fmt: skip
     mesh = MeshPipeline(vertices, faces, adjacency, normal_weighting, fit_normal_weighting)
     angle_defect, gaussian = mesh.gaussian
     mean_normal, mean = mesh.mean
@@ -150,6 +183,7 @@ def compute_curvatures(
 # --- one public function per stage ------------------------------------------------------------
 
 
+@_threads_by_size
 def face_geometry(vertices, faces) -> FaceGeometry:
     """Unit normals, areas, corner angles and cotangents of every face (:mod:`meshcurv.geometry`).
 
@@ -164,6 +198,7 @@ def face_geometry(vertices, faces) -> FaceGeometry:
     return FaceGeometry(*face_geometry_kernel(V, F))
 
 
+@_threads_by_size
 def vertex_normals(
     vertices, faces, *, weighting: str = "angle", adjacency: MeshAdjacency | None = None
 ) -> np.ndarray:
@@ -174,26 +209,31 @@ def vertex_normals(
     return MeshPipeline(vertices, faces, adjacency, weighting).normals
 
 
+@_threads_by_size
 def mixed_area(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Mixed Voronoi area of every vertex, ``(n,)`` (Meyer et al. 2003; :mod:`.areas`)."""
     return MeshPipeline(vertices, faces, adjacency, "angle").mixed_area
 
 
+@_threads_by_size
 def angle_sum(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Sum of the corner angles at every vertex, ``(n,)`` (:mod:`.gaussian`)."""
     return MeshPipeline(vertices, faces, adjacency, "angle").angle_sum
 
 
+@_threads_by_size
 def angle_defect(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Angle defect ``2 pi - angle_sum`` (``pi - angle_sum`` on the boundary): integrated K."""
     return MeshPipeline(vertices, faces, adjacency, "angle").gaussian[0]
 
 
+@_threads_by_size
 def gaussian_curvature(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Gaussian curvature ``K = angle_defect / mixed_area``, ``(n,)`` (:mod:`.gaussian`)."""
     return MeshPipeline(vertices, faces, adjacency, "angle").gaussian[1]
 
 
+@_threads_by_size
 def mean_curvature(
     vertices, faces, *, weighting: str = "angle", adjacency: MeshAdjacency | None = None
 ) -> np.ndarray:
@@ -201,6 +241,7 @@ def mean_curvature(
     return MeshPipeline(vertices, faces, adjacency, weighting).mean[1]
 
 
+@_threads_by_size
 def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     """The cotangent Laplacian as a sparse ``(n, n)`` matrix ``L`` with ``(L @ V)[i] = Delta p_i``.
 
@@ -225,6 +266,7 @@ def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     return (off + scipy.sparse.diags(diagonal)).tocsr()
 
 
+@_threads_by_size
 def principal_curvatures(
     vertices,
     faces,
