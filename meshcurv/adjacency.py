@@ -18,9 +18,17 @@ from functools import cached_property
 
 import numpy as np
 
-from ._jit import empty_int8s, empty_int32s, empty_ints, kernel, parallel_kernel, prange
+from ._jit import (
+    empty_bools,
+    empty_int8s,
+    empty_int32s,
+    empty_ints,
+    kernel,
+    parallel_kernel,
+    prange,
+)  # fmt: skip
 from ._validate import check_faces
-from .topology import face_status_kernel, fans_and_orientation_kernel, find_in_row
+from .topology import face_status_kernel, fans_and_orientation_kernel, find_in_row, find_root
 
 
 @kernel
@@ -116,14 +124,30 @@ def _sort_short(a, start, size):
         gap //= 3
 
 
+#: Sort keys of the one-ring gather: ``4 w + kind``, so that the entries of neighbour ``w`` sort
+#: together, and ``kind`` says how the face passes ``v``: it leaves ``v`` towards ``w`` ...
+_DEPARTURE = 0
+#: ... it arrives at ``v`` from ``w``, or it names a vertex twice (not used to judge orientation).
+_ARRIVAL = 1
+_UNJUDGED = 2
+
+
 @kernel
 def _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, count, start):
-    """Sorted unique neighbours of ``v`` into ``ring[start:start + size]``; returns ``size``.
+    """Sorted unique neighbours of ``v`` into ``ring[start:start + size]``, with edge checks.
 
-    The two other vertices of every incident face are collected from ``ring[start]`` on (room for
-    two per face is needed), sorted, and equal neighbours merged: ``count[start + s]`` says how
-    many faces hold the edge ``(v, ring[start + s])``. A face that names ``v`` twice is counted
-    once, and never makes ``v`` its own neighbour.
+    The two other vertices ``j, k`` of every incident face (the face leaves ``v`` towards ``j``
+    and arrives from ``k``) are collected from ``ring[start]`` on (room for two per face is
+    needed) as keys ``4 w + kind``, sorted, and the entries of each neighbour merged:
+    ``count[start + s]`` says how many faces hold the edge ``(v, ring[start + s])``. A face that
+    names ``v`` twice is counted once, and never makes ``v`` its own neighbour. While merging,
+    an edge with exactly two faces is *inconsistent* when both leave ``v`` towards ``w`` or both
+    arrive from it (see :mod:`meshcurv.topology`).
+
+    Returns
+    -------
+    (size, on_boundary, on_nonmanifold, on_inconsistent, inconsistent_above)
+        ``inconsistent_above`` counts the inconsistent edges ``(v, w)`` with ``w > v``.
     """
     size = 0
     for p in range(vf_indptr[v], vf_indptr[v + 1]):
@@ -131,30 +155,97 @@ def _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, count, start):
         if p > vf_indptr[v] and vf_indices[p - 1] == f:
             continue  # a face that names v twice is counted once
         j, k = other_vertices(F, f, vf_corner[p])
+        judged = j != v and k != v and j != k
         if j != v:
-            ring[start + size] = j
+            ring[start + size] = 4 * j + (_DEPARTURE if judged else _UNJUDGED)
             size += 1
         if k != v and k != j:
-            ring[start + size] = k
+            ring[start + size] = 4 * k + (_ARRIVAL if judged else _UNJUDGED)
             size += 1
     _sort_short(ring, start, size)
     unique = 0
-    for s in range(size):
-        if unique > 0 and ring[start + unique - 1] == ring[start + s]:
+    departures = 0
+    arrivals = 0
+    on_boundary = False
+    on_nonmanifold = False
+    on_inconsistent = False
+    above = 0
+    for s in range(size + 1):
+        key = ring[start + s] if s < size else -4
+        w = key >> 2
+        if s < size and unique > 0 and ring[start + unique - 1] == w:
             count[start + unique - 1] += 1
         else:
-            ring[start + unique] = ring[start + s]
+            if unique > 0:  # the previous neighbour is complete: check its edge
+                faces_on_edge = count[start + unique - 1]
+                if faces_on_edge == 1:
+                    on_boundary = True
+                elif faces_on_edge >= 3:
+                    on_nonmanifold = True
+                elif departures >= 2 or arrivals >= 2:
+                    on_inconsistent = True
+                    if ring[start + unique - 1] > v:
+                        above += 1
+            if s == size:
+                break
+            ring[start + unique] = w
             count[start + unique] = 1
             unique += 1
-    return unique
+            departures = 0
+            arrivals = 0
+        kind = key & 3
+        if kind == _DEPARTURE:
+            departures += 1
+        elif kind == _ARRIVAL:
+            arrivals += 1
+    return unique, on_boundary, on_nonmanifold, on_inconsistent, above
+
+
+@kernel
+def _find_in_slot(ring, start, size, w):
+    """Position of ``w`` in the sorted ``ring[start:start + size]`` (binary search; present)."""
+    lo = start
+    hi = start + size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if ring[mid] < w:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@kernel
+def _fan_count(F, vf_indptr, vf_indices, vf_corner, v, ring, start, size, parent):
+    """Number of fans of faces around ``v`` (see :mod:`meshcurv.topology`), on its sorted ring.
+
+    The fans are the connected components of the *link* of ``v``, the graph on its neighbours
+    with one edge ``j - k`` per face: a union-find over the ring slots (``parent[start:...]``
+    is its scratch space) joins ``j`` and ``k`` for every face; the fans are the remaining roots.
+    """
+    for s in range(start, start + size):
+        parent[s] = s
+    components = size
+    for p in range(vf_indptr[v], vf_indptr[v + 1]):
+        j, k = other_vertices(F, vf_indices[p], vf_corner[p])
+        if j == v or k == v or j == k:
+            continue  # a repeated index: only in an adjacency built with every face
+        rj = find_root(parent, _find_in_slot(ring, start, size, j))
+        rk = find_root(parent, _find_in_slot(ring, start, size, k))
+        if rj != rk:
+            parent[max(rj, rk)] = min(rj, rk)
+            components -= 1
+    return components
 
 
 @parallel_kernel
 def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
-    """Vertex -> sorted unique one-ring neighbours, with the number of faces on each edge.
+    """Vertex -> sorted unique one-ring neighbours, and every check that needs only the ring.
 
-    Every ring is gathered, sorted and merged (:func:`_sorted_ring`) in its own slot of a scratch
-    array with room for two neighbours per incident face, then the rings are packed into CSR.
+    One pass reads each vertex's faces: its ring is gathered, sorted and merged
+    (:func:`_sorted_ring`, which also finds boundary, non-manifold and inconsistently oriented
+    edges) and its fans counted (:func:`_fan_count`), in its own slot of scratch arrays with
+    room for two neighbours per incident face; then the rings are packed into CSR.
 
     Returns
     -------
@@ -164,14 +255,36 @@ def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
     vv_face_count : (nnz,) int32
         For entry ``(v, w)``: how many faces contain both ``v`` and ``w``; 1 on a boundary edge,
         2 on an interior edge, 3 or more on a non-manifold edge.
+    on_boundary, on_nonmanifold : (n,) bool
+        The vertex is on an edge with one face / with three or more faces.
+    fan_count : (n,) int64
+        Fans of faces around the vertex: 0 isolated, 1 manifold, 2+ a bow-tie.
+    on_inconsistent_edge : (n,) bool
+        The vertex is on an edge whose two faces traverse it in the same direction.
+    inconsistent_edges_above : (n,) int64
+        Such edges ``(v, w)`` with ``w > v`` (their sum counts each edge once).
     """
     n = vf_indptr.shape[0] - 1
     ring = empty_ints(2 * vf_indices.shape[0])
     ring_count = empty_int32s(2 * vf_indices.shape[0])
+    parent = empty_ints(2 * vf_indices.shape[0])
     degree = empty_ints(n)
+    on_boundary = empty_bools(n)
+    on_nonmanifold = empty_bools(n)
+    on_inconsistent = empty_bools(n)
+    above = empty_ints(n)
+    fan_count = empty_ints(n)
     for v in prange(n):
         start = 2 * vf_indptr[v]
-        degree[v] = _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, ring_count, start)
+        size, boundary, nonmanifold, inconsistent, n_above = _sorted_ring(
+            F, vf_indptr, vf_indices, vf_corner, v, ring, ring_count, start
+        )
+        degree[v] = size
+        on_boundary[v] = boundary
+        on_nonmanifold[v] = nonmanifold
+        on_inconsistent[v] = inconsistent
+        above[v] = n_above
+        fan_count[v] = _fan_count(F, vf_indptr, vf_indices, vf_corner, v, ring, start, size, parent)
     vv_indptr = empty_ints(n + 1)
     vv_indptr[0] = 0
     for v in range(n):
@@ -183,7 +296,10 @@ def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
         for s in range(degree[v]):
             vv_indices[vv_indptr[v] + s] = ring[start + s]
             vv_face_count[vv_indptr[v] + s] = ring_count[start + s]
-    return vv_indptr, vv_indices, vv_face_count
+    return (
+        vv_indptr, vv_indices, vv_face_count, on_boundary, on_nonmanifold, fan_count,
+        on_inconsistent, above,
+    )  # fmt: skip
 
 
 @parallel_kernel
@@ -309,6 +425,9 @@ class MeshAdjacency:
     is_isolated: np.ndarray
     face_repeated: np.ndarray
     duplicate_of: np.ndarray
+    #: ``(fan_count, on_inconsistent_edge, inconsistent_edges_above)`` when the builder found
+    #: them in its one-ring pass (:func:`one_ring_csr`); None: computed on first use.
+    ring_topology: tuple | None = None
 
     @property
     def face_ignored(self) -> np.ndarray:
@@ -317,6 +436,8 @@ class MeshAdjacency:
 
     @cached_property
     def _fans_orientation(self):
+        if self.ring_topology is not None:
+            return self.ring_topology
         return fans_and_orientation_kernel(
             self.faces,
             self.vf_indptr,
@@ -460,8 +581,8 @@ def adjacency_from_checked_faces(
         vf_indices = kept[vf_local]
     else:
         vf_indptr, vf_indices, vf_corner = vertex_face_csr(F, n_vertices)
-    vv_indptr, vv_indices, vv_face_count = one_ring_csr(F, vf_indptr, vf_indices, vf_corner)
-    is_boundary, on_nonmanifold = vertex_edge_flags(vv_indptr, vv_face_count)
+    (vv_indptr, vv_indices, vv_face_count, is_boundary, on_nonmanifold, fan_count,
+     on_inconsistent, above) = one_ring_csr(F, vf_indptr, vf_indices, vf_corner)  # fmt: skip
     return MeshAdjacency(
         n_vertices=n_vertices,
         faces=F,
@@ -476,4 +597,5 @@ def adjacency_from_checked_faces(
         is_isolated=np.diff(vf_indptr) == 0,
         face_repeated=repeated,
         duplicate_of=duplicate_of,
+        ring_topology=(fan_count, on_inconsistent, above),
     )

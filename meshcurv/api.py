@@ -153,7 +153,7 @@ def _compute_curvatures(
     angle_defect, gaussian = mesh.gaussian
     mean_normal, mean = mesh.mean
     flags = mesh.flags()
-    warn_if_inconsistent(mesh.adj)
+    warn_if_inconsistent(mesh.adj, stacklevel=4)  # caller -> compute_curvatures -> here
     k1 = k2 = dir1 = dir2 = None
     if principal:
         k1, k2, dir1, dir2, fallback = _estimators.principal_with_estimator(

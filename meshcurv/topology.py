@@ -126,7 +126,7 @@ def find_in_row(indptr, indices, v, w):
 
 
 @kernel
-def _find_root(parent, p):
+def find_root(parent, p):
     """Root of ``p`` in a union-find forest, compressing the path."""
     root = p
     while parent[root] != root:
@@ -191,8 +191,8 @@ def fans_and_orientation_kernel(
             sk = find_in_row(vv_indptr, vv_indices, v, k)
             departures[sj] += 1
             arrivals[sk] += 1
-            rj = _find_root(parent, sj)
-            rk = _find_root(parent, sk)
+            rj = find_root(parent, sj)
+            rk = find_root(parent, sk)
             if rj != rk:
                 parent[max(rj, rk)] = min(rj, rk)
                 components -= 1
