@@ -28,7 +28,7 @@ from ._jit import (
     prange,
 )  # fmt: skip
 from ._validate import check_faces
-from .topology import face_status_kernel, fans_and_orientation_kernel, find_in_row, find_root
+from .topology import face_status_kernel, fans_and_orientation_kernel, find_in_row
 
 
 @kernel
@@ -203,7 +203,15 @@ def _sorted_ring(F, vf_indptr, vf_indices, vf_corner, v, ring, count, start):
 
 @kernel
 def _find_in_slot(ring, start, size, w):
-    """Position of ``w`` in the sorted ``ring[start:start + size]`` (binary search; present)."""
+    """Position of ``w`` in the sorted ``ring[start:start + size]``, where it is present.
+
+    A linear scan for the usual short ring (no mispredicted halvings), a binary search beyond.
+    """
+    if size <= 16:
+        s = start
+        while ring[s] != w:
+            s += 1
+        return s
     lo = start
     hi = start + size
     while lo < hi:
@@ -230,10 +238,17 @@ def _fan_count(F, vf_indptr, vf_indices, vf_corner, v, ring, start, size, parent
         j, k = other_vertices(F, vf_indices[p], vf_corner[p])
         if j == v or k == v or j == k:
             continue  # a repeated index: only in an adjacency built with every face
-        rj = find_root(parent, _find_in_slot(ring, start, size, j))
-        rk = find_root(parent, _find_in_slot(ring, start, size, k))
+        rj = _find_in_slot(ring, start, size, j)
+        while parent[rj] != rj:
+            rj = parent[rj]
+        rk = _find_in_slot(ring, start, size, k)
+        while parent[rk] != rk:
+            rk = parent[rk]
         if rj != rk:
-            parent[max(rj, rk)] = min(rj, rk)
+            if rj < rk:
+                parent[rk] = rj
+            else:
+                parent[rj] = rk
             components -= 1
     return components
 
@@ -242,10 +257,10 @@ def _fan_count(F, vf_indptr, vf_indices, vf_corner, v, ring, start, size, parent
 def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
     """Vertex -> sorted unique one-ring neighbours, and every check that needs only the ring.
 
-    One pass reads each vertex's faces: its ring is gathered, sorted and merged
-    (:func:`_sorted_ring`, which also finds boundary, non-manifold and inconsistently oriented
-    edges) and its fans counted (:func:`_fan_count`), in its own slot of scratch arrays with
-    room for two neighbours per incident face; then the rings are packed into CSR.
+    Each vertex's ring is gathered, sorted and merged in its own slot of scratch arrays with
+    room for two neighbours per incident face (:func:`_sorted_ring`, which also finds boundary,
+    non-manifold and inconsistently oriented edges while merging), its fans are counted on the
+    sorted slot (:func:`_fan_count`), and the rings are packed into CSR.
 
     Returns
     -------
@@ -284,7 +299,13 @@ def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
         on_nonmanifold[v] = nonmanifold
         on_inconsistent[v] = inconsistent
         above[v] = n_above
-        fan_count[v] = _fan_count(F, vf_indptr, vf_indices, vf_corner, v, ring, start, size, parent)
+    # the fans in a loop of their own: in the loop above, the larger body compiled to code
+    # twice as slow as the two loops together (measured at 1M vertices)
+    for v in prange(n):
+        start = 2 * vf_indptr[v]
+        fan_count[v] = _fan_count(
+            F, vf_indptr, vf_indices, vf_corner, v, ring, start, degree[v], parent
+        )
     vv_indptr = empty_ints(n + 1)
     vv_indptr[0] = 0
     for v in range(n):
