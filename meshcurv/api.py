@@ -19,7 +19,7 @@ from . import shape as _shape
 from ._jit import threads_for
 from ._validate import check_faces, check_vertices
 from .adjacency import MeshAdjacency, adjacency_from_checked_faces
-from .geometry import face_geometry_kernel, mean_edge_length_kernel
+from .geometry import face_geometry_kernel
 from .orientation import orient_faces, warn_if_inconsistent
 from .pipeline import MeshPipeline
 from .results import Curvatures, FaceGeometry
@@ -175,7 +175,7 @@ def _compute_curvatures(
         k2=k2,
         dir1=dir1,
         dir2=dir2,
-        mean_edge_length=float(mean_edge_length_kernel(mesh.V, adj.vv_indptr, adj.vv_indices)),
+        mean_edge_length=mesh.mean_edge_length,
         flat_tolerance=float(flat_tolerance),
     )
 
@@ -206,31 +206,31 @@ def vertex_normals(
 
     NaN rows where the normal is undefined (isolated vertex, only degenerate faces).
     """
-    return MeshPipeline(vertices, faces, adjacency, weighting).normals
+    return MeshPipeline(vertices, faces, adjacency, weighting, fused=False).normals
 
 
 @_threads_by_size
 def mixed_area(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Mixed Voronoi area of every vertex, ``(n,)`` (Meyer et al. 2003; :mod:`.areas`)."""
-    return MeshPipeline(vertices, faces, adjacency, "angle").mixed_area
+    return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).mixed_area
 
 
 @_threads_by_size
 def angle_sum(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Sum of the corner angles at every vertex, ``(n,)`` (:mod:`.gaussian`)."""
-    return MeshPipeline(vertices, faces, adjacency, "angle").angle_sum
+    return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).angle_sum
 
 
 @_threads_by_size
 def angle_defect(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Angle defect ``2 pi - angle_sum`` (``pi - angle_sum`` on the boundary): integrated K."""
-    return MeshPipeline(vertices, faces, adjacency, "angle").gaussian[0]
+    return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).gaussian[0]
 
 
 @_threads_by_size
 def gaussian_curvature(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Gaussian curvature ``K = angle_defect / mixed_area``, ``(n,)`` (:mod:`.gaussian`)."""
-    return MeshPipeline(vertices, faces, adjacency, "angle").gaussian[1]
+    return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).gaussian[1]
 
 
 @_threads_by_size
@@ -238,7 +238,7 @@ def mean_curvature(
     vertices, faces, *, weighting: str = "angle", adjacency: MeshAdjacency | None = None
 ) -> np.ndarray:
     """Mean curvature ``H = <-Delta p / (2 A), n>``, ``(n,)`` (:mod:`.mean`)."""
-    return MeshPipeline(vertices, faces, adjacency, weighting).mean[1]
+    return MeshPipeline(vertices, faces, adjacency, weighting, fused=False).mean[1]
 
 
 @_threads_by_size
@@ -281,7 +281,7 @@ def principal_curvatures(
     ``frame_angle`` rotates the tangent frame used by the fit; results do not depend on it
     beyond rounding (it exists so that this can be tested).
     """
-    mesh = MeshPipeline(vertices, faces, adjacency, weighting, fit_weighting)
+    mesh = MeshPipeline(vertices, faces, adjacency, weighting, fit_weighting, fused=False)
     k1, k2, dir1, dir2, _ = mesh.principal(frame_angle)
     return k1, k2, dir1, dir2
 

@@ -25,8 +25,27 @@ doi:10.1007/978-3-662-05105-4_2
 
 from __future__ import annotations
 
-from ._jit import empty_floats, parallel_kernel, prange
+from ._jit import empty_floats, kernel, parallel_kernel, prange
 from .adjacency import corners_after
+
+
+@kernel
+def mixed_area_part(V, p, q, r, area, cot_p, cot_q, cot_r):
+    """The share of vertex ``P`` in the triangle ``(P, Q, R)`` of area ``area`` (formula above).
+
+    ``p, q, r`` are vertex indices, ``cot_*`` the cotangents of the triangle's corners; a
+    negative cotangent marks an obtuse corner.
+    """
+    if cot_p < 0.0:
+        return 0.5 * area
+    if cot_q < 0.0 or cot_r < 0.0:
+        return 0.25 * area
+    pr_sq = 0.0
+    pq_sq = 0.0
+    for d in range(3):
+        pr_sq += (V[r, d] - V[p, d]) ** 2
+        pq_sq += (V[q, d] - V[p, d]) ** 2
+    return (pr_sq * cot_q + pq_sq * cot_r) / 8.0
 
 
 @parallel_kernel
@@ -57,18 +76,8 @@ def mixed_area_kernel(V, F, areas, cots, degenerate, vf_indptr, vf_indices, vf_c
                 continue
             c = vf_corner[p]
             cq, cr = corners_after(c)  # corners Q and R, after P
-            cot_p, cot_q, cot_r = cots[f, c], cots[f, cq], cots[f, cr]
-            if cot_p < 0.0:
-                total += 0.5 * areas[f]
-            elif cot_q < 0.0 or cot_r < 0.0:
-                total += 0.25 * areas[f]
-            else:
-                pi, q, r = F[f, c], F[f, cq], F[f, cr]
-                pr_sq = 0.0
-                pq_sq = 0.0
-                for d in range(3):
-                    pr_sq += (V[r, d] - V[pi, d]) ** 2
-                    pq_sq += (V[q, d] - V[pi, d]) ** 2
-                total += (pr_sq * cot_q + pq_sq * cot_r) / 8.0
+            total += mixed_area_part(
+                V, i, F[f, cq], F[f, cr], areas[f], cots[f, c], cots[f, cq], cots[f, cr]
+            )
         mixed_area[i] = total
     return mixed_area

@@ -7,7 +7,11 @@ array. A vertex whose flags are 0 has finite values for every computed quantity.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from ._jit import kernel
 
 #: The vertex belongs to no usable face (none at all, or only faces that are ignored because they
 #: repeat a vertex index or duplicate another face). Its normal, areas and curvatures are NaN.
@@ -124,3 +128,35 @@ def count_flags(flags: np.ndarray) -> dict[str, int]:
     """Count the vertices that carry each flag: ``{"BOUNDARY": 80, ...}`` (zero counts included)."""
     flags = np.asarray(flags)
     return {name: int(np.count_nonzero(flags & bit)) for bit, name in FLAG_NAMES.items()}
+
+
+@kernel
+def flags_at(
+    is_isolated, is_boundary, on_nonmanifold_edge, fan_count, on_inconsistent_edge,
+    near_degenerate_face, has_coincident_neighbour, mixed_area, nx, ny, nz,
+):  # fmt: skip
+    """The flag bits of one vertex from its connectivity checks and its values.
+
+    Everything except ``DUPLICATE_FACE``, the ``DEGENERATE_FACE_NEARBY`` of ignored
+    repeated-index faces (both set face by face, where there are such faces) and
+    ``FIT_FALLBACK`` (set by the principal-curvature stage). The same bits as
+    :func:`meshcurv.topology.vertex_flags` plus ``ZERO_AREA`` and ``NORMAL_UNDEFINED``.
+    """
+    bits = 0
+    if is_isolated:
+        bits |= ISOLATED
+    if is_boundary:
+        bits |= BOUNDARY
+    if on_nonmanifold_edge or fan_count >= 2:
+        bits |= NON_MANIFOLD
+    if near_degenerate_face:
+        bits |= DEGENERATE_FACE_NEARBY
+    if has_coincident_neighbour:
+        bits |= ZERO_LENGTH_EDGE
+    if on_inconsistent_edge:
+        bits |= INCONSISTENT_ORIENTATION
+    if not mixed_area > 0.0:
+        bits |= ZERO_AREA
+    if not math.isfinite(nx + ny + nz):  # a unit normal, or NaN in all three
+        bits |= NORMAL_UNDEFINED
+    return bits

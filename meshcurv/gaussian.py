@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from ._jit import empty_floats, parallel_kernel, prange
+from ._jit import empty_floats, kernel, parallel_kernel, prange
 
 
 @parallel_kernel
@@ -51,6 +51,18 @@ def angle_sum_kernel(angles, degenerate, vf_indptr, vf_indices, vf_corner):
     return angle_sum
 
 
+@kernel
+def gaussian_at(angle_sum, is_boundary, is_isolated, mixed_area):
+    """``(delta_v, K_v)`` at one vertex: NaN for an isolated vertex, ``K`` NaN where ``A_v = 0``."""
+    if is_isolated:
+        return np.nan, np.nan
+    full_angle = math.pi if is_boundary else 2.0 * math.pi
+    angle_defect = full_angle - angle_sum
+    if mixed_area > 0.0:
+        return angle_defect, angle_defect / mixed_area
+    return angle_defect, np.nan
+
+
 @parallel_kernel
 def gaussian_curvature_kernel(angle_sum, is_boundary, is_isolated, mixed_area):
     """Angle defect ``delta_v`` and Gaussian curvature ``K_v = delta_v / A_v`` (NaN if ``A_v = 0``).
@@ -67,14 +79,7 @@ def gaussian_curvature_kernel(angle_sum, is_boundary, is_isolated, mixed_area):
     angle_defect = empty_floats(n)
     gaussian = empty_floats(n)
     for v in prange(n):
-        if is_isolated[v]:
-            angle_defect[v] = np.nan
-            gaussian[v] = np.nan
-            continue
-        full_angle = math.pi if is_boundary[v] else 2.0 * math.pi
-        angle_defect[v] = full_angle - angle_sum[v]
-        if mixed_area[v] > 0.0:
-            gaussian[v] = angle_defect[v] / mixed_area[v]
-        else:
-            gaussian[v] = np.nan
+        angle_defect[v], gaussian[v] = gaussian_at(
+            angle_sum[v], is_boundary[v], is_isolated[v], mixed_area[v]
+        )
     return angle_defect, gaussian

@@ -65,6 +65,69 @@ def norm3(x, y, z):
     return big * math.sqrt(x * x + y * y + z * z)
 
 
+@kernel
+def face_frame(V, F, f):
+    """The one cross product of face ``f`` and the dot products at its corners.
+
+    Returns
+    -------
+    (cx, cy, cz, twice_area, dot0, dot1, dot2, degenerate)
+        ``c = (p1 - p0) x (p2 - p0)``, ``2A = |c|``, ``dot_i = u . w`` at corner ``i`` (``u``,
+        ``w`` the edges leaving it) and whether the face is degenerate
+        (``2A <= DEGENERATE_FACE_RTOL * longest^2``).
+    """
+    i0, i1, i2 = F[f, 0], F[f, 1], F[f, 2]
+    # a = p1 - p0, b = p2 - p0, d = p2 - p1
+    ax, ay, az = V[i1, 0] - V[i0, 0], V[i1, 1] - V[i0, 1], V[i1, 2] - V[i0, 2]
+    bx, by, bz = V[i2, 0] - V[i0, 0], V[i2, 1] - V[i0, 1], V[i2, 2] - V[i0, 2]
+    dx, dy, dz = bx - ax, by - ay, bz - az
+    cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    twice_area = norm3(cx, cy, cz)
+    aa = ax * ax + ay * ay + az * az
+    bb = bx * bx + by * by + bz * bz
+    dd = dx * dx + dy * dy + dz * dz
+    ab = ax * bx + ay * by + az * bz
+    # corner dot products: at p0 (p1-p0).(p2-p0); at p1 (p2-p1).(p0-p1); at p2 (p0-p2).(p1-p2)
+    degenerate = twice_area <= DEGENERATE_FACE_RTOL * max(aa, bb, dd)
+    return cx, cy, cz, twice_area, ab, aa - ab, bb - ab, degenerate
+
+
+@kernel
+def degenerate_face_angles(V, F, f, twice_area, dot0, dot1, dot2):
+    """The three corner angles of a degenerate face: ``atan2`` values, shared where undefined.
+
+    At both ends of an edge of length exactly 0 the angle is ``(pi - theta) / 2``, with
+    ``theta`` the third angle (``pi / 3`` each when all three corners coincide).
+    """
+    theta0 = math.atan2(twice_area, dot0)
+    theta1 = math.atan2(twice_area, dot1)
+    theta2 = math.atan2(twice_area, dot2)
+    i0, i1, i2 = F[f, 0], F[f, 1], F[f, 2]
+    ax, ay, az = V[i1, 0] - V[i0, 0], V[i1, 1] - V[i0, 1], V[i1, 2] - V[i0, 2]
+    bx, by, bz = V[i2, 0] - V[i0, 0], V[i2, 1] - V[i0, 1], V[i2, 2] - V[i0, 2]
+    zero_a = ax == 0.0 and ay == 0.0 and az == 0.0  # p0 == p1
+    zero_b = bx == 0.0 and by == 0.0 and bz == 0.0  # p0 == p2
+    zero_d = bx - ax == 0.0 and by - ay == 0.0 and bz - az == 0.0  # p1 == p2 (as rounded)
+    if zero_a and zero_b:
+        theta0 = theta1 = theta2 = math.pi / 3.0
+    elif zero_a:
+        theta0 = theta1 = 0.5 * (math.pi - theta2)
+    elif zero_b:
+        theta0 = theta2 = 0.5 * (math.pi - theta1)
+    elif zero_d:
+        theta1 = theta2 = 0.5 * (math.pi - theta0)
+    return theta0, theta1, theta2
+
+
+@kernel
+def corner_angle(V, F, f, c, twice_area, dot0, dot1, dot2, degenerate):
+    """Interior angle at corner ``c`` of face ``f``: ``atan2(2A, u . w)`` (module docstring)."""
+    if degenerate:
+        theta0, theta1, theta2 = degenerate_face_angles(V, F, f, twice_area, dot0, dot1, dot2)
+        return theta0 if c == 0 else (theta1 if c == 1 else theta2)
+    return math.atan2(twice_area, dot0 if c == 0 else (dot1 if c == 1 else dot2))
+
+
 @parallel_kernel
 def face_geometry_kernel(V, F):
     """Per-face unit normal, area, corner angles and corner cotangents.
@@ -97,43 +160,19 @@ def face_geometry_kernel(V, F):
     cots = empty_vectors(m)
     degenerate = empty_bools(m)
     for f in prange(m):
-        i0, i1, i2 = F[f, 0], F[f, 1], F[f, 2]
-        # a = p1 - p0, b = p2 - p0, d = p2 - p1
-        ax, ay, az = V[i1, 0] - V[i0, 0], V[i1, 1] - V[i0, 1], V[i1, 2] - V[i0, 2]
-        bx, by, bz = V[i2, 0] - V[i0, 0], V[i2, 1] - V[i0, 1], V[i2, 2] - V[i0, 2]
-        dx, dy, dz = bx - ax, by - ay, bz - az
-        cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-        twice_area = norm3(cx, cy, cz)
-        aa = ax * ax + ay * ay + az * az
-        bb = bx * bx + by * by + bz * bz
-        dd = dx * dx + dy * dy + dz * dz
-        ab = ax * bx + ay * by + az * bz
-        # corner dot products: at p0 (p1-p0).(p2-p0); at p1 (p2-p1).(p0-p1); at p2 (p0-p2).(p1-p2)
-        dot0 = ab
-        dot1 = aa - ab
-        dot2 = bb - ab
-        angles[f, 0] = math.atan2(twice_area, dot0)
-        angles[f, 1] = math.atan2(twice_area, dot1)
-        angles[f, 2] = math.atan2(twice_area, dot2)
-        longest_sq = max(aa, bb, dd)
-        degenerate[f] = twice_area <= DEGENERATE_FACE_RTOL * longest_sq
-        if degenerate[f]:  # no normal, no area, no cotangents
+        cx, cy, cz, twice_area, dot0, dot1, dot2, is_degenerate = face_frame(V, F, f)
+        degenerate[f] = is_degenerate
+        if is_degenerate:  # no normal, no area, no cotangents; limit angles
+            theta0, theta1, theta2 = degenerate_face_angles(V, F, f, twice_area, dot0, dot1, dot2)
+            angles[f, 0], angles[f, 1], angles[f, 2] = theta0, theta1, theta2
             for c in range(3):
                 normals[f, c] = 0.0
                 cots[f, c] = 0.0
             areas[f] = 0.0
-            zero_a = ax == 0.0 and ay == 0.0 and az == 0.0  # p0 == p1
-            zero_b = bx == 0.0 and by == 0.0 and bz == 0.0  # p0 == p2
-            zero_d = dx == 0.0 and dy == 0.0 and dz == 0.0  # p1 == p2
-            if zero_a and zero_b:
-                angles[f, 0] = angles[f, 1] = angles[f, 2] = math.pi / 3.0
-            elif zero_a:
-                angles[f, 0] = angles[f, 1] = 0.5 * (math.pi - angles[f, 2])
-            elif zero_b:
-                angles[f, 0] = angles[f, 2] = 0.5 * (math.pi - angles[f, 1])
-            elif zero_d:
-                angles[f, 1] = angles[f, 2] = 0.5 * (math.pi - angles[f, 0])
             continue
+        angles[f, 0] = math.atan2(twice_area, dot0)
+        angles[f, 1] = math.atan2(twice_area, dot1)
+        angles[f, 2] = math.atan2(twice_area, dot2)
         normals[f, 0] = cx / twice_area
         normals[f, 1] = cy / twice_area
         normals[f, 2] = cz / twice_area
@@ -144,22 +183,36 @@ def face_geometry_kernel(V, F):
     return normals, areas, angles, cots, degenerate
 
 
+@kernel
+def edge_length_sum_at(V, vv_indptr, vv_indices, v):
+    """Sum of the lengths of the edges at ``v``, and whether one of them has length exactly 0."""
+    total = 0.0
+    coincident = False
+    for p in range(vv_indptr[v], vv_indptr[v + 1]):
+        w = vv_indices[p]
+        dx = V[w, 0] - V[v, 0]
+        dy = V[w, 1] - V[v, 1]
+        dz = V[w, 2] - V[v, 2]
+        if V[w, 0] == V[v, 0] and V[w, 1] == V[v, 1] and V[w, 2] == V[v, 2]:
+            coincident = True
+        total += math.sqrt(dx * dx + dy * dy + dz * dz)
+    return total, coincident
+
+
+@kernel
+def mean_of_edge_lengths(per_vertex, count):
+    """``sum(per_vertex) / count`` (every edge is seen twice in the one-ring lists), or 0."""
+    return per_vertex.sum() / count if count > 0 else 0.0
+
+
 @parallel_kernel
 def mean_edge_length_kernel(V, vv_indptr, vv_indices):
     """Mean length of the mesh edges (every edge is seen twice in the one-ring lists)."""
     n = vv_indptr.shape[0] - 1
     per_vertex = empty_floats(n)
     for v in prange(n):
-        total = 0.0
-        for p in range(vv_indptr[v], vv_indptr[v + 1]):
-            w = vv_indices[p]
-            dx = V[w, 0] - V[v, 0]
-            dy = V[w, 1] - V[v, 1]
-            dz = V[w, 2] - V[v, 2]
-            total += math.sqrt(dx * dx + dy * dy + dz * dz)
-        per_vertex[v] = total
-    count = vv_indptr[n]
-    return per_vertex.sum() / count if count > 0 else 0.0
+        per_vertex[v], _ = edge_length_sum_at(V, vv_indptr, vv_indices, v)
+    return mean_of_edge_lengths(per_vertex, vv_indptr[n])
 
 
 @parallel_kernel

@@ -40,8 +40,39 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import empty_floats, empty_vectors, parallel_kernel, prange
+from ._jit import empty_floats, empty_vectors, kernel, parallel_kernel, prange
 from .adjacency import corners_after
+
+
+@kernel
+def laplacian_part(V, i, j, k, cot_j, cot_k):
+    """Share of face ``(i, j, k)`` in ``Delta p_i``.
+
+    ``(cot_k (p_j - p_i) + cot_j (p_k - p_i)) / 2``;
+
+    ``cot_j``, ``cot_k`` are the cotangents at ``j`` and ``k`` (opposite edges ``ik``, ``ij``).
+    """
+    cot_weight_ij = 0.5 * cot_k  # angle at k, opposite edge ij
+    cot_weight_ik = 0.5 * cot_j  # angle at j, opposite edge ik
+    return (
+        cot_weight_ij * (V[j, 0] - V[i, 0]) + cot_weight_ik * (V[k, 0] - V[i, 0]),
+        cot_weight_ij * (V[j, 1] - V[i, 1]) + cot_weight_ik * (V[k, 1] - V[i, 1]),
+        cot_weight_ij * (V[j, 2] - V[i, 2]) + cot_weight_ik * (V[k, 2] - V[i, 2]),
+    )
+
+
+@kernel
+def mean_curvature_at(lx, ly, lz, nx, ny, nz, mixed_area):
+    """``Hn = -Delta p / (2 A)`` and ``H = <Hn, n>`` at one vertex (NaN where ``A`` is 0)."""
+    scale = -0.5 / mixed_area if mixed_area > 0.0 else np.nan
+    hx = scale * lx
+    hy = scale * ly
+    hz = scale * lz
+    h = 0.0
+    h += hx * nx
+    h += hy * ny
+    h += hz * nz
+    return hx, hy, hz, h
 
 
 @parallel_kernel
@@ -63,13 +94,10 @@ def cotangent_laplacian_kernel(V, F, cots, degenerate, vf_indptr, vf_indices, vf
             if degenerate[f]:
                 continue
             cj, ck = corners_after(vf_corner[p])
-            j = F[f, cj]
-            k = F[f, ck]
-            cot_weight_ij = 0.5 * cots[f, ck]  # angle at k, opposite edge ij
-            cot_weight_ik = 0.5 * cots[f, cj]  # angle at j, opposite edge ik
-            lx += cot_weight_ij * (V[j, 0] - V[i, 0]) + cot_weight_ik * (V[k, 0] - V[i, 0])
-            ly += cot_weight_ij * (V[j, 1] - V[i, 1]) + cot_weight_ik * (V[k, 1] - V[i, 1])
-            lz += cot_weight_ij * (V[j, 2] - V[i, 2]) + cot_weight_ik * (V[k, 2] - V[i, 2])
+            dx, dy, dz = laplacian_part(V, i, F[f, cj], F[f, ck], cots[f, cj], cots[f, ck])
+            lx += dx
+            ly += dy
+            lz += dz
         laplacian[i, 0] = lx
         laplacian[i, 1] = ly
         laplacian[i, 2] = lz
@@ -91,13 +119,12 @@ def mean_curvature_kernel(laplacian, normals, mixed_area):
     mean_normal = empty_vectors(n)
     mean = empty_floats(n)
     for i in prange(n):
-        if mixed_area[i] > 0.0:
-            scale = -0.5 / mixed_area[i]
-        else:
-            scale = np.nan
-        h = 0.0
-        for d in range(3):
-            mean_normal[i, d] = scale * laplacian[i, d]
-            h += mean_normal[i, d] * normals[i, d]
+        hx, hy, hz, h = mean_curvature_at(
+            laplacian[i, 0], laplacian[i, 1], laplacian[i, 2],
+            normals[i, 0], normals[i, 1], normals[i, 2], mixed_area[i],
+        )  # fmt: skip
+        mean_normal[i, 0] = hx
+        mean_normal[i, 1] = hy
+        mean_normal[i, 2] = hz
         mean[i] = h
     return mean_normal, mean

@@ -43,6 +43,36 @@ NORMAL_CANCEL_RTOL = 1e-12
 WEIGHTINGS = {"angle": 0, "area": 1, "uniform": 2, "max": 3}
 
 
+@kernel
+def normal_weight(weighting, theta, area, V, v, j, k):
+    """Weight of face ``(v, j, k)`` (corner angle ``theta`` at ``v``, area) in the normal of ``v``.
+
+    ``weighting``: 0 angle ``theta``, 1 area, 2 uniform 1, 3 Max ``sin(theta) / (|u| |w|)``
+    ``= 2 area / (|u|^2 |w|^2)`` with ``u = p_j - p_v``, ``w = p_k - p_v``.
+    """
+    if weighting == 0:
+        return theta
+    if weighting == 1:
+        return area
+    if weighting == 2:
+        return 1.0
+    uu = 0.0
+    ww = 0.0
+    for d in range(3):
+        uu += (V[j, d] - V[v, d]) ** 2
+        ww += (V[k, d] - V[v, d]) ** 2
+    return 2.0 * area / uu / ww  # no length^4 product: it under/overflows
+
+
+@kernel
+def unit_normal(sx, sy, sz, total_weight):
+    """``s / |s|``, or NaN where the weighted sum vanishes (``|s| <= NORMAL_CANCEL_RTOL sum w``)."""
+    length = norm3(sx, sy, sz)
+    if length > NORMAL_CANCEL_RTOL * total_weight and length < math.inf:
+        return sx / length, sy / length, sz / length
+    return np.nan, np.nan, np.nan
+
+
 @parallel_kernel
 def vertex_normals_kernel(
     V, F, face_normals, areas, angles, degenerate, vf_indptr, vf_indices, vf_corner, weighting
@@ -77,33 +107,13 @@ def vertex_normals_kernel(
             f = vf_indices[p]
             if degenerate[f]:
                 continue
-            if weighting == 0:
-                w = angles[f, vf_corner[p]]
-            elif weighting == 1:
-                w = areas[f]
-            elif weighting == 2:
-                w = 1.0
-            else:  # Max: sin(theta) / (|u| |w|) = 2 area / (|u|^2 |w|^2)
-                j, k = other_vertices(F, f, vf_corner[p])
-                uu = 0.0
-                ww = 0.0
-                for d in range(3):
-                    uu += (V[j, d] - V[v, d]) ** 2
-                    ww += (V[k, d] - V[v, d]) ** 2
-                w = 2.0 * areas[f] / uu / ww  # no length^4 product: it under/overflows
+            j, k = other_vertices(F, f, vf_corner[p])
+            w = normal_weight(weighting, angles[f, vf_corner[p]], areas[f], V, v, j, k)
             sx += w * face_normals[f, 0]
             sy += w * face_normals[f, 1]
             sz += w * face_normals[f, 2]
             total_weight += w
-        length = norm3(sx, sy, sz)
-        if length > NORMAL_CANCEL_RTOL * total_weight and length < math.inf:
-            normals[v, 0] = sx / length
-            normals[v, 1] = sy / length
-            normals[v, 2] = sz / length
-        else:
-            normals[v, 0] = np.nan
-            normals[v, 1] = np.nan
-            normals[v, 2] = np.nan
+        normals[v, 0], normals[v, 1], normals[v, 2] = unit_normal(sx, sy, sz, total_weight)
     return normals
 
 
