@@ -29,6 +29,7 @@ from .flags import describe_flags, explain_flags
 from .io import MeshConversionWarning, mesh_arrays, read_mesh, write_fields
 from .orientation import MeshOrientationWarning, Orientation, orient_faces
 from .pipeline import MeshPipeline
+from .reorder import Reordering, reorder
 from .report import MeshReport, inspect_mesh
 
 __version__ = "0.1.0"
@@ -44,6 +45,7 @@ __all__ = [
     "MeshOrientationWarning",
     "MeshReport",
     "Orientation",
+    "Reordering",
     "angle_defect",
     "angle_sum",
     "btm_curvatures",
@@ -66,6 +68,7 @@ __all__ = [
     "orient_faces",
     "principal_curvatures",
     "read_mesh",
+    "reorder",
     "shape",
     "vertex_normals",
     "warmup",
