@@ -22,12 +22,19 @@ Stages (what a row of the table times):
 ``principal``
     the least-squares fit: k1, k2, dir1, dir2.
 ``flags``
-    the per-vertex flags with the checks behind them (bow-tie fans, face orientation,
-    coincident neighbours, degenerate faces; :mod:`meshcurv.topology`), on a fresh adjacency
-    (their results are cached on it).
+    the per-vertex flags of the staged path (coincident neighbours, degenerate faces; the fans
+    and orientation checks are part of the adjacency).
+``curvature pass (fused)``
+    what ``compute_curvatures`` runs instead of the four stages from ``face geometry`` to ``H``
+    and ``flags``: one pass over the vertices (:func:`meshcurv.pipeline.curvature_pass_kernel`).
 ``end to end``
-    ``compute_curvatures(V, F)``: all of the above plus input checks, flags and the mean edge
-    length; ``K + H only`` is ``principal=False``; ``adjacency reused`` passes ``adjacency=``.
+    ``compute_curvatures(V, F)`` with the default estimator; ``estimator="lsq"`` the same with
+    the one-ring least-squares fit named explicitly; ``K + H only`` is ``principal=False``;
+    ``adjacency reused`` passes ``adjacency=``; ``reorder + call`` (shuffled meshes only) is
+    ``meshcurv.reorder`` followed by the call on the reordered mesh and restoring ``H``.
+
+The per-stage rows time the staged path (``MeshPipeline(fused=False)``), whose numbers are the
+fused path's to the last bit.
 """
 
 from __future__ import annotations
@@ -44,18 +51,28 @@ from meshcurv.pipeline import MeshPipeline
 PER_VERTEX_STAGES = ("normals + areas", "K", "H", "principal")
 
 
-def _mesh(V, adj, **cached):
-    """A fresh ``MeshPipeline`` with some stages already filled in."""
-    mesh = MeshPipeline(V, adj.faces, adj, "angle")
+def _mesh(V, adj, fused=False, **cached):
+    """A fresh ``MeshPipeline`` (staged path by default) with some stages already filled in."""
+    mesh = MeshPipeline(V, adj.faces, adj, "angle", fused=fused)
     mesh.__dict__.update(cached)  # cached_property values live in the instance dict
     return mesh
 
 
-def stages(V, F):
+def _reordered_call(V, F):
+    """``meshcurv.reorder``, the call on the reordered mesh, and H back in the input's order."""
+    r = meshcurv.reorder(V, F)
+    c = meshcurv.compute_curvatures(r.vertices_out, r.faces_out)
+    return r.restore(c.mean)
+
+
+def stages(V, F, shuffled: bool = False):
     """``{name: (setup, run)}`` for every timed stage of the mesh ``(V, F)``."""
     n = V.shape[0]
     adj = meshcurv.build_adjacency(F, n)
     full = _mesh(V, adj)
+    extra = {}
+    if shuffled:
+        extra["end to end, reorder + call"] = (None, lambda _: _reordered_call(V, F))
     geometry, normals, fit_normals = full.geometry, full.normals, full.fit_normals
     mixed_area = full.mixed_area
     return {
@@ -87,7 +104,15 @@ def stages(V, F):
             ),
             lambda m: m.flags(),
         ),
+        "curvature pass (fused)": (
+            lambda: _mesh(V, adj, fused=True),
+            lambda m: (m.curvature_pass, m.flags()),
+        ),
         "end to end": (None, lambda _: meshcurv.compute_curvatures(V, F)),
+        'end to end, estimator="lsq"': (
+            None,
+            lambda _: meshcurv.compute_curvatures(V, F, estimator="lsq"),
+        ),
         "end to end, K + H only": (
             None,
             lambda _: meshcurv.compute_curvatures(V, F, principal=False),
@@ -96,6 +121,7 @@ def stages(V, F):
             None,
             lambda _: meshcurv.compute_curvatures(V, F, adjacency=adj),
         ),
+        **extra,
     }
 
 
@@ -111,7 +137,7 @@ def bench_case(name: str, thread_counts, repeats: int | None = None) -> dict:
         "n_faces": mesh.n_faces,
         "stages": {},
     }
-    for stage, (setup, run) in stages(V, F).items():
+    for stage, (setup, run) in stages(V, F, shuffled="shuffled" in name).items():
         per_thread = {nt: [] for nt in thread_counts}
         for nt in thread_counts:  # warm-up at every thread count
             numba.set_num_threads(nt)
@@ -147,13 +173,16 @@ def table(cases: list[dict], threads: list[int]) -> str:
     """Markdown: one row per mesh, one column per stage and thread count (median ms)."""
     from common import markdown_table
 
-    names = list(cases[0]["stages"])
+    names = list(dict.fromkeys(s for case in cases for s in case["stages"]))
     header = ["mesh", "vertices", "threads", *names]
     rows = []
     for case in cases:
         for nt in threads:
             row = [case["mesh"], f"{case['n_vertices']:,}", str(nt)]
-            row += [ms(case["stages"][s][str(nt)]["median_s"]) for s in names]
+            row += [
+                ms(case["stages"][s][str(nt)]["median_s"]) if s in case["stages"] else "–"
+                for s in names
+            ]
             rows.append(row)
     return markdown_table(header, rows)
 

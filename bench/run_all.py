@@ -22,6 +22,8 @@ import bench_peers
 import bench_reference
 import bench_speed
 import bench_startup
+import bench_threads
+import report as figures
 from common import machine_info, markdown_table, ms, write_json
 
 #: The C++ reference module (-O3) and the peers on this kind of 2-core machine, from the issue.
@@ -35,88 +37,69 @@ CPP = {
 }
 
 TARGETS = {
-    "end_to_end_1M_1thread_s": 0.45,
-    "thread_speedup_per_vertex": 1.6,
-    "cached_start_s": 2.0,
-    "cold_start_s": 30.0,
-    "memory_ratio": 3.0,
-    "scaling_1M_over_100k": 12.0,
+    "end_to_end_1M_1thread_s": 0.35,
+    "end_to_end_1M_all_threads_s": 0.20,
+    "vtk_over_meshcurv": 1.8,
+    "cpp_over_meshcurv": 12.0,
+    "threads_busy_default_over_one": 2.0,
+    "shuffled_reordered_over_ordered": 1.5,
+    "cold_start_s": 10.0,
+    "cached_start_s": 1.0,
+    "memory_ratio": 2.5,
 }
 
 
 def _stage(speed, mesh, stage, threads, key="median_s"):
     for case in speed["cases"]:
-        if case["mesh"] == mesh:
+        if case["mesh"] == mesh and stage in case["stages"]:
             return case["stages"][stage][str(threads)][key]
     return None
 
 
 def evaluate(results: dict) -> list[dict]:
-    """Each target: the measured value, the limit, met or not (with the best-of figure)."""
+    """Each figure of the speed goals: measured (median, and best where useful), limit, met."""
     speed = results["speed"]
     all_threads = max(speed["thread_counts"])
-    meshes = [c["mesh"] for c in speed["cases"]]
     rows = []
 
     def add(target, value, limit, better, best=None, note=""):
         ok = None if value is None else (value <= limit if better == "lower" else value >= limit)
         rows.append(
-            {
-                "target": target,
-                "value": value,
-                "best": best,
-                "limit": limit,
-                "met": ok,
-                "note": note,
-            }
-        )
+            {"target": target, "value": value, "best": best, "limit": limit, "met": ok,
+             "better": better, "note": note}
+        )  # fmt: skip
 
-    for mesh in ("sphere-1M", "torus-1M"):
-        if mesh in meshes:
-            best = _stage(speed, mesh, "end to end", 1, "min_s")
-            note = "speed phase (thread counts alternating)"
-            for case in results.get("peers", {}).get("cases", []):
-                if case["mesh"] == mesh:
-                    again = case["meshcurv"]["everything"]["threads"]["1"]
-                    best = min(best, again["min_s"])
-                    note += f"; peers phase: median {again['median_s']:.3f} s"
+    for stage, label in (("end to end", "default call"), ('end to end, estimator="lsq"', "lsq")):
+        for threads, limit in ((1, "end_to_end_1M_1thread_s"), (all_threads, None)):
+            value = _stage(speed, "torus-1M", stage, threads)
+            if value is None:
+                continue
             add(
-                f"{mesh}: everything, warm, 1 thread (s)",
-                _stage(speed, mesh, "end to end", 1),
-                TARGETS["end_to_end_1M_1thread_s"],
+                f"torus-1M, everything ({label}), warm, {threads} thread(s) (s)",
+                value,
+                TARGETS[limit or "end_to_end_1M_all_threads_s"],
                 "lower",
-                best=best,
-                note=note,
+                best=_stage(speed, "torus-1M", stage, threads, "min_s"),
             )
-    for mesh in meshes:
-        if mesh.endswith("1M") or (mesh.endswith("100k") and "sphere-1M" not in meshes):
-            one = bench_speed.per_vertex_sum(
-                next(c for c in speed["cases"] if c["mesh"] == mesh), "1"
-            )
-            many = bench_speed.per_vertex_sum(
-                next(c for c in speed["cases"] if c["mesh"] == mesh), str(all_threads)
-            )
-            one_b = bench_speed.per_vertex_sum(
-                next(c for c in speed["cases"] if c["mesh"] == mesh), "1", "min_s"
-            )
-            many_b = bench_speed.per_vertex_sum(
-                next(c for c in speed["cases"] if c["mesh"] == mesh), str(all_threads), "min_s"
-            )
+    ordered = _stage(speed, "torus-1M", "end to end", 1)
+    reordered = _stage(speed, "torus-shuffled-1M", "end to end, reorder + call", 1)
+    shuffled = _stage(speed, "torus-shuffled-1M", "end to end", 1)
+    if ordered and reordered:
+        add(
+            "shuffled 1M torus with meshcurv.reorder / ordered (1 thread)",
+            reordered / ordered,
+            TARGETS["shuffled_reordered_over_ordered"],
+            "lower",
+            note=f"without reorder: {shuffled / ordered:.2f}" if shuffled else "",
+        )
+    if "threads" in results:
+        t = results["threads"]
+        for busy, run in t["runs"].items():
+            worst = max(run[k]["default_over_one"] for k in run if isinstance(run[k], dict))
             add(
-                f"{mesh}: per-vertex stages, 1 thread / {all_threads} threads",
-                one / many,
-                TARGETS["thread_speedup_per_vertex"],
-                "higher",
-                best=one_b / many_b,
-            )
-    for kind in ("sphere", "torus"):
-        if f"{kind}-1M" in meshes and f"{kind}-100k" in meshes:
-            a = _stage(speed, f"{kind}-1M", "end to end", 1)
-            b = _stage(speed, f"{kind}-100k", "end to end", 1)
-            add(
-                f"{kind}: end to end 1M / 100k (1 thread)",
-                a / b,
-                TARGETS["scaling_1M_over_100k"],
+                f"default threads / 1 thread, {busy} busy process(es), worst of 256 / 3.5k / 100k",
+                worst,
+                TARGETS["threads_busy_default_over_one"],
                 "lower",
             )
     if "startup" in results:
@@ -146,21 +129,23 @@ def evaluate(results: dict) -> list[dict]:
         for case in results["peers"]["cases"]:
             if not case["mesh"].endswith("1M"):
                 continue
-            best_peer, best_time = None, None
-            for peer, methods in case["peers"].items():
-                entry = methods.get("K + H")
-                if entry and "time" in entry:
-                    if best_time is None or entry["time"]["median_s"] < best_time:
-                        best_peer, best_time = peer, entry["time"]["median_s"]
             ours = case["meshcurv"]["everything"]["threads"]["1"]["median_s"]
-            if best_time is not None:
+            vtk = case["peers"].get("vtk", {}).get("K + H", {})
+            if "time" in vtk:
                 add(
-                    f"{case['mesh']}: fastest peer's K + H / meshcurv everything (1 thread)",
-                    best_time / ours,
-                    1.0,
+                    f"{case['mesh']}: VTK K + H / meshcurv everything (1 thread, same run)",
+                    vtk["time"]["median_s"] / ours,
+                    TARGETS["vtk_over_meshcurv"],
                     "higher",
-                    note=f"fastest peer: {best_peer}",
                 )
+            add(
+                f"{case['mesh']}: C++ reference (4.3 s, not run here) / meshcurv everything",
+                CPP["end_to_end_1M_s"] / ours,
+                TARGETS["cpp_over_meshcurv"],
+                "higher",
+                note="no C++ build of the reference module on this machine: its figure from "
+                "an earlier measurement on this kind of machine",
+            )
     return rows
 
 
@@ -394,6 +379,9 @@ def main(argv=None) -> dict:
     if args.quick:
         argv_speed += ["--repeats", "5"]
     results["speed"] = bench_speed.main(argv_speed)
+    if "threads" not in args.skip:
+        print("== threads with busy competitors", flush=True)
+        results["threads"] = bench_threads.main(["--budget", "1" if args.quick else "3"])
     if "memory" not in args.skip:
         print("== memory", flush=True)
         results["memory"] = bench_memory.main(["--meshes", *memory_meshes] if memory_meshes else [])
@@ -410,6 +398,7 @@ def main(argv=None) -> dict:
     print(text)
     if args.markdown:
         Path(args.markdown).write_text(text)
+    figures.write(results, Path(args.out).with_name("figures.md"))
     print(f"wrote {args.out}" + (f" and {args.markdown}" if args.markdown else ""), file=sys.stderr)
     return results
 
