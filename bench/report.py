@@ -1,8 +1,8 @@
 """The figures table of the performance docs, rendered from the bench's own JSON.
 
-    python bench/report.py                      # bench/results/latest.json -> figures.md
+    python bench/report.py                      # bench/results/latest.json -> bench/figures.md
 
-writes ``bench/results/figures.md`` (``docs/performance.md`` includes it), so the figures in the
+writes ``bench/figures.md`` (``docs/performance.md`` includes it), so the figures in the
 docs are always those of the last ``bench/run_all.py`` run; ``run_all.py`` calls :func:`write`
 itself. Nothing here measures anything.
 """
@@ -14,7 +14,9 @@ import json
 import sys
 from pathlib import Path
 
-RESULTS = Path(__file__).resolve().parent / "results"
+BENCH = Path(__file__).resolve().parent
+RESULTS = BENCH / "results"
+FIGURES = BENCH / "figures.md"
 
 
 def _fmt(value) -> str:
@@ -45,6 +47,25 @@ def render(results: dict) -> str:
             f"| {row['target']} | {_fmt(row['value'])} | {_fmt(row['best'])} | "
             f"{sign} {_fmt(row['limit'])} |"
         )
+    speed = results.get("speed", {})
+    cases = {c["mesh"]: c for c in speed.get("cases", [])}
+    case = cases.get("torus-1M") or (speed.get("cases") or [None])[-1]
+    if case:
+        counts = [str(t) for t in speed["thread_counts"]]
+        lines += [
+            "",
+            f"Where the time goes: {case['mesh']} ({case['n_vertices']:,} vertices), warm, "
+            "median ms per stage (the per-stage rows are the staged path; the call runs the "
+            "fused pass instead of face geometry to H and flags):",
+            "",
+            "| stage | " + " | ".join(f"{t} thread(s)" for t in counts) + " |",
+            "|---|" + "---|" * len(counts),
+        ]
+        for stage, per in case["stages"].items():
+            lines.append(
+                f"| {stage} | " + " | ".join(f"{per[t]['median_s'] * 1e3:.0f}" for t in counts)
+                + " |"
+            )  # fmt: skip
     threads = results.get("threads")
     if threads:
         lines += [
@@ -75,7 +96,7 @@ def write(results: dict, path) -> Path:
 def main(argv=None) -> str:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("results", nargs="?", default=str(RESULTS / "latest.json"))
-    parser.add_argument("--out", default=str(RESULTS / "figures.md"))
+    parser.add_argument("--out", default=str(FIGURES))
     args = parser.parse_args(argv)
     results = json.loads(Path(args.results).read_text())
     text = render(results)

@@ -398,7 +398,7 @@ def main(argv=None) -> dict:
     print(text)
     if args.markdown:
         Path(args.markdown).write_text(text)
-    figures.write(results, Path(args.out).with_name("figures.md"))
+    figures.write(results, figures.FIGURES)
     print(f"wrote {args.out}" + (f" and {args.markdown}" if args.markdown else ""), file=sys.stderr)
     return results
 

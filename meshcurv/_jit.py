@@ -30,8 +30,9 @@ Per-vertex kernels run on Numba's threads (``NUMBA_NUM_THREADS``, default: every
 at run time with ``numba.set_num_threads``). Three rules keep threads from ever making a call
 slower than one thread, or crashing it:
 
-* a call on a mesh with fewer than :data:`SERIAL_BELOW` vertices runs on one thread
-  (:func:`threads_for`): below that, starting and joining threads costs more than it saves;
+* a call on a mesh with fewer than :data:`SERIAL_BELOW` vertices runs the serial compilation
+  of every kernel (:func:`threads_for`): below that, waking and joining threads costs more than
+  it saves, and a process that only sees small meshes never compiles parallel code;
 * ``OMP_WAIT_POLICY`` defaults to ``PASSIVE`` (set at import unless already set), so OpenMP
   worker threads sleep instead of spinning between kernels: on a machine where other processes
   keep the cores busy, a spinning worker that the scheduler has descheduled stalls every parallel
@@ -65,6 +66,7 @@ import os
 import sys
 import tempfile
 import threading
+import types
 
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before Numba loads OpenMP (see "Threads")
 
@@ -184,38 +186,61 @@ def _will_use_workqueue() -> bool:
 PARALLEL_LOCK = threading.RLock()
 SERIALISE_PARALLEL = not _JIT_DISABLED and _will_use_workqueue()
 
-
-def _serialised(dispatcher):
-    """``dispatcher`` called under :data:`PARALLEL_LOCK` (the compiled function is ``.kernel``)."""
-
-    @functools.wraps(dispatcher.py_func)
-    def call(*args, **kwargs):
-        with PARALLEL_LOCK:
-            return dispatcher(*args, **kwargs)
-
-    call.kernel = dispatcher
-    call.py_func = dispatcher.py_func
-    return call
+_calling_thread = threading.local()  # .serial: run the serial compilation of parallel kernels
 
 
 @contextlib.contextmanager
 def threads_for(n_vertices: int):
-    """Run the block on one thread when the mesh has fewer than :data:`SERIAL_BELOW` vertices.
+    """Run the block's parallel kernels serially when the mesh has < :data:`SERIAL_BELOW` vertices.
 
-    ``numba.set_num_threads`` is per calling thread, so this never affects other threads.
+    Serially means the kernel's serial compilation (``prange`` as ``range``), so a small call
+    neither wakes the thread pool nor, in a fresh process, compiles the parallel code. The
+    setting belongs to the calling thread only.
     """
     if _JIT_DISABLED or n_vertices >= SERIAL_BELOW:
         yield
         return
-    previous = numba.get_num_threads()
-    if previous == 1:
-        yield
-        return
-    numba.set_num_threads(1)
+    previous = getattr(_calling_thread, "serial", False)
+    _calling_thread.serial = True
     try:
         yield
     finally:
-        numba.set_num_threads(previous)
+        _calling_thread.serial = previous
+
+
+class ParallelKernel:
+    """A per-element kernel compiled twice: with ``parallel=True`` and serially, each on demand.
+
+    Calls run the serial compilation inside :func:`threads_for` for a small mesh, the parallel
+    one otherwise (under :data:`PARALLEL_LOCK` with the ``workqueue`` layer). Each is compiled
+    on its first use and cached under its own name (``<kernel>`` and ``<kernel>_serial``), so a
+    process that only sees small meshes never compiles parallel code. Parallel kernels are
+    called from Python only, never from another kernel.
+    """
+
+    def __init__(self, fn):
+        functools.update_wrapper(self, fn)
+        self.py_func = fn
+        self.parallel = _njit(fn, parallel=True, **KERNEL_OPTIONS)
+        twin = types.FunctionType(
+            fn.__code__, fn.__globals__, fn.__name__ + "_serial", fn.__defaults__, fn.__closure__
+        )
+        twin.__qualname__ = fn.__qualname__ + "_serial"
+        twin.__module__ = fn.__module__
+        self.serial = _njit(twin, **KERNEL_OPTIONS)
+
+    @property
+    def signatures(self) -> list:
+        """Signatures compiled so far, parallel then serial."""
+        return list(self.parallel.signatures) + list(self.serial.signatures)
+
+    def __call__(self, *args):
+        if getattr(_calling_thread, "serial", False):
+            return self.serial(*args)
+        if SERIALISE_PARALLEL:
+            with PARALLEL_LOCK:
+                return self.parallel(*args)
+        return self.parallel(*args)
 
 
 # --- the two decorators -------------------------------------------------------------------------
@@ -229,11 +254,11 @@ def kernel(fn):
 def parallel_kernel(fn):
     """Compile ``fn`` as a per-element parallel kernel (its outer loop uses ``numba.prange``).
 
-    Parallel kernels are called from Python only (never from another kernel), so that under the
-    ``workqueue`` layer each call can take :data:`PARALLEL_LOCK`.
+    Returns a :class:`ParallelKernel` (the function itself with ``NUMBA_DISABLE_JIT=1``).
     """
-    dispatcher = _njit(fn, parallel=True, **KERNEL_OPTIONS)
-    return _serialised(dispatcher) if SERIALISE_PARALLEL else dispatcher
+    if _JIT_DISABLED:
+        return fn
+    return ParallelKernel(fn)
 
 
 prange = numba.prange

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 import numba
+import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
@@ -157,10 +158,11 @@ def test_default_layer_never_picks_workqueue_silently_unsafe():
     assert _jit.SERIALISE_PARALLEL == meshcurv_layer_is_workqueue
 
 
-def test_small_meshes_run_on_one_thread(monkeypatch):
+def test_small_meshes_run_the_serial_compilation(monkeypatch):
     import meshcurv
     from meshcurv import _jit
-    from meshcurv.meshes import icosphere
+    from meshcurv.meshes import icosphere, torus
+    from meshcurv.pipeline import curvature_pass_kernel
 
     seen = []
     original = _jit.threads_for
@@ -170,16 +172,25 @@ def test_small_meshes_run_on_one_thread(monkeypatch):
         return original(n)
 
     monkeypatch.setattr("meshcurv.api.threads_for", spy)
-    s = icosphere(2)
-    with original(10):
-        inside = numba.get_num_threads()
-    assert inside == 1
-    meshcurv.compute_curvatures(s.vertices, s.faces)
-    meshcurv.mean_curvature(s.vertices, s.faces)
-    assert seen == [s.n_vertices, s.n_vertices]
-    before = numba.get_num_threads()
+    small = icosphere(2)
+    meshcurv.compute_curvatures(small.vertices, small.faces)
+    meshcurv.mean_curvature(small.vertices, small.faces)
+    assert seen == [small.n_vertices, small.n_vertices]
+    assert isinstance(curvature_pass_kernel, _jit.ParallelKernel)
+    assert curvature_pass_kernel.serial.signatures  # the small call ran the serial code
+    serial_before = len(curvature_pass_kernel.serial.signatures)
     with original(_jit.SERIAL_BELOW):
-        assert numba.get_num_threads() == before
+        assert not getattr(_jit._calling_thread, "serial", False)
     with original(_jit.SERIAL_BELOW - 1):
-        assert numba.get_num_threads() == 1
-    assert numba.get_num_threads() == before
+        assert _jit._calling_thread.serial
+    assert not getattr(_jit._calling_thread, "serial", False)
+    large = torus(160, 130)  # above the threshold: the parallel compilation
+    assert large.n_vertices >= _jit.SERIAL_BELOW
+    c = meshcurv.compute_curvatures(large.vertices, large.faces, principal=False)
+    assert curvature_pass_kernel.parallel.signatures
+    assert len(curvature_pass_kernel.serial.signatures) == serial_before
+    # both compilations give the same numbers
+    with original(0):
+        serial = meshcurv.compute_curvatures(large.vertices, large.faces, principal=False)
+    np.testing.assert_array_equal(serial.mean, c.mean)
+    np.testing.assert_array_equal(serial.flags, c.flags)
