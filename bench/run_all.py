@@ -348,6 +348,9 @@ def main(argv=None) -> dict:
     parser.add_argument("--out", required=True, help="JSON output path")
     parser.add_argument("--markdown", help="also write the Markdown report here")
     parser.add_argument("--quick", action="store_true", help="10k and 100k meshes only")
+    parser.add_argument("--meshes", nargs="+", help="speed meshes (default: bench_speed's)")
+    parser.add_argument("--peer-meshes", nargs="+", help="peer meshes (default: bench_peers')")
+    parser.add_argument("--repeats", type=int, help="calls per stage in the speed phase")
     parser.add_argument(
         "--skip", nargs="*", default=[], choices=["startup", "reference", "memory", "peers"]
     )
@@ -374,10 +377,12 @@ def main(argv=None) -> dict:
     if "reference" not in args.skip:
         print("== plain-Python reference", flush=True)
         results["reference"] = bench_reference.main([])
+    speed_meshes = args.meshes or speed_meshes
+    peer_meshes = args.peer_meshes or peer_meshes
     print("== speed", flush=True)
     argv_speed = ["--meshes", *speed_meshes] if speed_meshes else []
-    if args.quick:
-        argv_speed += ["--repeats", "5"]
+    if args.quick or args.repeats:
+        argv_speed += ["--repeats", str(args.repeats or 5)]
     results["speed"] = bench_speed.main(argv_speed)
     if "threads" not in args.skip:
         print("== threads with busy competitors", flush=True)

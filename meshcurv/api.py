@@ -9,9 +9,9 @@ the connectivity across many position sets of the same mesh.
 from __future__ import annotations
 
 import functools
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse
 
 from . import estimators as _estimators
 from . import flags as _flags
@@ -24,6 +24,9 @@ from .orientation import orient_faces, warn_if_inconsistent
 from .pipeline import MeshPipeline
 from .results import Curvatures, FaceGeometry
 from .topology import face_status_kernel
+
+if TYPE_CHECKING:
+    import scipy.sparse
 
 
 def compute_curvatures(
@@ -250,6 +253,8 @@ def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     duplicate faces add nothing.
     Divide by the mixed areas for the pointwise Laplace-Beltrami operator.
     """
+    import scipy.sparse  # here: importing SciPy costs more than the rest of meshcurv
+
     V = check_vertices(vertices)
     F = check_faces(faces, V.shape[0])
     _, _, _, cots, _ = face_geometry_kernel(V, F)

@@ -21,8 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.csgraph
 
 from ._validate import check_mesh
 from .adjacency import adjacency_from_checked_faces
@@ -207,6 +205,9 @@ class MeshReport:
 
 def _components(n: int, pairs: np.ndarray, used: np.ndarray) -> tuple[int, np.ndarray]:
     """Connected components of the graph ``pairs`` over the vertices in ``used`` (-1 elsewhere)."""
+    import scipy.sparse  # here: importing SciPy costs more than the rest of meshcurv
+    import scipy.sparse.csgraph
+
     graph = scipy.sparse.coo_matrix(
         (np.ones(pairs.shape[0], dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n)
     )
