@@ -221,13 +221,29 @@ class ParallelKernel:
     def __init__(self, fn):
         functools.update_wrapper(self, fn)
         self.py_func = fn
-        self.parallel = _njit(fn, parallel=True, **KERNEL_OPTIONS)
-        twin = types.FunctionType(
-            fn.__code__, fn.__globals__, fn.__name__ + "_serial", fn.__defaults__, fn.__closure__
-        )
-        twin.__qualname__ = fn.__qualname__ + "_serial"
-        twin.__module__ = fn.__module__
-        self.serial = _njit(twin, **KERNEL_OPTIONS)
+        self._parallel = None
+        self._serial = None
+
+    @property
+    def parallel(self):
+        """The ``parallel=True`` compilation (a Numba dispatcher, made on first use)."""
+        if self._parallel is None:
+            self._parallel = _njit(self.py_func, parallel=True, **KERNEL_OPTIONS)
+        return self._parallel
+
+    @property
+    def serial(self):
+        """The serial compilation, cached as ``<kernel>_serial`` (made on first use)."""
+        if self._serial is None:
+            fn = self.py_func
+            twin = types.FunctionType(
+                fn.__code__, fn.__globals__, fn.__name__ + "_serial", fn.__defaults__,
+                fn.__closure__,
+            )  # fmt: skip
+            twin.__qualname__ = fn.__qualname__ + "_serial"
+            twin.__module__ = fn.__module__
+            self._serial = _njit(twin, **KERNEL_OPTIONS)
+        return self._serial
 
     @property
     def signatures(self) -> list:
@@ -236,11 +252,11 @@ class ParallelKernel:
 
     def __call__(self, *args):
         if getattr(_calling_thread, "serial", False):
-            return self.serial(*args)
+            return (self._serial or self.serial)(*args)
         if SERIALISE_PARALLEL:
             with PARALLEL_LOCK:
                 return self.parallel(*args)
-        return self.parallel(*args)
+        return (self._parallel or self.parallel)(*args)
 
 
 # --- the two decorators -------------------------------------------------------------------------
