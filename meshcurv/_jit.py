@@ -36,7 +36,7 @@ slower than one thread, or crashing it:
 * ``OMP_WAIT_POLICY`` defaults to ``PASSIVE`` (set at import unless already set), so OpenMP
   worker threads sleep instead of spinning between kernels: on a machine where other processes
   keep the cores busy, a spinning worker that the scheduler has descheduled stalls every parallel
-  kernel at its barrier (measured: 0.2 s instead of 0.7 ms for a 256-vertex call);
+  kernel at its barrier (measured: 0.16 s instead of 0.75 ms for a 256-vertex call);
 * under the ``workqueue`` threading layer (Numba's fallback when neither OpenMP nor TBB is
   available, or ``NUMBA_THREADING_LAYER=workqueue``), which aborts the process when two Python
   threads launch parallel kernels at once, parallel kernels are called under one lock, so
@@ -53,8 +53,11 @@ NumPy asks Linux for transparent huge pages for large arrays and Numba's runtime
 million-vertex mesh a kernel's first write into a fresh array then takes one page fault per 2 MB
 instead of one per 4 kB: writing a fresh 384 MB array took 84 ms instead of 145 ms, and later
 gathers from the array miss the TLB less (measured in ``bench/``). The block costs a few
-microseconds per array and, like the rest of the kernel, is cached. These functions are the only
-place that does this; everything else is plain ``np`` code.
+microseconds per array, but Numba compiles an object-mode block when it first runs in a process
+(not cached: a quarter of a second for each of the six functions on a busy machine), so arrays
+of fewer than :data:`LARGE_ARRAY` elements, for which huge pages do not matter, are plain
+``np.empty``: a process that only sees small meshes never compiles the blocks. These functions
+are the only place that does this; everything else is plain ``np`` code.
 """
 
 from __future__ import annotations
@@ -283,6 +286,10 @@ prange = numba.prange
 # --- NumPy-allocated outputs (see "Allocation" above) -------------------------------------------
 
 
+#: Arrays with at least this many elements (rows for ``empty_vectors``) are allocated by NumPy.
+LARGE_ARRAY = 1 << 18
+
+
 def _allocator(fn):
     """Compile an ``empty_*`` function (cached; without ``nogil``: the block takes the GIL)."""
     return _njit(fn, cache=True)
@@ -291,6 +298,8 @@ def _allocator(fn):
 @_allocator
 def empty_floats(n):
     """``np.empty(n)``: ``(n,)`` float64, allocated by NumPy."""
+    if n < LARGE_ARRAY:
+        return np.empty(n, np.float64)
     with numba.objmode(out="float64[::1]"):
         out = np.empty(n)
     return out
@@ -299,6 +308,8 @@ def empty_floats(n):
 @_allocator
 def empty_vectors(n):
     """``np.empty((n, 3))``: ``(n, 3)`` float64, allocated by NumPy."""
+    if n < LARGE_ARRAY:
+        return np.empty((n, 3), np.float64)
     with numba.objmode(out="float64[:, ::1]"):
         out = np.empty((n, 3))
     return out
@@ -307,6 +318,8 @@ def empty_vectors(n):
 @_allocator
 def empty_ints(n):
     """``np.empty(n, np.int64)``, allocated by NumPy."""
+    if n < LARGE_ARRAY:
+        return np.empty(n, np.int64)
     with numba.objmode(out="int64[::1]"):
         out = np.empty(n, np.int64)
     return out
@@ -315,6 +328,8 @@ def empty_ints(n):
 @_allocator
 def empty_int32s(n):
     """``np.empty(n, np.int32)``, allocated by NumPy."""
+    if n < LARGE_ARRAY:
+        return np.empty(n, np.int32)
     with numba.objmode(out="int32[::1]"):
         out = np.empty(n, np.int32)
     return out
@@ -323,6 +338,8 @@ def empty_int32s(n):
 @_allocator
 def empty_int8s(n):
     """``np.empty(n, np.int8)``, allocated by NumPy."""
+    if n < LARGE_ARRAY:
+        return np.empty(n, np.int8)
     with numba.objmode(out="int8[::1]"):
         out = np.empty(n, np.int8)
     return out
@@ -331,6 +348,8 @@ def empty_int8s(n):
 @_allocator
 def empty_bools(n):
     """``np.empty(n, np.bool_)``, allocated by NumPy."""
+    if n < LARGE_ARRAY:
+        return np.empty(n, np.bool_)
     with numba.objmode(out="boolean[::1]"):
         out = np.empty(n, np.bool_)
     return out
