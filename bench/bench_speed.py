@@ -125,7 +125,7 @@ def stages(V, F, shuffled: bool = False):
     }
 
 
-def bench_case(name: str, thread_counts, repeats: int | None = None) -> dict:
+def bench_case(name: str, thread_counts, repeats: int | None = None, only=None) -> dict:
     """Time every stage of one mesh at each thread count (alternating call by call)."""
     mesh = make_case(name)
     V, F = mesh.vertices, mesh.faces
@@ -138,6 +138,8 @@ def bench_case(name: str, thread_counts, repeats: int | None = None) -> dict:
         "stages": {},
     }
     for stage, (setup, run) in stages(V, F, shuffled="shuffled" in name).items():
+        if only and stage not in only:
+            continue
         per_thread = {nt: [] for nt in thread_counts}
         for nt in thread_counts:  # warm-up at every thread count
             numba.set_num_threads(nt)
@@ -165,7 +167,12 @@ def _merge(samples: list[dict]) -> dict:
 
 
 def per_vertex_sum(case: dict, threads: str, key: str = "median_s") -> float:
-    """Sum of the per-vertex stages (normals + areas, K, H, principal) at one thread count."""
+    """Sum of the per-vertex stages (normals + areas, K, H, principal) at one thread count.
+
+    NaN when some of them were not timed (``--stages``).
+    """
+    if any(s not in case["stages"] for s in PER_VERTEX_STAGES):
+        return float("nan")
     return sum(case["stages"][s][threads][key] for s in PER_VERTEX_STAGES)
 
 
@@ -205,13 +212,14 @@ def main(argv=None):
         ],
     )
     parser.add_argument("--repeats", type=int, help="calls per stage (default: by mesh size)")
+    parser.add_argument("--stages", nargs="+", help="time only these stages (default: all)")
     args = parser.parse_args(argv)
     meshcurv.warmup()
     all_threads = numba.config.NUMBA_NUM_THREADS
     thread_counts = sorted({1, all_threads})
     cases = []
     for name in args.meshes:
-        cases.append(bench_case(name, thread_counts, args.repeats))
+        cases.append(bench_case(name, thread_counts, args.repeats, args.stages))
         print(f"{name}: end to end {ms(cases[-1]['stages']['end to end']['1']['median_s'])} ms")
     out = {"machine": machine_info(), "thread_counts": thread_counts, "cases": cases}
     print(table(cases, thread_counts))

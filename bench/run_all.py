@@ -351,6 +351,7 @@ def main(argv=None) -> dict:
     parser.add_argument("--meshes", nargs="+", help="speed meshes (default: bench_speed's)")
     parser.add_argument("--peer-meshes", nargs="+", help="peer meshes (default: bench_peers')")
     parser.add_argument("--repeats", type=int, help="calls per stage in the speed phase")
+    parser.add_argument("--stages", nargs="+", help="speed stages to time (default: all)")
     parser.add_argument(
         "--skip", nargs="*", default=[], choices=["startup", "reference", "memory", "peers"]
     )
@@ -383,6 +384,8 @@ def main(argv=None) -> dict:
     argv_speed = ["--meshes", *speed_meshes] if speed_meshes else []
     if args.quick or args.repeats:
         argv_speed += ["--repeats", str(args.repeats or 5)]
+    if args.stages:
+        argv_speed += ["--stages", *args.stages]
     results["speed"] = bench_speed.main(argv_speed)
     if "threads" not in args.skip:
         print("== threads with busy competitors", flush=True)
