@@ -8,19 +8,25 @@ the connectivity across many position sets of the same mesh.
 
 from __future__ import annotations
 
+import functools
+from typing import TYPE_CHECKING
+
 import numpy as np
-import scipy.sparse
 
 from . import estimators as _estimators
 from . import flags as _flags
 from . import shape as _shape
+from ._jit import threads_for
 from ._validate import check_faces, check_vertices
 from .adjacency import MeshAdjacency, adjacency_from_checked_faces
-from .geometry import face_geometry_kernel, mean_edge_length_kernel
+from .geometry import face_geometry_kernel
 from .orientation import orient_faces, warn_about_orientation
 from .pipeline import MeshPipeline
 from .results import Curvatures, FaceGeometry
 from .topology import face_status_kernel
+
+if TYPE_CHECKING:
+    import scipy.sparse
 
 
 def compute_curvatures(
@@ -130,11 +136,41 @@ def compute_curvatures(
 
         vertices, faces = mesh_arrays(vertices)
     _estimators.check_estimator_options(estimator, rings, radius, smooth_iterations)
+    with threads_for(_n_rows(vertices)):
+        return _compute_curvatures(
+            vertices, faces, principal, normal_weighting, fit_normal_weighting, adjacency,
+            flat_tolerance, estimator, rings, radius, smooth_iterations, neighbourhood, jet_degree,
+        )  # fmt: skip
+
+
+def _n_rows(vertices) -> int:
+    """Number of vertices, for the choice of thread count (0 when it cannot be told cheaply)."""
+    try:
+        return len(vertices)
+    except TypeError:
+        return 0
+
+
+def _threads_by_size(fn):
+    """Run a stage function on one thread for small meshes (:func:`meshcurv._jit.threads_for`)."""
+
+    @functools.wraps(fn)
+    def call(vertices, *args, **kwargs):
+        with threads_for(_n_rows(vertices)):
+            return fn(vertices, *args, **kwargs)
+
+    return call
+
+
+def _compute_curvatures(
+    vertices, faces, principal, normal_weighting, fit_normal_weighting, adjacency,
+    flat_tolerance, estimator, rings, radius, smooth_iterations, neighbourhood, jet_degree,
+) -> Curvatures:  # fmt: skip
     mesh = MeshPipeline(vertices, faces, adjacency, normal_weighting, fit_normal_weighting)
     angle_defect, gaussian = mesh.gaussian
     mean_normal, mean = mesh.mean
     flags = mesh.flags()
-    warn_about_orientation(mesh.V, mesh.adj)
+    warn_about_orientation(mesh.V, mesh.adj, stacklevel=4)  # caller -> compute_curvatures -> here
     k1 = k2 = dir1 = dir2 = None
     if principal:
         k1, k2, dir1, dir2, fallback = _estimators.principal_with_estimator(
@@ -156,7 +192,7 @@ def compute_curvatures(
         k2=k2,
         dir1=dir1,
         dir2=dir2,
-        mean_edge_length=float(mean_edge_length_kernel(mesh.V, adj.vv_indptr, adj.vv_indices)),
+        mean_edge_length=mesh.mean_edge_length,
         flat_tolerance=float(flat_tolerance),
     )
 
@@ -164,6 +200,7 @@ def compute_curvatures(
 # --- one public function per stage ------------------------------------------------------------
 
 
+@_threads_by_size
 def face_geometry(vertices, faces) -> FaceGeometry:
     """Unit normals, areas, corner angles and cotangents of every face (:mod:`meshcurv.geometry`).
 
@@ -178,6 +215,7 @@ def face_geometry(vertices, faces) -> FaceGeometry:
     return FaceGeometry(*face_geometry_kernel(V, F))
 
 
+@_threads_by_size
 def vertex_normals(
     vertices, faces, *, weighting: str = "angle", adjacency: MeshAdjacency | None = None
 ) -> np.ndarray:
@@ -185,36 +223,42 @@ def vertex_normals(
 
     NaN rows where the normal is undefined (isolated vertex, only degenerate faces).
     """
-    return MeshPipeline(vertices, faces, adjacency, weighting).normals
+    return MeshPipeline(vertices, faces, adjacency, weighting, fused=False).normals
 
 
+@_threads_by_size
 def mixed_area(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Mixed Voronoi area of every vertex, ``(n,)`` (Meyer et al. 2003; :mod:`.areas`)."""
-    return MeshPipeline(vertices, faces, adjacency, "angle").mixed_area
+    return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).mixed_area
 
 
+@_threads_by_size
 def angle_sum(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Sum of the corner angles at every vertex, ``(n,)`` (:mod:`.gaussian`)."""
-    return MeshPipeline(vertices, faces, adjacency, "angle").angle_sum
+    return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).angle_sum
 
 
+@_threads_by_size
 def angle_defect(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Angle defect ``2 pi - angle_sum`` (``pi - angle_sum`` on the boundary): integrated K."""
-    return MeshPipeline(vertices, faces, adjacency, "angle").gaussian[0]
+    return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).gaussian[0]
 
 
+@_threads_by_size
 def gaussian_curvature(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
     """Gaussian curvature ``K = angle_defect / mixed_area``, ``(n,)`` (:mod:`.gaussian`)."""
-    return MeshPipeline(vertices, faces, adjacency, "angle").gaussian[1]
+    return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).gaussian[1]
 
 
+@_threads_by_size
 def mean_curvature(
     vertices, faces, *, weighting: str = "angle", adjacency: MeshAdjacency | None = None
 ) -> np.ndarray:
     """Mean curvature ``H = <-Delta p / (2 A), n>``, ``(n,)`` (:mod:`.mean`)."""
-    return MeshPipeline(vertices, faces, adjacency, weighting).mean[1]
+    return MeshPipeline(vertices, faces, adjacency, weighting, fused=False).mean[1]
 
 
+@_threads_by_size
 def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     """The cotangent Laplacian as a sparse ``(n, n)`` matrix ``L`` with ``(L @ V)[i] = Delta p_i``.
 
@@ -223,6 +267,8 @@ def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     duplicate faces add nothing.
     Divide by the mixed areas for the pointwise Laplace-Beltrami operator.
     """
+    import scipy.sparse  # here: importing SciPy costs more than the rest of meshcurv
+
     V = check_vertices(vertices)
     F = check_faces(faces, V.shape[0])
     _, _, _, cots, _ = face_geometry_kernel(V, F)
@@ -239,6 +285,7 @@ def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     return (off + scipy.sparse.diags(diagonal)).tocsr()
 
 
+@_threads_by_size
 def principal_curvatures(
     vertices,
     faces,
@@ -253,7 +300,7 @@ def principal_curvatures(
     ``frame_angle`` rotates the tangent frame used by the fit; results do not depend on it
     beyond rounding (it exists so that this can be tested).
     """
-    mesh = MeshPipeline(vertices, faces, adjacency, weighting, fit_weighting)
+    mesh = MeshPipeline(vertices, faces, adjacency, weighting, fit_weighting, fused=False)
     k1, k2, dir1, dir2, _ = mesh.principal(frame_angle)
     return k1, k2, dir1, dir2
 

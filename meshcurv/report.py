@@ -46,9 +46,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.csgraph
-import scipy.spatial
 
 from . import flags as _flags
 from ._validate import check_mesh
@@ -465,6 +462,9 @@ class MeshReport:
 
 def _components(n: int, pairs: np.ndarray, used: np.ndarray) -> tuple[int, np.ndarray]:
     """Connected components of the graph ``pairs`` over the vertices in ``used`` (-1 elsewhere)."""
+    import scipy.sparse  # here: importing SciPy costs more than the rest of meshcurv
+    import scipy.sparse.csgraph
+
     graph = scipy.sparse.coo_matrix(
         (np.ones(pairs.shape[0], dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n)
     )
@@ -557,6 +557,8 @@ def inspect_mesh(vertices, faces) -> MeshReport:
     near = 0
     if diagonal > 0.0 and n > 1:
         first = order[np.concatenate([[True], ~same_as_next])]  # one vertex per position
+        import scipy.spatial  # here: importing SciPy costs more than the rest of meshcurv
+
         tree = scipy.spatial.cKDTree(V[first], balanced_tree=False, compact_nodes=False)
         pairs = tree.query_pairs(NEAR_COINCIDENT_RTOL * diagonal, output_type="ndarray")
         if pairs.size:
