@@ -8,7 +8,7 @@ Errors: RMS of ``k1 - k1_exact`` and ``k2 - k2_exact`` over the interior vertice
 RMS curvature scale ``sqrt(mean(k1^2 + k2^2) / 2)``; direction error: angle between ``dir1`` and
 the exact direction (median and 95th percentile), where ``|k1 - k2|`` exceeds 0.2 of the scale.
 ``normal_covariance`` is compared with the exact *magnitudes* ``|k|`` (larger first). Time: best
-of three calls of ``estimate_principal`` after a warm-up (compilation excluded), on whatever
+of three calls of ``principal_curvatures`` after a warm-up (compilation excluded), on whatever
 machine ran the script.
 """
 
@@ -23,7 +23,8 @@ import numba
 import numpy as np
 
 import meshcurv
-from meshcurv.estimators import ESTIMATORS, estimate_principal
+from meshcurv import principal_curvatures
+from meshcurv.estimators import ESTIMATORS
 from meshcurv.geometry import mean_edge_length_kernel
 from meshcurv.meshes import ellipsoid, height_field, icosphere, torus
 
@@ -88,7 +89,7 @@ def accuracy_table():
     for estimator in ESTIMATORS:  # "jet", the default, first
         for _, label, mesh in meshes:
             run = functools.partial(
-                estimate_principal, mesh.vertices, mesh.faces, estimator=estimator
+                principal_curvatures, mesh.vertices, mesh.faces, estimator=estimator
             )
             seconds = timed(run)
             k1, k2, d1, _ = run()
@@ -129,7 +130,7 @@ def noise_table():
             V = mesh.vertices + (noise * h * z)[:, None] * base.normals
             cells = []
             for _, opt in options:
-                k1, k2, d1, _ = estimate_principal(V, mesh.faces, estimator=estimator, **opt)
+                k1, k2, d1, _ = principal_curvatures(V, mesh.faces, estimator=estimator, **opt)
                 e1, e2, _, _ = errors(mesh, k1, k2, d1, estimator == "normal_covariance")
                 cells.append(fmt(np.sqrt((e1**2 + e2**2) / 2)))
             rows.append(f"| `{estimator}` | {noise:.0%} | " + " | ".join(cells) + " |")

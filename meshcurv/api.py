@@ -9,6 +9,7 @@ the connectivity across many position sets of the same mesh.
 from __future__ import annotations
 
 import functools
+import warnings
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -217,13 +218,20 @@ def face_geometry(vertices, faces) -> FaceGeometry:
 
 @_threads_by_size
 def vertex_normals(
-    vertices, faces, *, weighting: str = "angle", adjacency: MeshAdjacency | None = None
+    vertices,
+    faces,
+    *,
+    normal_weighting: str = "angle",
+    adjacency: MeshAdjacency | None = None,
+    weighting: str | None = None,
 ) -> np.ndarray:
     """Unit vertex normals, ``(n, 3)``, weighted by angle, area, uniformly or by Max's weights.
 
     NaN rows where the normal is undefined (isolated vertex, only degenerate faces).
+    ``weighting=`` is the deprecated name of ``normal_weighting=``.
     """
-    return MeshPipeline(vertices, faces, adjacency, weighting, fused=False).normals
+    normal_weighting = _renamed(weighting, normal_weighting, "weighting", "normal_weighting")
+    return MeshPipeline(vertices, faces, adjacency, normal_weighting, fused=False).normals
 
 
 @_threads_by_size
@@ -252,10 +260,19 @@ def gaussian_curvature(vertices, faces, *, adjacency: MeshAdjacency | None = Non
 
 @_threads_by_size
 def mean_curvature(
-    vertices, faces, *, weighting: str = "angle", adjacency: MeshAdjacency | None = None
+    vertices,
+    faces,
+    *,
+    normal_weighting: str = "angle",
+    adjacency: MeshAdjacency | None = None,
+    weighting: str | None = None,
 ) -> np.ndarray:
-    """Mean curvature ``H = <-Delta p / (2 A), n>``, ``(n,)`` (:mod:`.mean`)."""
-    return MeshPipeline(vertices, faces, adjacency, weighting, fused=False).mean[1]
+    """Mean curvature ``H = <-Delta p / (2 A), n>``, ``(n,)`` (:mod:`.mean`).
+
+    ``weighting=`` is the deprecated name of ``normal_weighting=``.
+    """
+    normal_weighting = _renamed(weighting, normal_weighting, "weighting", "normal_weighting")
+    return MeshPipeline(vertices, faces, adjacency, normal_weighting, fused=False).mean[1]
 
 
 @_threads_by_size
@@ -290,19 +307,63 @@ def principal_curvatures(
     vertices,
     faces,
     *,
-    weighting: str = "angle",
-    fit_weighting: str = "max",
+    estimator: str = "jet",
+    rings: int | None = None,
+    radius: float | None = None,
+    smooth_iterations: int = 0,
+    neighbourhood: str = "euclidean",
+    jet_degree: int | None = None,
+    normal_weighting: str = "angle",
+    fit_normal_weighting: str = "max",
     adjacency: MeshAdjacency | None = None,
-    frame_angle: float = 0.0,
+    weighting: str | None = None,
+    fit_weighting: str | None = None,
+    _frame_angle: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Principal curvatures and directions ``(k1, k2, dir1, dir2)`` (:mod:`.principal`).
+    """Principal curvatures and directions ``(k1, k2, dir1, dir2)`` of the chosen estimator.
 
-    ``frame_angle`` rotates the tangent frame used by the fit; results do not depend on it
-    beyond rounding (it exists so that this can be tested).
+    The same values as the ``k1, k2, dir1, dir2`` of :func:`compute_curvatures` with the same
+    options (see it for their meaning), without the other stages' outputs.
+    ``weighting=`` and ``fit_weighting=`` are the deprecated names of ``normal_weighting=`` and
+    ``fit_normal_weighting=``. ``_frame_angle`` (with ``estimator="lsq"`` only) rotates the
+    tangent frame of the fit, a test hook: results do not depend on it beyond rounding.
+
+    Examples
+    --------
+    >>> from meshcurv.meshes import icosphere
+    >>> s = icosphere(3, radius=2.0)
+    >>> k1, k2, d1, d2 = principal_curvatures(s.vertices, s.faces)
+    >>> round(float(k1.mean()), 3), round(float(k2.mean()), 3)
+    (0.5, 0.5)
     """
-    mesh = MeshPipeline(vertices, faces, adjacency, weighting, fit_weighting, fused=False)
-    k1, k2, dir1, dir2, _ = mesh.principal(frame_angle)
+    normal_weighting = _renamed(weighting, normal_weighting, "weighting", "normal_weighting")
+    fit_normal_weighting = _renamed(
+        fit_weighting, fit_normal_weighting, "fit_weighting", "fit_normal_weighting"
+    )
+    mesh = MeshPipeline(
+        vertices, faces, adjacency, normal_weighting, fit_normal_weighting, fused=False
+    )
+    if _frame_angle:
+        if estimator != "lsq":
+            raise ValueError("_frame_angle applies to estimator='lsq' only")
+        k1, k2, dir1, dir2, _ = mesh.principal(_frame_angle)
+        return k1, k2, dir1, dir2
+    k1, k2, dir1, dir2, _ = _estimators.principal_with_estimator(
+        mesh, estimator, rings, radius, smooth_iterations, neighbourhood, jet_degree
+    )
     return k1, k2, dir1, dir2
+
+
+def _renamed(old_value, new_value, old: str, new: str):
+    """``new_value``, or ``old_value`` (with a DeprecationWarning) when the old keyword is used."""
+    if old_value is None:
+        return new_value
+    warnings.warn(
+        f"{old}= is deprecated, use {new}= (the name compute_curvatures uses)",
+        DeprecationWarning,
+        stacklevel=3,
+    )
+    return old_value
 
 
 def warmup() -> None:

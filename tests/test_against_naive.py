@@ -70,14 +70,16 @@ def test_principal_fit(pair):
 @pytest.mark.parametrize("weighting", ["angle", "area", "uniform", "max"])
 def test_normal_weightings(weighting):
     mesh = MESHES["jittered_torus"]
-    got = meshcurv.vertex_normals(mesh.vertices, mesh.faces, weighting=weighting)
+    got = meshcurv.vertex_normals(mesh.vertices, mesh.faces, normal_weighting=weighting)
     want = naive.vertex_normals(mesh.vertices, mesh.faces, weighting)
     np.testing.assert_allclose(got, want, atol=1e-14)
 
 
 def test_fit_with_angle_normals_matches_naive():
     mesh = MESHES["ellipsoid_obtuse"]
-    k1, k2, _, _ = meshcurv.principal_curvatures(mesh.vertices, mesh.faces, fit_weighting="angle")
+    k1, k2, _, _ = meshcurv.principal_curvatures(
+        mesh.vertices, mesh.faces, estimator="lsq", fit_normal_weighting="angle"
+    )
     ref = naive.naive_curvatures(mesh.vertices, mesh.faces, fit_weighting="angle")
     np.testing.assert_allclose(k1, ref["k1"], rtol=1e-10)
     np.testing.assert_allclose(k2, ref["k2"], rtol=1e-10)

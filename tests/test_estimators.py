@@ -11,9 +11,7 @@ import pytest
 from conftest import angle_error_degrees
 
 import meshcurv
-from meshcurv.estimators import (
-    estimate_principal,
-)
+from meshcurv import principal_curvatures
 from meshcurv.geometry import mean_edge_length_kernel
 from meshcurv.meshes import cylinder, ellipsoid, height_field, icosphere, torus
 
@@ -94,7 +92,7 @@ def test_accuracy_on_analytic_surfaces(estimator, surface):
     unsigned = estimator == "normal_covariance"
     measured = []
     for mesh in SURFACES[surface]:
-        k1, k2, d1, d2 = estimate_principal(mesh.vertices, mesh.faces, estimator=estimator)
+        k1, k2, d1, d2 = principal_curvatures(mesh.vertices, mesh.faces, estimator=estimator)
         assert np.all(np.isfinite(k1[mesh.interior]) & np.isfinite(k2[mesh.interior]))
         finite = np.isfinite(k1)
         assert np.all(k1[finite] >= k2[finite])
@@ -116,7 +114,7 @@ def test_accuracy_on_analytic_surfaces(estimator, surface):
 
 
 def _est(mesh, estimator, **options):
-    k1, k2, d1, _ = estimate_principal(mesh.vertices, mesh.faces, estimator=estimator, **options)
+    k1, k2, d1, _ = principal_curvatures(mesh.vertices, mesh.faces, estimator=estimator, **options)
     return k1, k2, d1
 
 

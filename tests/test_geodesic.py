@@ -208,7 +208,7 @@ def test_estimator_geodesic_neighbourhood():
     )
     np.testing.assert_allclose(c.k1, 0.5, rtol=0.05)
     np.testing.assert_allclose(c.k2, 0.5, rtol=0.05)
-    k = meshcurv.estimate_principal(
+    k = meshcurv.principal_curvatures(
         s.vertices, s.faces, estimator="lsq", radius=2.5 * h, neighbourhood="geodesic"
     )
     np.testing.assert_allclose(k[0], 0.5, rtol=0.05)
@@ -216,14 +216,14 @@ def test_estimator_geodesic_neighbourhood():
 
 def test_estimator_neighbourhood_default_pinned_and_checked():
     s = icosphere(3)
-    a = meshcurv.estimate_principal(s.vertices, s.faces, radius=0.2)
-    b = meshcurv.estimate_principal(s.vertices, s.faces, radius=0.2, neighbourhood="euclidean")
+    a = meshcurv.principal_curvatures(s.vertices, s.faces, radius=0.2)
+    b = meshcurv.principal_curvatures(s.vertices, s.faces, radius=0.2, neighbourhood="euclidean")
     for x, y in zip(a, b, strict=True):
         np.testing.assert_array_equal(x, y)
     with pytest.raises(ValueError, match="neighbourhood must be"):
-        meshcurv.estimate_principal(s.vertices, s.faces, radius=0.2, neighbourhood="ball")
+        meshcurv.principal_curvatures(s.vertices, s.faces, radius=0.2, neighbourhood="ball")
     with pytest.raises(ValueError, match="give radius"):
-        meshcurv.estimate_principal(s.vertices, s.faces, neighbourhood="geodesic")
+        meshcurv.principal_curvatures(s.vertices, s.faces, neighbourhood="geodesic")
 
 
 def test_nested_dissection_order_and_factor():

@@ -14,12 +14,12 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import meshcurv
+from meshcurv import principal_curvatures
 from meshcurv.estimators import (
     DEFAULT_ESTIMATOR,
     DEFAULT_RINGS,
     ESTIMATORS,
     JET_HIGH_DEGREE_MAX_RINGS,
-    estimate_principal,
     jet_degree,
     support_rings,
 )
@@ -64,7 +64,7 @@ def test_explicit_arguments_equal_the_default_run():
     )
     for name in ("k1", "k2", "dir1", "dir2", "flags"):
         np.testing.assert_array_equal(getattr(default, name), getattr(explicit, name))
-    k1, k2, d1, d2 = estimate_principal(mesh.vertices, mesh.faces)
+    k1, k2, d1, d2 = principal_curvatures(mesh.vertices, mesh.faces)
     np.testing.assert_array_equal(k1, default.k1)
     np.testing.assert_array_equal(d2, default.dir2)
 
@@ -255,7 +255,7 @@ def test_convergence_under_refinement(estimator, family):
     errors = []
     for k in (2, 4):  # 4x the vertices
         mesh = FAMILIES[family](k)
-        k1, k2, _, _ = estimate_principal(mesh.vertices, mesh.faces, estimator=estimator)
+        k1, k2, _, _ = principal_curvatures(mesh.vertices, mesh.faces, estimator=estimator)
         errors.append(np.hypot(*rel_errors(mesh, k1, k2, estimator == "normal_covariance")))
     if (estimator, family) in NOT_CONVERGENT:
         assert errors[1] > 0.5 * errors[0]  # listed honestly: no real gain
@@ -270,7 +270,7 @@ def test_the_jet_converges_faster_than_the_quadric_on_jittered_meshes():
         e = []
         for k in (2, 4):
             mesh = FAMILIES["jittered"](k)
-            k1, k2, _, _ = estimate_principal(mesh.vertices, mesh.faces, estimator=estimator)
+            k1, k2, _, _ = principal_curvatures(mesh.vertices, mesh.faces, estimator=estimator)
             e.append(np.hypot(*rel_errors(mesh, k1, k2)))
         rates[estimator] = e[0] / e[1]
     assert rates["jet"] > 6.0 > rates["quadric"]
@@ -313,15 +313,15 @@ def test_moving_a_vertex_outside_the_support_changes_nothing(estimator, options)
                     dist[w] = d
                     nxt.append(w)
         frontier = nxt
-    before = estimate_principal(V, mesh.faces, estimator=estimator, **options)[0][0]
+    before = principal_curvatures(V, mesh.faces, estimator=estimator, **options)[0][0]
     moved = V.copy()
     moved[dist == k + 1] *= 1.01  # just outside the support
-    after = estimate_principal(moved, mesh.faces, estimator=estimator, **options)[0][0]
+    after = principal_curvatures(moved, mesh.faces, estimator=estimator, **options)[0][0]
     assert after == before
     inside = V.copy()
     # on its edge (point fits read ring k only through the crease test of the normals there)
     inside[dist == (k - 1 if estimator in ("jet", "quadric") else k)] *= 1.01
-    assert estimate_principal(inside, mesh.faces, estimator=estimator, **options)[0][0] != before
+    assert principal_curvatures(inside, mesh.faces, estimator=estimator, **options)[0][0] != before
 
 
 # --- invariances of the default (hypothesis) --------------------------------------------------

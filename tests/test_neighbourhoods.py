@@ -10,11 +10,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import meshcurv
-from meshcurv import flags, meshes
+from meshcurv import flags, meshes, principal_curvatures
 from meshcurv.estimators import (
     ESTIMATORS,
     curvature_tensors,
-    estimate_principal,
     tensor_principal_kernel,
 )
 from meshcurv.estimators.neighbourhoods import (
@@ -120,12 +119,12 @@ def test_rotation_and_scale_invariance(estimator, options, angles, log_scale):
     mesh = SMALL_TORUS
     s = float(np.exp(log_scale))
     R = _rotation(angles)
-    k1, k2, d1, d2 = estimate_principal(mesh.vertices, mesh.faces, estimator=estimator, **options)
+    k1, k2, d1, d2 = principal_curvatures(mesh.vertices, mesh.faces, estimator=estimator, **options)
     scaled = dict(options)
     if "radius" in scaled:
         scaled["radius"] = scaled["radius"] * s
     V = s * mesh.vertices @ R.T
-    r1, r2, e1, e2 = estimate_principal(V, mesh.faces, estimator=estimator, **scaled)
+    r1, r2, e1, e2 = principal_curvatures(V, mesh.faces, estimator=estimator, **scaled)
     assert np.all(np.isfinite(k1))
     assert np.allclose(s * r1, k1, rtol=1e-7, atol=1e-9 * np.max(np.abs(k1)))
     assert np.allclose(s * r2, k2, rtol=1e-7, atol=1e-9 * np.max(np.abs(k1)))
@@ -141,14 +140,14 @@ def test_smoothing_keeps_a_sphere_exact_and_is_frame_transported():
     # the normal-cycle tensor of a regular-ish icosphere is ~ I / r; transported averaging of
     # isotropic tensors must stay isotropic with the same trace
     mesh = icosphere(2, radius=2.0)
-    plain = estimate_principal(mesh.vertices, mesh.faces, estimator="normal_cycle")
-    smooth = estimate_principal(
+    plain = principal_curvatures(mesh.vertices, mesh.faces, estimator="normal_cycle")
+    smooth = principal_curvatures(
         mesh.vertices, mesh.faces, estimator="normal_cycle", smooth_iterations=3
     )
     assert abs(np.mean(smooth[0] + smooth[1]) - np.mean(plain[0] + plain[1])) < 0.01
     assert np.std(smooth[0] - smooth[1]) < np.std(plain[0] - plain[1])
     # an exactly constant field (lsq with Max normals is exact on a sphere) is a fixed point
-    k1, k2, _, _ = estimate_principal(
+    k1, k2, _, _ = principal_curvatures(
         mesh.vertices, mesh.faces, estimator="lsq", smooth_iterations=4
     )
     assert np.allclose(k1, 0.5, rtol=1e-10) and np.allclose(k2, 0.5, rtol=1e-10)
@@ -159,8 +158,8 @@ def test_smoothing_with_a_different_tensor_frame_is_the_same():
     # changes every frame non-uniformly, yet smoothed curvatures rotate along
     mesh = SMALL_TORUS
     R = _rotation((0.3, -1.1, 2.0))
-    a = estimate_principal(mesh.vertices, mesh.faces, estimator="quadric", smooth_iterations=2)
-    b = estimate_principal(
+    a = principal_curvatures(mesh.vertices, mesh.faces, estimator="quadric", smooth_iterations=2)
+    b = principal_curvatures(
         mesh.vertices @ R.T, mesh.faces, estimator="quadric", smooth_iterations=2
     )
     assert np.allclose(a[0], b[0], rtol=1e-8) and np.allclose(a[1], b[1], rtol=1e-8)
@@ -190,7 +189,7 @@ def test_larger_neighbourhoods_trade_resolution_for_robustness(estimator):
     for noise in (0.0, 0.01, 0.05):
         mesh, V, h = _noisy_torus(noise)
         results[noise] = [
-            _rms(mesh, *estimate_principal(V, mesh.faces, estimator=estimator, **o)[:2])
+            _rms(mesh, *principal_curvatures(V, mesh.faces, estimator=estimator, **o)[:2])
             for o in (dict(rings=1), dict(rings=3), dict(radius=2 * h))
         ]
     clean, light, heavy = results[0.0], results[0.01], results[0.05]
@@ -203,10 +202,10 @@ def test_larger_neighbourhoods_trade_resolution_for_robustness(estimator):
 def test_smoothing_reduces_noise(estimator):
     mesh, V, _ = _noisy_torus(0.05)
     rings = dict(rings=1)
-    raw = _rms(mesh, *estimate_principal(V, mesh.faces, estimator=estimator, **rings)[:2])
+    raw = _rms(mesh, *principal_curvatures(V, mesh.faces, estimator=estimator, **rings)[:2])
     smooth = _rms(
         mesh,
-        *estimate_principal(V, mesh.faces, estimator=estimator, smooth_iterations=3, **rings)[:2],
+        *principal_curvatures(V, mesh.faces, estimator=estimator, smooth_iterations=3, **rings)[:2],
     )
     assert smooth < 0.4 * raw
 
@@ -261,7 +260,7 @@ def test_inputs_are_not_modified():
     V = mesh.vertices.copy()
     F = mesh.faces.copy()
     for estimator in ESTIMATORS:
-        estimate_principal(V, F, estimator=estimator, radius=1.0, smooth_iterations=1)
+        principal_curvatures(V, F, estimator=estimator, radius=1.0, smooth_iterations=1)
     assert np.array_equal(V, mesh.vertices) and np.array_equal(F, mesh.faces)
 
 

@@ -103,7 +103,7 @@ def test_choice_of_tangent_frame_does_not_matter(name, frame_angle):
     mesh, ref = BASES[name], REFERENCE[name]
     ref = meshcurv.compute_curvatures(mesh.vertices, mesh.faces, estimator="lsq")
     k1, k2, dir1, _ = meshcurv.principal_curvatures(
-        mesh.vertices, mesh.faces, frame_angle=frame_angle
+        mesh.vertices, mesh.faces, _frame_angle=frame_angle, estimator="lsq"
     )
     _close(k1, ref.k1, rtol=1e-10)
     _close(k2, ref.k2, rtol=1e-10)

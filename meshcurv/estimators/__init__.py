@@ -66,7 +66,6 @@ import numpy as np
 from .._jit import parallel_kernel, prange
 from ..geometry import mean_edge_length_kernel
 from ..normals import tangent_frame
-from ..pipeline import MeshPipeline
 from ..principal import principal_curvature_kernel, symmetric_eigen_2x2
 from .edge_tensors import (
     edge_bending_kernel,
@@ -431,59 +430,27 @@ def principal_with_estimator(
     return tensor_principal_kernel(tensor, mesh.normals)
 
 
-def estimate_principal(
-    vertices,
-    faces,
-    *,
-    estimator: str = DEFAULT_ESTIMATOR,
-    rings: int | None = None,
-    radius: float | None = None,
-    smooth_iterations: int = 0,
-    normal_weighting: str = "angle",
-    adjacency=None,
-    neighbourhood: str = "euclidean",
-):
-    """Principal curvatures and directions ``(k1, k2, dir1, dir2)`` by the chosen estimator.
-
-    Parameters
-    ----------
-    vertices : (n, 3) array_like of float
-    faces : (m, 3) array_like of int
-        Counter-clockwise seen from outside (a sphere then has ``k > 0``).
-    estimator : str, default "jet"
-        One of :data:`ESTIMATORS` (see the module docstring).
-    rings : int, optional
-        Neighbourhood as a k-ring (default: :data:`DEFAULT_RINGS` of the estimator).
-    radius : float, optional
-        Neighbourhood as the Euclidean ball of this radius (instead of ``rings``).
-    smooth_iterations : int, default 0
-        Steps of transported one-ring tensor smoothing (:mod:`meshcurv.estimators.smoothing`).
-    normal_weighting : {"angle", "area", "uniform"}, default "angle"
-        Vertex normals that define the tangent planes.
-    adjacency : MeshAdjacency, optional
-        Reused connectivity.
-    neighbourhood : {"euclidean", "geodesic"}, default "euclidean"
-        How ``radius`` is measured: the connected part of the Euclidean ball, or the geodesic
-        ball (:func:`meshcurv.geodesic.geodesic_ball`).
-
-    Returns
-    -------
-    k1, k2 : (n,) float64
-        ``k1 >= k2``; for ``"normal_covariance"`` the magnitudes ``|k|`` of the larger and the
-        smaller principal curvature. NaN where the estimate fails.
-    dir1, dir2 : (n, 3) float64
-        Unit tangent directions of ``k1`` and ``k2``.
+def estimate_principal(vertices, faces, **options):
+    """Deprecated name of :func:`meshcurv.principal_curvatures` (same keywords, same values).
 
     Examples
     --------
+    >>> import warnings
     >>> from meshcurv.meshes import icosphere
     >>> s = icosphere(3, radius=2.0)
-    >>> k1, k2, d1, d2 = estimate_principal(s.vertices, s.faces, estimator="normal_cycle")
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", DeprecationWarning)
+    ...     k1, k2, d1, d2 = estimate_principal(s.vertices, s.faces, estimator="normal_cycle")
     >>> round(float(k1.mean()), 1), round(float(k2.mean()), 1)
     (0.5, 0.5)
     """
-    mesh = MeshPipeline(vertices, faces, adjacency, normal_weighting)
-    k1, k2, dir1, dir2, _ = principal_with_estimator(
-        mesh, estimator, rings, radius, smooth_iterations, neighbourhood
+    import warnings
+
+    from ..api import principal_curvatures
+
+    warnings.warn(
+        "meshcurv.estimate_principal is deprecated; use meshcurv.principal_curvatures",
+        DeprecationWarning,
+        stacklevel=2,
     )
-    return k1, k2, dir1, dir2
+    return principal_curvatures(vertices, faces, **options)
