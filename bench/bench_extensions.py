@@ -39,7 +39,7 @@ from meshcurv.geodesic import HeatGeodesics, geodesic_ball
 from meshcurv.multiscale import multiscale
 from meshcurv.segment import by_shape_class
 
-FREQUENCY = {"10k": 32, "100k": 100, "1M": 316}
+FREQUENCY = {"1k": 10, "10k": 32, "100k": 100, "1M": 316}
 
 
 def _great_circle(V, src):

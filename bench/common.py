@@ -29,6 +29,7 @@ from meshcurv.meshes import ExampleMesh  # noqa: E402
 
 #: Frequencies of the geodesic spheres and grid sizes of the tori: about 10k, 100k and 1M vertices.
 SIZES = {
+    "1k": {"frequency": 10, "grid": (32, 32)},  # for bench/run_all.py --smoke
     "10k": {"frequency": 32, "grid": (100, 100)},
     "100k": {"frequency": 100, "grid": (316, 316)},
     "1M": {"frequency": 316, "grid": (1000, 1000)},

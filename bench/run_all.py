@@ -345,7 +345,11 @@ def report(results: dict) -> str:
 
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", required=True, help="JSON output path")
+    parser.add_argument("--out", help="JSON output path (required unless --smoke)")
+    parser.add_argument(
+        "--smoke", action="store_true",
+        help="run every benchmark once on tiny meshes, writing nothing here (bench/smoke.py)",
+    )  # fmt: skip
     parser.add_argument("--markdown", help="also write the Markdown report here")
     parser.add_argument("--quick", action="store_true", help="10k and 100k meshes only")
     parser.add_argument("--meshes", nargs="+", help="speed meshes (default: bench_speed's)")
@@ -356,6 +360,12 @@ def main(argv=None) -> dict:
         "--skip", nargs="*", default=[], choices=["startup", "reference", "memory", "peers"]
     )
     args = parser.parse_args(argv)
+    if args.smoke:
+        import smoke
+
+        sys.exit(smoke.main())
+    if not args.out:
+        parser.error("--out is required (or --smoke)")
     t0 = time.perf_counter()
     results = {"machine": machine_info()}
     if args.quick:
