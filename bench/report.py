@@ -28,7 +28,7 @@ def _fmt(value) -> str:
 
 
 def render(results: dict) -> str:
-    """Markdown: machine line, then one row per figure (measured median, best, goal)."""
+    """Markdown: machine line, then one row per figure (measured median and best)."""
     m = results["machine"]
     load = ", ".join(f"{x:.1f}" for x in m.get("load_average", []))
     end = ", ".join(f"{x:.1f}" for x in m.get("load_average_end", []))
@@ -38,15 +38,11 @@ def render(results: dict) -> str:
         + (f" and {end} at the end" if end else "")
         + " (a shared machine: medians of repeated calls; ratios from the same run).",
         "",
-        "| figure | median | best | goal |",
-        "|---|---|---|---|",
+        "| figure | median | best |",
+        "|---|---|---|",
     ]
     for row in results.get("targets", []):
-        sign = "≥" if row.get("better") == "higher" else "≤"
-        lines.append(
-            f"| {row['target']} | {_fmt(row['value'])} | {_fmt(row['best'])} | "
-            f"{sign} {_fmt(row['limit'])} |"
-        )
+        lines.append(f"| {row['target']} | {_fmt(row['value'])} | {_fmt(row['best'])} |")
     speed = results.get("speed", {})
     cases = {c["mesh"]: c for c in speed.get("cases", [])}
     case = cases.get("torus-1M") or (speed.get("cases") or [None])[-1]

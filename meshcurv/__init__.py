@@ -6,13 +6,13 @@
 """
 
 from . import compat, flags, shape
-from ._validate import check_mesh
 from .adjacency import MeshAdjacency, build_adjacency
 from .api import (
     Curvatures,
     FaceGeometry,
     angle_defect,
     angle_sum,
+    check_mesh,
     compute_curvatures,
     cotangent_laplacian,
     face_geometry,

@@ -405,7 +405,9 @@ class MeshAdjacency:
 
     Build it once with :func:`build_adjacency` and pass it to
     :func:`meshcurv.compute_curvatures` for every new set of positions (animation frames,
-    deformations, optimisation steps) to skip the rebuild.
+    deformations, optimisation steps) to skip the rebuild. The edge tables (``edges``,
+    ``edge_face_count``, ``vv_edge``, ``face_edges``, ``edge_faces``; see :func:`edge_tables`)
+    are computed on first access.
 
     Attributes
     ----------
@@ -429,8 +431,6 @@ class MeshAdjacency:
     duplicate_of : (m,) int64
         The earlier face with the same three vertices, or -1; faces with one are ignored.
 
-    The edge tables (``edges``, ``edge_face_count``, ``vv_edge``, ``face_edges``, ``edge_faces``;
-    see :func:`edge_tables`) are computed on first access.
     """
 
     n_vertices: int

@@ -302,6 +302,23 @@ def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     return (off + scipy.sparse.diags(diagonal)).tocsr()
 
 
+def check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
+    """The arrays every function here computes with: ``(V, F)``, float64 and int64, validated.
+
+    Raises the same ``ValueError``/``TypeError`` as :func:`compute_curvatures` for a bad mesh
+    (shape, dtype, index range, non-finite or out-of-range coordinates). ``V`` is the input
+    itself when it already is a C-contiguous native float64 array; ``F`` is always a new array.
+
+    Examples
+    --------
+    >>> V, F = check_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    >>> V.dtype, F.dtype
+    (dtype('float64'), dtype('int64'))
+    """
+    V = check_vertices(vertices)
+    return V, check_faces(faces, V.shape[0])
+
+
 @_threads_by_size
 def principal_curvatures(
     vertices,

@@ -84,7 +84,7 @@ def test_read_only_inputs_work():
 
 def test_stage_functions_agree_with_compute_curvatures():
     V, F = MESH.vertices, MESH.faces
-    c = meshcurv.compute_curvatures(V, F, estimator="lsq")  # the stage function is the lsq fit
+    c = meshcurv.compute_curvatures(V, F)  # the same default estimator as principal_curvatures
     np.testing.assert_array_equal(meshcurv.gaussian_curvature(V, F), c.gaussian)
     np.testing.assert_array_equal(meshcurv.mean_curvature(V, F), c.mean)
     np.testing.assert_array_equal(meshcurv.mixed_area(V, F), c.mixed_area)

@@ -251,6 +251,7 @@ def test_chunked_on_the_cluster_equals_whole_mesh(tmp_path, client):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         store = chunked.compute_curvatures(V, F, n_chunks=4, client=client, out=tmp_path / "r.zarr")
+    whole = meshcurv.compute_curvatures(V, F)  # the store was computed with the default options
     np.testing.assert_array_equal(store["shape_class"][:], whole.shape_class)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["V.npy", "r.zarr"]
 

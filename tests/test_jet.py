@@ -72,7 +72,7 @@ def test_explicit_arguments_equal_the_default_run():
 def test_the_cpp_configuration_is_one_argument_away():
     mesh = torus(24, 12, jitter=0.3, seed=3)
     c = meshcurv.compute_curvatures(mesh.vertices, mesh.faces, estimator="lsq")
-    k1, k2, _, _ = meshcurv.principal_curvatures(mesh.vertices, mesh.faces)
+    k1, k2, _, _ = meshcurv.principal_curvatures(mesh.vertices, mesh.faces, estimator="lsq")
     np.testing.assert_array_equal(c.k1, k1)
     np.testing.assert_array_equal(c.k2, k2)
 

@@ -17,7 +17,9 @@ def torus_case():
 
 def test_torus_one_elliptic_one_hyperbolic_band(torus_case):
     t, c = torus_case
-    s = by_shape_class(c, t.faces)
+    # the circles at +-84 degrees have |k2| = 0.034, below the flat tolerance 0.01 / h (h = 0.2):
+    # parabolic rings of 60 vertices, merged into their neighbours by min_region
+    s = by_shape_class(c, t.faces, min_region=61)
     assert s.n_regions == 2
     (e,) = s.regions_of("elliptic")
     (h,) = s.regions_of("hyperbolic")
