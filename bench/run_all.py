@@ -1,6 +1,6 @@
 """Run every meshcurv benchmark, print the tables, write JSON and a Markdown report.
 
-    python bench/run_all.py --out bench/results/latest.json --markdown bench/results.md
+    python bench/run_all.py --out bench/results/latest.json --markdown report.md
 
 runs, in this order: start-up (fresh processes, cold and cached Numba cache), the plain-Python
 reference (``NUMBA_DISABLE_JIT=1``), the speed of every stage with 1 thread and all threads,

@@ -9,10 +9,10 @@ r"""Gaussian curvature by the angle defect over the mixed area.
 
 The angle defect ``delta_v`` is the *integrated* Gaussian curvature around ``v``; on a closed mesh
 ``sum(delta) = 2 pi chi`` exactly (discrete Gauss-Bonnet). On a boundary vertex ``pi - sum`` is the
-rule of the seed implementation: it measures the geodesic turning of the boundary, not the
-Gaussian curvature of the surface, so boundary values of ``K`` are not estimates of K (they are
-flagged ``BOUNDARY``). Degenerate faces add their limit angles (0, 0, pi; see
-:mod:`meshcurv.geometry`) but no area, so Gauss-Bonnet stays exact on meshes with slivers. Where
+rule of the btm-framework module ``include/mesh/curvature.h``: it measures the geodesic turning
+of the boundary, not the Gaussian curvature of the surface, so boundary values of ``K`` are not
+estimates of K (they are flagged ``BOUNDARY``). Degenerate faces add their limit angles (0, 0, pi;
+see :mod:`meshcurv.geometry`) but no area, so Gauss-Bonnet stays exact on meshes with slivers. Where
 the mixed area is 0, K is NaN.
 
 References

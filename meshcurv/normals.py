@@ -8,7 +8,8 @@ The vertex normal is a weighted average of the unit normals of the incident face
                          {\lVert \sum_{f \ni v} w_f\, \mathbf{n}_f \rVert},
 
 with ``w_f`` the corner angle of ``f`` at ``v`` (``"angle"``, the default: Thürmer and Wüthrich
-1998, the weighting the seed article asks for), the face area (``"area"``), 1 (``"uniform"``), or
+1998, the weighting of the btm-framework curvature-module article), the face area (``"area"``),
+1 (``"uniform"``), or
 ``sin(theta) / (|u| |w|)`` with ``u, w`` the two edges of ``f`` leaving ``v`` (``"max"``: Max 1999;
 exact for any mesh whose vertices lie on a sphere, which is why the principal fit uses it).
 Degenerate faces are skipped. Where the sum vanishes (an isolated vertex, all faces degenerate,

@@ -290,3 +290,13 @@ def test_bad_estimator_is_rejected_even_without_the_principal_stage():
     mesh = meshes.torus(8, 6)
     with pytest.raises(ValueError, match="estimator must be one of"):
         meshcurv.compute_curvatures(mesh.vertices, mesh.faces, principal=False, estimator="bogus")
+
+
+def test_huge_ring_counts_and_smoothing_steps_end_quickly_or_are_refused():
+    s = meshes.icosphere(1)
+    wide = meshcurv.compute_curvatures(s.vertices, s.faces, rings=2**31 - 1)  # clamped to n
+    whole = meshcurv.compute_curvatures(s.vertices, s.faces, rings=len(s.vertices))
+    np.testing.assert_array_equal(wide.k1, whole.k1)
+    with pytest.raises(ValueError, match="smooth_iterations must be at most"):
+        meshcurv.compute_curvatures(s.vertices, s.faces, smooth_iterations=10**30)
+    meshcurv.compute_curvatures(s.vertices, s.faces, smooth_iterations=3)  # below: accepted

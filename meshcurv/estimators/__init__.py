@@ -111,6 +111,10 @@ DEFAULT_RINGS = {
 #: Largest accepted ``rings`` (Numba's int64 holds it; a ring that wide covers any mesh).
 MAX_RINGS = 2**31 - 1
 
+#: Largest accepted ``smooth_iterations`` (each step is one pass over the mesh; far more than
+#: that are diffusion to a constant tensor).
+MAX_SMOOTH_ITERATIONS = 10_000
+
 #: Largest ring count (or radius in mean edge lengths) for which the jet uses degree 4.
 JET_HIGH_DEGREE_MAX_RINGS = 3
 
@@ -215,6 +219,10 @@ def check_estimator_options(estimator, rings, radius, smooth_iterations):
     smooth_iterations = int(smooth_iterations)
     if smooth_iterations < 0:
         raise ValueError(f"smooth_iterations must be >= 0; got {smooth_iterations}")
+    if smooth_iterations > MAX_SMOOTH_ITERATIONS:  # each step is a pass over the mesh
+        raise ValueError(
+            f"smooth_iterations must be at most {MAX_SMOOTH_ITERATIONS}; got {smooth_iterations}"
+        )
     return estimator, rings, radius, smooth_iterations
 
 
@@ -413,6 +421,8 @@ def principal_with_estimator(
     from ..geodesic import check_neighbourhood
 
     check_neighbourhood(neighbourhood, radius)
+    if rings is not None:  # a ring wider than the mesh is the whole component: stop growing there
+        rings = min(rings, max(1, mesh.V.shape[0]))
     if jet_degree is not None and (
         isinstance(jet_degree, bool)
         or not isinstance(jet_degree, int)
