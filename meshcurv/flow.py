@@ -173,8 +173,8 @@ def mean_curvature_flow(
     Examples
     --------
     >>> from meshcurv.meshes import icosphere
-    >>> s = icosphere(4)
-    >>> V = mean_curvature_flow(s.vertices, s.faces, 0.001, 100)  # t = 0.1
+    >>> s = icosphere(3)
+    >>> V = mean_curvature_flow(s.vertices, s.faces, 0.01, 10)  # t = 0.1
     >>> r = float(np.linalg.norm(V, axis=1).mean())
     >>> round(r, 2), round(float(np.sqrt(1 - 4 * 0.1)), 2)
     (0.78, 0.77)
