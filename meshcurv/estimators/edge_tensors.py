@@ -313,40 +313,10 @@ def normal_cycle_tensor_kernel(
     n = normals.shape[0]
     tensor = np.empty((n, 3))
     for v in prange(n):
-        nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
-        t11 = 0.0
-        t12 = 0.0
-        t22 = 0.0
-        area = 0.0
-        if math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz):
-            t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
-            for q in range(ne_indptr[v], ne_indptr[v + 1]):
-                e = ne_indices[q]
-                angle = beta[e]
-                if not math.isfinite(angle):
-                    continue
-                a = edges[e, 0]
-                b = edges[e, 1]
-                ex = V[b, 0] - V[a, 0]
-                ey = V[b, 1] - V[a, 1]
-                ez = V[b, 2] - V[a, 2]
-                length = math.sqrt(ex * ex + ey * ey + ez * ez)
-                u = (ex * t1x + ey * t1y + ez * t1z) / length
-                w = (ex * t2x + ey * t2y + ez * t2z) / length
-                c = angle * length * ne_weight[q]
-                t11 += c * u * u
-                t12 += c * u * w
-                t22 += c * w * w
-                area += ne_weight[q] * edge_area[e]
-        if area > 0.0:
-            # S = tr(T) I - T: the eigenvalue of the edge direction belongs to the binormal
-            tensor[v, 0] = t22 / area
-            tensor[v, 1] = -t12 / area
-            tensor[v, 2] = t11 / area
-        else:
-            tensor[v, 0] = np.nan
-            tensor[v, 1] = np.nan
-            tensor[v, 2] = np.nan
+        normal_cycle_at(
+            v, V, normals, edges, beta, edge_area, ne_indices, ne_weight, ne_indptr[v],
+            ne_indptr[v + 1], tensor,
+        )  # fmt: skip
     return tensor
 
 
@@ -377,51 +347,8 @@ def normal_jump_tensor_kernel(
     n = normals.shape[0]
     tensor = np.empty((n, 3))
     for v in prange(n):
-        nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
-        m11 = 0.0
-        m12 = 0.0
-        m21 = 0.0
-        m22 = 0.0
-        area = 0.0
-        if math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz):
-            t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
-            for q in range(ne_indptr[v], ne_indptr[v + 1]):
-                e = ne_indices[q]
-                jx, jy, jz = jump[e, 0], jump[e, 1], jump[e, 2]
-                if not math.isfinite(jx):
-                    continue
-                a = edges[e, 0]
-                b = edges[e, 1]
-                ex = V[b, 0] - V[a, 0]
-                ey = V[b, 1] - V[a, 1]
-                ez = V[b, 2] - V[a, 2]
-                length = math.sqrt(ex * ex + ey * ey + ez * ez)
-                tu = (ex * t1x + ey * t1y + ez * t1z) / length
-                tw = (ex * t2x + ey * t2y + ez * t2z) / length
-                if literal:
-                    du = tu
-                    dw = tw
-                else:
-                    # n x (tu t1 + tw t2) = tu t2 - tw t1, normalised in the plane
-                    planar = math.sqrt(tu * tu + tw * tw)
-                    if not planar > 0.0:
-                        continue
-                    du = -tw / planar
-                    dw = tu / planar
-                gu = jx * t1x + jy * t1y + jz * t1z
-                gw = jx * t2x + jy * t2y + jz * t2z
-                c = length * ne_weight[q]
-                m11 += c * gu * du
-                m12 += c * gu * dw
-                m21 += c * gw * du
-                m22 += c * gw * dw
-                area += ne_weight[q] * edge_area[e]
-        if area > 0.0:
-            tensor[v, 0] = m11 / area
-            tensor[v, 1] = 0.5 * (m12 + m21) / area
-            tensor[v, 2] = m22 / area
-        else:
-            tensor[v, 0] = np.nan
-            tensor[v, 1] = np.nan
-            tensor[v, 2] = np.nan
+        normal_jump_at(
+            v, V, normals, edges, jump, edge_area, ne_indices, ne_weight, ne_indptr[v],
+            ne_indptr[v + 1], literal, tensor,
+        )  # fmt: skip
     return tensor
