@@ -763,7 +763,7 @@ def _parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     mesh_opts.add_argument(
         "--estimator", choices=ESTIMATORS, default=None,
-        help="principal-curvature estimator (default: jet; lsq is the C++ module's fit; see meshcurv.estimators)",
+        help="principal-curvature estimator (default: jet; lsq: the C++ module's fit)",
     )  # fmt: skip
     hood = mesh_opts.add_mutually_exclusive_group()
     hood.add_argument(
