@@ -88,8 +88,8 @@ import numpy as np
 from .._jit import kernel, parallel_kernel, prange
 from ..normals import tangent_frame
 
-#: Smallest pivot, relative to the largest diagonal entry of the scaled normal equations, for
-#: which a polynomial fit is trusted.
+#: Smallest pivot, relative to its diagonal entry of the scaled normal equations, for which a
+#: polynomial fit is trusted.
 QUADRIC_MIN_PIVOT = 1e-10
 
 #: Fewest neighbours (the vertex itself not counted) for a jet of degree 3 and 4 (index = degree);
@@ -150,12 +150,12 @@ def gather_patch(v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, s
 def solve_augmented(A, m):
     """Solve the symmetric positive definite ``m x m`` system with right-hand side ``A[:m, m]``.
 
-    Cholesky factorisation ``A = L L^T`` in place (lower triangle), then forward and back
-    substitution; the solution ends up in ``A[:m, m]``. Returns False when a pivot
-    ``A_kk - sum_j L_kj^2`` is not above :data:`QUADRIC_MIN_PIVOT` times ``A_kk`` (the column
-    is, to that tolerance, a combination of the earlier ones: the neighbourhood does not
-    determine the polynomial). The test is relative to each diagonal entry, so it does not
-    depend on the scale of the coordinates.
+    Cholesky factorisation ``A = L L^T`` in place (only the lower triangle of ``A`` is read),
+    then forward and back substitution; the solution ends up in ``A[:m, m]``. Returns False
+    when a pivot ``A_kk - sum_j L_kj^2`` is not above :data:`QUADRIC_MIN_PIVOT` times ``A_kk``
+    (the column is, to that tolerance, a combination of the earlier ones: the neighbourhood
+    does not determine the polynomial). The test is relative to each diagonal entry, so it
+    does not depend on the scale of the coordinates.
     """
     for k in range(m):
         diag = A[k, k]
@@ -201,32 +201,194 @@ def basis_exponents(order, ex, ey):
 
 
 @kernel
-def fit_height_polynomial(order, PX, PY, zs, count, mom, rhs, ex, ey, A):
-    """Least-squares coefficients of the height polynomial of degree ``order`` (2, 3 or 4).
+def height_moments(order, xs, ys, zs, count, mom, rhs, w, wx):
+    """Moments ``mom[i, j] = sum x^i y^j`` (``i + j <= 2 order``), ``rhs[i, j] = sum z x^i y^j``.
 
-    ``PX[k, q] = x_q^k`` and ``PY[k, q] = y_q^k`` (``k <= 2 order``) and ``zs[q]`` hold the
-    scaled coordinates of the ``count`` patch samples. The normal equations are built from the
-    moments ``sum_q x^i y^j`` (``i + j <= 2 order``) and ``sum_q z x^i y^j``, each a dot
-    product over the samples (about a tenth of the work of summing basis outer products, and
-    it vectorises). The coefficients, in the order of :func:`basis_exponents`, are left in
-    ``A[:m, m]``; returns ``m``, or 0 if the system is ill-conditioned.
+    Column by column: ``w = x^i`` is multiplied by ``y`` once per ``j``, so every monomial costs
+    one multiplication and one addition per sample; ``w`` and ``wx`` are scratch arrays of at
+    least ``count`` items.
     """
     top = 2 * order
+    for q in range(count):
+        wx[q] = 1.0
     for i in range(top + 1):
+        for q in range(count):
+            w[q] = wx[q]
         for j in range(top + 1 - i):
             acc = 0.0
             for q in range(count):
-                acc += PX[i, q] * PY[j, q]
+                acc += w[q]
             mom[i, j] = acc
-    for i in range(order + 1):
-        for j in range(order + 1 - i):
-            acc = 0.0
+            if i + j <= order:
+                acc = 0.0
+                for q in range(count):
+                    acc += zs[q] * w[q]
+                rhs[i, j] = acc
             for q in range(count):
-                acc += zs[q] * PX[i, q] * PY[j, q]
-            rhs[i, j] = acc
+                w[q] *= ys[q]
+        for q in range(count):
+            wx[q] *= xs[q]
+
+
+@kernel
+def quartic_moments(xs, ys, zs, count, mom, rhs):
+    """:func:`height_moments` for ``order = 4``, written out: the same sums, about 1.5x faster.
+
+    Each of the 45 moments ``sum x^i y^j`` (``i + j <= 8``) and the 15 ``sum z x^i y^j``
+    (``i + j <= 4``) is a running sum in a local variable, updated once per sample, so the
+    default jet's moments take one pass over the samples with no inner loops (it is the
+    costliest step of the default estimator). ``tests/test_quadric.py`` checks it against
+    :func:`height_moments`.
+    """
+    m00 = m01 = m02 = m03 = m04 = m05 = m06 = m07 = m08 = m10 = m11 = m12 = m13 = m14 = m15 = 0.0
+    m16 = m17 = m20 = m21 = m22 = m23 = m24 = m25 = m26 = m30 = m31 = m32 = m33 = m34 = m35 = 0.0
+    m40 = m41 = m42 = m43 = m44 = m50 = m51 = m52 = m53 = m60 = m61 = m62 = m70 = m71 = m80 = 0.0
+    r00 = r01 = r02 = r03 = r04 = r10 = r11 = r12 = r13 = r20 = r21 = r22 = r30 = r31 = r40 = 0.0
+    for q in range(count):
+        x1, y1, z = xs[q], ys[q], zs[q]
+        x2, y2 = x1 * x1, y1 * y1
+        x3, y3 = x2 * x1, y2 * y1
+        x4, y4 = x3 * x1, y3 * y1
+        x5, y5 = x4 * x1, y4 * y1
+        x6, y6 = x5 * x1, y5 * y1
+        x7, y7 = x6 * x1, y6 * y1
+        x8, y8 = x7 * x1, y7 * y1
+        m01 += y1
+        m02 += y2
+        m03 += y3
+        m04 += y4
+        m05 += y5
+        m06 += y6
+        m07 += y7
+        m08 += y8
+        m10 += x1
+        m11 += x1 * y1
+        m12 += x1 * y2
+        m13 += x1 * y3
+        m14 += x1 * y4
+        m15 += x1 * y5
+        m16 += x1 * y6
+        m17 += x1 * y7
+        m20 += x2
+        m21 += x2 * y1
+        m22 += x2 * y2
+        m23 += x2 * y3
+        m24 += x2 * y4
+        m25 += x2 * y5
+        m26 += x2 * y6
+        m30 += x3
+        m31 += x3 * y1
+        m32 += x3 * y2
+        m33 += x3 * y3
+        m34 += x3 * y4
+        m35 += x3 * y5
+        m40 += x4
+        m41 += x4 * y1
+        m42 += x4 * y2
+        m43 += x4 * y3
+        m44 += x4 * y4
+        m50 += x5
+        m51 += x5 * y1
+        m52 += x5 * y2
+        m53 += x5 * y3
+        m60 += x6
+        m61 += x6 * y1
+        m62 += x6 * y2
+        m70 += x7
+        m71 += x7 * y1
+        m80 += x8
+        zx1, zx2, zx3, zx4 = z * x1, z * x2, z * x3, z * x4
+        r00 += z
+        r01 += z * y1
+        r02 += z * y2
+        r03 += z * y3
+        r04 += z * y4
+        r10 += zx1
+        r11 += zx1 * y1
+        r12 += zx1 * y2
+        r13 += zx1 * y3
+        r20 += zx2
+        r21 += zx2 * y1
+        r22 += zx2 * y2
+        r30 += zx3
+        r31 += zx3 * y1
+        r40 += zx4
+    m00 = float(count)
+    mom[0, 0] = m00
+    mom[0, 1] = m01
+    mom[0, 2] = m02
+    mom[0, 3] = m03
+    mom[0, 4] = m04
+    mom[0, 5] = m05
+    mom[0, 6] = m06
+    mom[0, 7] = m07
+    mom[0, 8] = m08
+    mom[1, 0] = m10
+    mom[1, 1] = m11
+    mom[1, 2] = m12
+    mom[1, 3] = m13
+    mom[1, 4] = m14
+    mom[1, 5] = m15
+    mom[1, 6] = m16
+    mom[1, 7] = m17
+    mom[2, 0] = m20
+    mom[2, 1] = m21
+    mom[2, 2] = m22
+    mom[2, 3] = m23
+    mom[2, 4] = m24
+    mom[2, 5] = m25
+    mom[2, 6] = m26
+    mom[3, 0] = m30
+    mom[3, 1] = m31
+    mom[3, 2] = m32
+    mom[3, 3] = m33
+    mom[3, 4] = m34
+    mom[3, 5] = m35
+    mom[4, 0] = m40
+    mom[4, 1] = m41
+    mom[4, 2] = m42
+    mom[4, 3] = m43
+    mom[4, 4] = m44
+    mom[5, 0] = m50
+    mom[5, 1] = m51
+    mom[5, 2] = m52
+    mom[5, 3] = m53
+    mom[6, 0] = m60
+    mom[6, 1] = m61
+    mom[6, 2] = m62
+    mom[7, 0] = m70
+    mom[7, 1] = m71
+    mom[8, 0] = m80
+    rhs[0, 0] = r00
+    rhs[0, 1] = r01
+    rhs[0, 2] = r02
+    rhs[0, 3] = r03
+    rhs[0, 4] = r04
+    rhs[1, 0] = r10
+    rhs[1, 1] = r11
+    rhs[1, 2] = r12
+    rhs[1, 3] = r13
+    rhs[2, 0] = r20
+    rhs[2, 1] = r21
+    rhs[2, 2] = r22
+    rhs[3, 0] = r30
+    rhs[3, 1] = r31
+    rhs[4, 0] = r40
+
+
+@kernel
+def fit_height_polynomial(order, mom, rhs, ex, ey, A):
+    """Least-squares coefficients of the height polynomial of degree ``order`` (2, 3 or 4).
+
+    The normal equations ``A c = b`` are read off the moments of :func:`height_moments`
+    (``A_rc = sum x^(i_r + i_c) y^(j_r + j_c)``, ``b_r = sum z x^(i_r) y^(j_r)``, built for the
+    highest degree; a lower degree uses the leading block) and solved by :func:`solve_augmented`.
+    The coefficients, in the order of :func:`basis_exponents`, are left in ``A[:m, m]``; returns
+    ``m``, or 0 if the system is ill-conditioned.
+    """
     m = basis_exponents(order, ex, ey)
-    for r in range(m):
-        for c in range(m):
+    for r in range(m):  # the lower triangle: all that the factorisation reads
+        for c in range(r + 1):
             A[r, c] = mom[ex[r] + ex[c], ey[r] + ey[c]]
         A[r, m] = rhs[ex[r], ey[r]]
     return m if solve_augmented(A, m) else 0
@@ -296,9 +458,11 @@ def height_fit_block(
     n = normals.shape[0]
     stamp = np.zeros(n, np.int64)
     patch = np.empty(n, np.int64)
-    PX = np.ones((9, 64))
-    PY = np.ones((9, 64))
+    xs = np.empty(64)
+    ys = np.empty(64)
     zs = np.empty(64)
+    w = np.empty(64)
+    wx = np.empty(64)
     mom = np.zeros((9, 9))
     rhs = np.zeros((5, 5))
     ex = np.zeros(14, np.int64)
@@ -314,43 +478,45 @@ def height_fit_block(
         neighbours = count - 1
         if neighbours < 5:
             continue
+        if neighbours > xs.shape[0]:  # rare: a big patch (large radius or many rings)
+            xs = np.empty(2 * neighbours)
+            ys = np.empty(2 * neighbours)
+            zs = np.empty(2 * neighbours)
+            w = np.empty(2 * neighbours)
+            wx = np.empty(2 * neighbours)
+        px, py, pz = V[v, 0], V[v, 1], V[v, 2]
         sq = 0.0
         for q in range(1, count):
             j = patch[q]
-            dx = V[j, 0] - V[v, 0]
-            dy = V[j, 1] - V[v, 1]
-            dz = V[j, 2] - V[v, 2]
+            dx = V[j, 0] - px
+            dy = V[j, 1] - py
+            dz = V[j, 2] - pz
+            xs[q - 1] = dx
+            ys[q - 1] = dy
+            zs[q - 1] = dz
             sq += dx * dx + dy * dy + dz * dz
         if not sq > 0.0:
             continue
         rho = math.sqrt(sq / neighbours)
         t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
-        if neighbours > zs.shape[0]:  # rare: a big patch (large radius or many rings)
-            PX = np.ones((9, 2 * neighbours))
-            PY = np.ones((9, 2 * neighbours))
-            zs = np.empty(2 * neighbours)
-        for q in range(1, count):
-            j = patch[q]
-            dx = (V[j, 0] - V[v, 0]) / rho
-            dy = (V[j, 1] - V[v, 1]) / rho
-            dz = (V[j, 2] - V[v, 2]) / rho
-            x = dx * t1x + dy * t1y + dz * t1z
-            y = dx * t2x + dy * t2y + dz * t2z
-            zs[q - 1] = dx * nx + dy * ny + dz * nz
-            px = 1.0
-            py = 1.0
-            for k in range(1, 2 * order + 1):
-                px *= x
-                py *= y
-                PX[k, q - 1] = px
-                PY[k, q - 1] = py
+        for q in range(neighbours):  # frame coordinates, divided by rho
+            dx = xs[q] / rho
+            dy = ys[q] / rho
+            dz = zs[q] / rho
+            xs[q] = dx * t1x + dy * t1y + dz * t1z
+            ys[q] = dx * t2x + dy * t2y + dz * t2z
+            zs[q] = dx * nx + dy * ny + dz * nz
         # the highest degree the patch supports, lowered while the system is singular
         deg = order
         while deg > 2 and neighbours < JET_MIN_NEIGHBOURS[deg]:
             deg -= 1
+        if deg == 4:
+            quartic_moments(xs, ys, zs, neighbours, mom, rhs)
+        else:
+            height_moments(deg, xs, ys, zs, neighbours, mom, rhs, w, wx)
         m = 0
         while m == 0 and deg >= 2:
-            m = fit_height_polynomial(deg, PX, PY, zs, neighbours, mom, rhs, ex, ey, A)
+            m = fit_height_polynomial(deg, mom, rhs, ex, ey, A)
             deg -= 1
         if m == 0:
             continue
