@@ -70,8 +70,8 @@ def compute_curvatures(
         Weights of the face normals in the vertex normals (``normals``, the sign of ``H``, the
         tangent frames of the fit).
     fit_normal_weighting : {"max", "angle", "area", "uniform"}, default "max"
-        The normal field whose differences the principal-curvature fit uses (Max's weights are
-        exact on spheres; see :mod:`meshcurv.principal`).
+        The normal field whose differences the ``"lsq"`` fit uses (Max's weights are exact on
+        spheres; see :mod:`meshcurv.principal`); the other estimators do not use it.
     adjacency : MeshAdjacency, optional
         Connectivity from :func:`meshcurv.build_adjacency`, reused instead of rebuilt.
     flat_tolerance : float, default 0.01
@@ -167,7 +167,10 @@ def _compute_curvatures(
     vertices, faces, principal, normal_weighting, fit_normal_weighting, adjacency,
     flat_tolerance, estimator, rings, radius, smooth_iterations, neighbourhood, jet_degree,
 ) -> Curvatures:  # fmt: skip
-    mesh = MeshPipeline(vertices, faces, adjacency, normal_weighting, fit_normal_weighting)
+    fit = principal and estimator == "lsq"  # the only estimator that differentiates fit normals
+    mesh = MeshPipeline(
+        vertices, faces, adjacency, normal_weighting, fit_normal_weighting, fit_in_pass=fit
+    )
     angle_defect, gaussian = mesh.gaussian
     mean_normal, mean = mesh.mean
     flags = mesh.flags()

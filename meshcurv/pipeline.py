@@ -204,6 +204,10 @@ class MeshPipeline:
         ``angle_sum``, ``gaussian``, ``mean``, ``flags()``, ``mean_edge_length``) together in one
         pass (:func:`curvature_pass_kernel`); False runs one kernel per stage over the stored
         ``geometry``. The numbers are the same either way.
+    fit_in_pass : bool, default True
+        With ``fused``, compute ``fit_normals`` in the pass too. False leaves them out of it
+        (about a tenth of the pass when ``fit_weighting`` differs from ``weighting``) for a
+        caller that will not need them; they are then computed by their own kernel if asked for.
 
     Examples
     --------
@@ -222,8 +226,10 @@ class MeshPipeline:
         weighting: str = "angle",
         fit_weighting: str = "max",
         fused: bool = True,
+        fit_in_pass: bool = True,
     ):
         self.fused = bool(fused)
+        self.fit_in_pass = bool(fit_in_pass)
         self.V = check_vertices(vertices)
         if adjacency is None:
             self.F = check_faces(faces, self.V.shape[0])
@@ -267,7 +273,7 @@ class MeshPipeline:
             self.V, self.F, adj.vf_indptr, adj.vf_indices, adj.vf_corner, adj.vv_indptr,
             adj.vv_indices, adj.is_boundary, adj.on_nonmanifold_edge, adj.is_isolated,
             adj.fan_count, adj.on_inconsistent_edge, WEIGHTINGS[self.weighting],
-            WEIGHTINGS[self.fit_weighting],
+            WEIGHTINGS[self.fit_weighting if self.fit_in_pass else self.weighting],
         )  # fmt: skip
 
     @cached_property
@@ -302,7 +308,7 @@ class MeshPipeline:
     @cached_property
     def fit_normals(self) -> np.ndarray:
         """The normal field whose differences the principal fit uses (``fit_weighting``)."""
-        if self.fused:
+        if self.fused and self.fit_in_pass:
             return self.curvature_pass[1]
         if self.fit_weighting == self.weighting:
             return self.normals

@@ -173,3 +173,20 @@ def test_morton_order_follows_space():
     assert codes[0] == 0 and codes[3] == codes.max()
     assert codes[1] < codes[2]  # x is the lowest bit
     assert morton_codes(np.zeros((3, 3))).tolist() == [0, 0, 0]
+
+
+@pytest.mark.filterwarnings("ignore::meshcurv.MeshOrientationWarning")
+@pytest.mark.parametrize("name", list(CASES))
+@pytest.mark.parametrize("fit_weighting", ["max", "area"])
+def test_a_pass_without_the_fit_normals_gives_the_same_stages(name, fit_weighting):
+    V, F = CASES[name]
+    full = MeshPipeline(V, F, weighting="angle", fit_weighting=fit_weighting)
+    lean = MeshPipeline(V, F, weighting="angle", fit_weighting=fit_weighting, fit_in_pass=False)
+    for stage in ("normals", "mixed_area", "angle_sum"):
+        _assert_identical(getattr(lean, stage), getattr(full, stage), (name, stage))
+    _assert_identical(lean.gaussian[1], full.gaussian[1], (name, "K"))
+    _assert_identical(lean.mean[1], full.mean[1], (name, "H"))
+    _assert_identical(lean.flags(), full.flags(), (name, "flags"))
+    assert lean.mean_edge_length == full.mean_edge_length
+    # asked for anyway, the fit normals come from their own kernel, to the last bit
+    _assert_identical(lean.fit_normals, full.fit_normals, (name, "fit_normals"))
