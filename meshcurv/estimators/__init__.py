@@ -63,7 +63,7 @@ import numbers
 import numba
 import numpy as np
 
-from .._jit import parallel_kernel, prange
+from .._jit import empty_bools, empty_floats, empty_vectors, parallel_kernel, prange
 from ..geometry import mean_edge_length_kernel
 from ..normals import tangent_frame
 from ..principal import principal_curvature_kernel, symmetric_eigen_2x2
@@ -247,12 +247,13 @@ def tensor_principal_kernel(tensor, normals):
         The tensor is undefined.
     """
     n = normals.shape[0]
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    dir1 = np.empty((n, 3))
-    dir2 = np.empty((n, 3))
-    fallback = np.zeros(n, np.bool_)
+    k1 = empty_floats(n)
+    k2 = empty_floats(n)
+    dir1 = empty_vectors(n)
+    dir2 = empty_vectors(n)
+    fallback = empty_bools(n)
     for v in prange(n):
+        fallback[v] = False
         nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
         if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
             k1[v] = np.nan

@@ -85,7 +85,7 @@ import math
 
 import numpy as np
 
-from .._jit import kernel, parallel_kernel, prange
+from .._jit import empty_vectors, kernel, parallel_kernel, prange
 from ..normals import tangent_frame
 
 #: Smallest pivot, relative to its diagonal entry of the scaled normal equations, for which a
@@ -469,6 +469,7 @@ def height_fit_block(
     ey = np.zeros(14, np.int64)
     A = np.zeros((14, 15))
     for v in range(start, stop):
+        tensor[v, 0] = tensor[v, 1] = tensor[v, 2] = np.nan  # unless the fit below succeeds
         nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
         if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
             continue
@@ -561,7 +562,7 @@ def height_fit_tensor_kernel(
         the fit fails.
     """
     n = normals.shape[0]
-    tensor = np.full((n, 3), np.nan)
+    tensor = empty_vectors(n)
     block = (n + n_chunks - 1) // n_chunks
     for chunk in prange(n_chunks):
         height_fit_block(
