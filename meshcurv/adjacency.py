@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
+import numba
 import numpy as np
 
 from ._jit import (
@@ -228,20 +229,21 @@ def _fan_count(F, vf_indptr, vf_indices, vf_corner, v, ring, start, size, parent
     """Number of fans of faces around ``v`` (see :mod:`meshcurv.topology`), on its sorted ring.
 
     The fans are the connected components of the *link* of ``v``, the graph on its neighbours
-    with one edge ``j - k`` per face: a union-find over the ring slots (``parent[start:...]``
-    is its scratch space) joins ``j`` and ``k`` for every face; the fans are the remaining roots.
+    with one edge ``j - k`` per face: a union-find over the ring slots (``parent[:size]`` is its
+    scratch space, ``parent[s]`` for slot ``start + s``) joins ``j`` and ``k`` for every face;
+    the fans are the remaining roots.
     """
-    for s in range(start, start + size):
+    for s in range(size):
         parent[s] = s
     components = size
     for p in range(vf_indptr[v], vf_indptr[v + 1]):
         j, k = other_vertices(F, vf_indices[p], vf_corner[p])
         if j == v or k == v or j == k:
             continue  # a repeated index: only in an adjacency built with every face
-        rj = _find_in_slot(ring, start, size, j)
+        rj = _find_in_slot(ring, start, size, j) - start
         while parent[rj] != rj:
             rj = parent[rj]
-        rk = _find_in_slot(ring, start, size, k)
+        rk = _find_in_slot(ring, start, size, k) - start
         while parent[rk] != rk:
             rk = parent[rk]
         if rj != rk:
@@ -254,13 +256,14 @@ def _fan_count(F, vf_indptr, vf_indices, vf_corner, v, ring, start, size, parent
 
 
 @parallel_kernel
-def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
+def one_ring_csr(F, vf_indptr, vf_indices, vf_corner, n_blocks):
     """Vertex -> sorted unique one-ring neighbours, and every check that needs only the ring.
 
     Each vertex's ring is gathered, sorted and merged in its own slot of scratch arrays with
     room for two neighbours per incident face (:func:`_sorted_ring`, which also finds boundary,
     non-manifold and inconsistently oriented edges while merging), its fans are counted on the
-    sorted slot (:func:`_fan_count`), and the rings are packed into CSR.
+    sorted slot (:func:`_fan_count`), and the rings are packed into CSR. ``n_blocks`` blocks
+    of vertices are processed in parallel by the fan count, each with its own scratch.
 
     Returns
     -------
@@ -282,7 +285,6 @@ def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
     n = vf_indptr.shape[0] - 1
     ring = empty_ints(2 * vf_indices.shape[0])
     ring_count = empty_int32s(2 * vf_indices.shape[0])
-    parent = empty_ints(2 * vf_indices.shape[0])
     degree = empty_ints(n)
     on_boundary = empty_bools(n)
     on_nonmanifold = empty_bools(n)
@@ -300,12 +302,19 @@ def one_ring_csr(F, vf_indptr, vf_indices, vf_corner):
         on_inconsistent[v] = inconsistent
         above[v] = n_above
     # the fans in a loop of their own: in the loop above, the larger body compiled to code
-    # twice as slow as the two loops together (measured at 1M vertices)
-    for v in prange(n):
-        start = 2 * vf_indptr[v]
-        fan_count[v] = _fan_count(
-            F, vf_indptr, vf_indices, vf_corner, v, ring, start, degree[v], parent
-        )
+    # twice as slow as the two loops together (measured at 1M vertices). Each block of vertices
+    # has its own union-find scratch, as long as the largest ring.
+    width = 1
+    for v in range(n):
+        width = max(width, degree[v])
+    block = (n + n_blocks - 1) // n_blocks
+    for b in prange(n_blocks):
+        parent = np.empty(width, np.int64)
+        for v in range(b * block, min(n, (b + 1) * block)):
+            start = 2 * vf_indptr[v]
+            fan_count[v] = _fan_count(
+                F, vf_indptr, vf_indices, vf_corner, v, ring, start, degree[v], parent
+            )
     vv_indptr = empty_ints(n + 1)
     vv_indptr[0] = 0
     for v in range(n):
@@ -607,8 +616,10 @@ def adjacency_from_checked_faces(
         vf_indices = kept[vf_local]
     else:
         vf_indptr, vf_indices, vf_corner = vertex_face_csr(F, n_vertices)
+    blocks = max(1, numba.get_num_threads())
+    ring = one_ring_csr(F, vf_indptr, vf_indices, vf_corner, blocks)
     (vv_indptr, vv_indices, vv_face_count, is_boundary, on_nonmanifold, fan_count,
-     on_inconsistent, above) = one_ring_csr(F, vf_indptr, vf_indices, vf_corner)  # fmt: skip
+     on_inconsistent, above) = ring  # fmt: skip
     return MeshAdjacency(
         n_vertices=n_vertices,
         faces=F,
