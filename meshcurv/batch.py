@@ -122,15 +122,17 @@ def _empty_row(path: str, output: str, status: str) -> dict:
     return row
 
 
-def _stats(row: dict, c, report) -> None:
+def _stats(row: dict, c, n_faces: int, topology: tuple) -> None:
+    """Fill the summary row of one mesh from its curvatures and its component topology."""
     from .flags import FLAG_NAMES, ISOLATED
 
-    row["vertices"] = int(report.n_vertices)
-    row["faces"] = int(report.n_faces)
-    row["components"] = int(report.n_components)
-    genus = np.asarray(report.component_genus)
+    n_components, component_genus, n_boundary_loops = topology
+    row["vertices"] = int(c.gaussian.shape[0])
+    row["faces"] = int(n_faces)
+    row["components"] = int(n_components)
+    genus = np.asarray(component_genus)
     row["genus"] = int(genus.sum()) if genus.size and np.all(genus >= 0) else None
-    row["boundary_loops"] = int(report.n_boundary_loops)
+    row["boundary_loops"] = int(n_boundary_loops)
     row["flagged_vertices"] = int(np.count_nonzero(c.flags))
     for bit, name in FLAG_NAMES.items():
         row[f"n_{name.lower()}"] = int(np.count_nonzero(c.flags & bit))
@@ -146,7 +148,10 @@ def _stats(row: dict, c, report) -> None:
 def process_file(task: dict) -> dict:
     """Read, compute, write one file; return its summary row (never raises for a bad file)."""
     import meshcurv
+    from meshcurv._validate import check_mesh
+    from meshcurv.adjacency import adjacency_from_checked_faces
     from meshcurv.io import curvature_fields
+    from meshcurv.report import component_topology
 
     t0 = time.perf_counter()
     row = _empty_row(task["path"], task["output"], "ok")
@@ -154,11 +159,13 @@ def process_file(task: dict) -> dict:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # conversion and orientation notes: see the flags
             V, F = meshcurv.read_mesh(task["path"], weld_stl=task.get("weld_stl", True))
-            c = meshcurv.compute_curvatures(V, F, **task["options"])
-        report = meshcurv.inspect_mesh(V, F)
+            V, F = check_mesh(V, F)
+            adj = adjacency_from_checked_faces(F, V.shape[0])  # one adjacency for both uses
+            c = meshcurv.compute_curvatures(V, F, adjacency=adj, **task["options"])
+        topology = component_topology(V, F, adj)
         fields = curvature_fields(c, task.get("quantities"))
         meshcurv.write_fields(task["output"], V, F, fields)
-        _stats(row, c, report)
+        _stats(row, c, F.shape[0], topology)
     except Exception as exc:  # a bad file is a failed row, never a stopped batch
         row = _empty_row(task["path"], task["output"], f"failed: {_one_line(exc)}")
     row["seconds"] = time.perf_counter() - t0

@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -476,31 +477,13 @@ def _components(n: int, pairs: np.ndarray, used: np.ndarray) -> tuple[int, np.nd
     return int(present.sum()), out
 
 
-def inspect_mesh(vertices, faces) -> MeshReport:
-    """Count the defects of a triangle mesh and describe its topology.
+def _topology(V: np.ndarray, F: np.ndarray, adj) -> SimpleNamespace:
+    """Components, boundary loops, orientability and genus per component (part of the report).
 
-    Parameters
-    ----------
-    vertices : (n, 3) array_like of float
-    faces : (m, 3) array_like of int
-        Validated like :func:`meshcurv.compute_curvatures` (the same errors); not modified.
-
-    Returns
-    -------
-    MeshReport
-        ``print(report)`` gives a readable summary; the fields give the numbers.
-
-    Examples
-    --------
-    >>> from meshcurv.meshes import torus
-    >>> report = inspect_mesh(torus(12, 8).vertices, torus(12, 8).faces)
-    >>> report.euler_characteristic, report.genus, report.closed, report.problems
-    (0, 1, True, ())
+    ``V``, ``F`` validated, ``adj`` their adjacency. Returns the arrays :func:`inspect_mesh`
+    builds its report from; :func:`component_topology` is the short form.
     """
-    V, F = check_mesh(vertices, faces)
-    n, m = V.shape[0], F.shape[0]
-    adj = adjacency_from_checked_faces(F, n)
-    degenerate = face_geometry_kernel(V, F)[4]
+    n = V.shape[0]
     ignored = adj.face_ignored
     kept = np.flatnonzero(~ignored)
     edges, count = adj.edges, adj.edge_face_count
@@ -539,6 +522,68 @@ def inspect_mesh(vertices, faces) -> MeshReport:
     genus_twice = 2 - comp_euler - comp_loops
     meaningful = comp_manifold & comp_orientable & (genus_twice >= 0) & (genus_twice % 2 == 0)
     comp_genus = np.where(meaningful, genus_twice // 2, -1)
+
+    return SimpleNamespace(
+        ignored=ignored, edges=edges, count=count, used=used, k=k,
+        vertex_component=vertex_component, b_edges=b_edges, on_boundary=on_boundary,
+        boundary=boundary, nonmanifold_edge=nonmanifold_edge, comp_open=comp_open,
+        comp_manifold=comp_manifold, orientation=orientation, n_loops=n_loops, comp_v=comp_v,
+        comp_f=comp_f, comp_euler=comp_euler, comp_loops=comp_loops,
+        comp_orientable=comp_orientable, comp_genus=comp_genus,
+    )  # fmt: skip
+
+
+def component_topology(V: np.ndarray, F: np.ndarray, adj) -> tuple[int, np.ndarray, int]:
+    """``(n_components, component_genus, n_boundary_loops)`` of validated arrays and adjacency.
+
+    The same numbers as :func:`inspect_mesh`'s fields of those names, without its defect checks
+    (near-coincident vertices, seams, volumes ...), for callers that already hold the adjacency.
+
+    Examples
+    --------
+    >>> from meshcurv import build_adjacency
+    >>> from meshcurv.meshes import torus
+    >>> t = torus(12, 8)
+    >>> k, genus, loops = component_topology(t.vertices, t.faces, build_adjacency(t.faces, 96))
+    >>> k, genus.tolist(), loops
+    (1, [1], 0)
+    """
+    t = _topology(V, F, adj)
+    return t.k, t.comp_genus, t.n_loops
+
+
+def inspect_mesh(vertices, faces) -> MeshReport:
+    """Count the defects of a triangle mesh and describe its topology.
+
+    Parameters
+    ----------
+    vertices : (n, 3) array_like of float
+    faces : (m, 3) array_like of int
+        Validated like :func:`meshcurv.compute_curvatures` (the same errors); not modified.
+
+    Returns
+    -------
+    MeshReport
+        ``print(report)`` gives a readable summary; the fields give the numbers.
+
+    Examples
+    --------
+    >>> from meshcurv.meshes import torus
+    >>> report = inspect_mesh(torus(12, 8).vertices, torus(12, 8).faces)
+    >>> report.euler_characteristic, report.genus, report.closed, report.problems
+    (0, 1, True, ())
+    """
+    V, F = check_mesh(vertices, faces)
+    n, m = V.shape[0], F.shape[0]
+    adj = adjacency_from_checked_faces(F, n)
+    degenerate = face_geometry_kernel(V, F)[4]
+    t = _topology(V, F, adj)
+    ignored, edges, count, used = t.ignored, t.edges, t.count, t.used
+    k, vertex_component, b_edges, on_boundary = t.k, t.vertex_component, t.b_edges, t.on_boundary
+    boundary, nonmanifold_edge, comp_open = t.boundary, t.nonmanifold_edge, t.comp_open
+    comp_manifold, orientation, n_loops = t.comp_manifold, t.orientation, t.n_loops
+    comp_v, comp_f, comp_euler, comp_loops = t.comp_v, t.comp_f, t.comp_euler, t.comp_loops
+    comp_orientable, comp_genus = t.comp_orientable, t.comp_genus
 
     d = V[edges[:, 0]] - V[edges[:, 1]]
     zero_length = int(np.count_nonzero(np.einsum("ij,ij->i", d, d) < TINY_EDGE_LENGTH_SQ))

@@ -89,6 +89,41 @@ def test_summary_rows_match_the_mesh(tmp_path):
     assert table[0]["vertices"] == rows[0]["vertices"]
 
 
+def messy_topologies():
+    """Meshes whose components, genus and boundary loops the summary must count."""
+    s = icosphere(1)
+    t = torus(12, 6)
+    h = height_field("saddle", n=6)
+    two = (
+        np.vstack([s.vertices, t.vertices + 5.0]),
+        np.vstack([s.faces, t.faces + len(s.vertices)]),
+    )
+    holed = (s.vertices, s.faces[3:])  # a sphere with a hole
+    bowtie_V = np.vstack([h.vertices, h.vertices[:1] * 0 + [9.0, 9.0, 9.0]])
+    lone = (bowtie_V, h.faces)  # an isolated vertex
+    flipped = (t.vertices, np.vstack([t.faces[:5, ::-1], t.faces[5:]]))  # non-orientable winding
+    return {"two components": two, "sphere with a hole": holed, "isolated vertex": lone,
+            "inconsistent winding": flipped}  # fmt: skip
+
+
+@pytest.mark.filterwarnings("ignore::meshcurv.MeshOrientationWarning")
+@pytest.mark.parametrize("name", list(messy_topologies()))
+def test_summary_topology_equals_the_mesh_report(tmp_path, name):
+    V, F = messy_topologies()[name]
+    path = tmp_path / "mesh.npz"
+    np.savez(path, vertices=V, faces=F)
+    row = batch.process_file(
+        {"path": str(path), "output": str(tmp_path / "out.npz"), "options": {}}
+    )
+    report = meshcurv.inspect_mesh(V, F)
+    genus = np.asarray(report.component_genus)
+    assert row["status"] == "ok"
+    assert (row["vertices"], row["faces"]) == (report.n_vertices, report.n_faces)
+    assert row["components"] == report.n_components
+    assert row["boundary_loops"] == report.n_boundary_loops
+    assert row["genus"] == (int(genus.sum()) if np.all(genus >= 0) else None)
+
+
 def test_resume_skips_up_to_date_outputs(tmp_path):
     inputs = write_meshes(tmp_path / "in", count=2)
     out = tmp_path / "out"
