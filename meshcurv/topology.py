@@ -34,13 +34,41 @@ from .geometry import TINY_EDGE_LENGTH_SQ, touches_degenerate_face
 
 
 @kernel
+def _sort_pairs(key, face, start, size):
+    """Sort ``(key, face)`` pairs of ``[start, start + size)`` in place, by key, then by face.
+
+    Insertion sort for the usual few faces of a bucket; beyond 32 it becomes a Shell sort
+    (gaps ..., 40, 13, 4, 1) so that a vertex with thousands of faces (the centre of a fan)
+    does not cost quadratic time. Faces are distinct, so the order is total: equal keys end up
+    in increasing face order, as a stable sort of faces listed in increasing order would leave
+    them.
+    """
+    gap = 1
+    while size > 32 and gap < size // 3:
+        gap = 3 * gap + 1
+    while gap > 0:
+        for t in range(start + gap, start + size):
+            k = key[t]
+            f = face[t]
+            u = t
+            while u >= start + gap and (
+                key[u - gap] > k or (key[u - gap] == k and face[u - gap] > f)
+            ):
+                key[u] = key[u - gap]
+                face[u] = face[u - gap]
+                u -= gap
+            key[u] = k
+            face[u] = f
+        gap //= 3
+
+
+@kernel
 def face_status_kernel(F, n_vertices):
     """Faces with a repeated vertex index, and faces that duplicate an earlier face.
 
     Faces are bucketed by their smallest vertex (a counting sort), and each bucket is sorted by
-    the key ``middle * n + largest`` (stable: insertion sort for the usual few faces, merge sort
-    for a large fan), so equal vertex sets are adjacent, earliest first: O(m log d) in all, with
-    ``d`` the largest bucket.
+    the key ``middle * n + largest``, then by face (:func:`_sort_pairs`), so equal vertex sets
+    are adjacent, earliest first.
 
     Parameters
     ----------
@@ -85,21 +113,7 @@ def face_status_kernel(F, n_vertices):
         s1 = start[v + 1]
         if s1 - s0 < 2:
             continue
-        if s1 - s0 <= 32:  # the usual case: a stable insertion sort, no allocation
-            for t in range(s0 + 1, s1):
-                k = key[t]
-                f = bucket[t]
-                u = t
-                while u > s0 and key[u - 1] > k:
-                    key[u] = key[u - 1]
-                    bucket[u] = bucket[u - 1]
-                    u -= 1
-                key[u] = k
-                bucket[u] = f
-        else:
-            order = np.argsort(key[s0:s1], kind="mergesort")
-            key[s0:s1] = key[s0:s1][order]
-            bucket[s0:s1] = bucket[s0:s1][order]
+        _sort_pairs(key, bucket, s0, s1 - s0)
         first = s0
         for t in range(s0 + 1, s1):
             if key[t] == key[first]:

@@ -10,11 +10,14 @@ import warnings
 import messy_cases as mc
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import meshcurv
 from meshcurv import flags as fl
 from meshcurv import meshes
 from meshcurv.geometry import face_geometry_kernel
+from meshcurv.topology import face_status_kernel
 
 SPHERE = meshes.icosphere(2)
 V_S, F_S = SPHERE.vertices, SPHERE.faces
@@ -325,3 +328,34 @@ def test_duplicates_are_found_around_a_high_valence_vertex():
     adj = meshcurv.build_adjacency(F, 62)
     assert adj.duplicate_of[60:].tolist() == [40, 3, 40]
     assert (adj.duplicate_of[:60] == -1).all() and adj.vf_indices.size == 180
+
+
+def _duplicates_by_dict(F):
+    """Reference: the earliest face with the same vertex set, by a dictionary."""
+    first: dict = {}
+    out = np.full(len(F), -1)
+    for f, face in enumerate(F.tolist()):
+        if len(set(face)) < 3:
+            continue
+        key = tuple(sorted(face))
+        if key in first:
+            out[f] = first[key]
+        else:
+            first[key] = f
+    return out
+
+
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n_faces=st.integers(1, 150),
+    n_vertices=st.sampled_from([4, 6, 40]),
+)
+@settings(max_examples=60, deadline=None)
+def test_face_status_equals_a_dictionary_of_vertex_sets(seed, n_faces, n_vertices):
+    # few vertices: big buckets (the Shell sort past 32 faces), many duplicates in any winding
+    rng = np.random.default_rng(seed)
+    F = rng.integers(0, n_vertices, (n_faces, 3))
+    F[rng.random(n_faces) < 0.7, 0] = 0  # most faces in vertex 0's bucket
+    repeated, duplicate_of = face_status_kernel(F, n_vertices)
+    np.testing.assert_array_equal(repeated, [len(set(f)) < 3 for f in F.tolist()])
+    np.testing.assert_array_equal(duplicate_of, _duplicates_by_dict(F))
