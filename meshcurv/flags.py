@@ -139,9 +139,19 @@ def describe_flags(value: int) -> str:
     >>> describe_flags(0x8002)
     'BOUNDARY|UNKNOWN(0x8000)'
     """
+    value = _flag_value(value, "describe_flags")
+    names = [name for bit, name in FLAG_NAMES.items() if value & bit]
+    unknown = value & ~sum(FLAG_NAMES)
+    if unknown:
+        names.append(f"UNKNOWN(0x{unknown:04x})")
+    return "|".join(names) if names else "OK"
+
+
+def _flag_value(value, function: str) -> int:
+    """``value`` as an int, checked to be one flag value (an integer 0..65535)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise TypeError(
-            f"describe_flags takes one flag value (an integer 0..65535, one entry of a flags "
+            f"{function} takes one flag value (an integer 0..65535, one entry of a flags "
             f"array); got {type(value).__name__} {value!r}"
         )
     value = int(value)
@@ -152,15 +162,13 @@ def describe_flags(value: int) -> str:
             "bit sets (a negative number is a sign-extended or wrongly typed value; pass "
             "int(flags[i]) of the uint16 flags array)"
         )
-    names = [name for bit, name in FLAG_NAMES.items() if value & bit]
-    unknown = value & ~sum(FLAG_NAMES)
-    if unknown:
-        names.append(f"UNKNOWN(0x{unknown:04x})")
-    return "|".join(names) if names else "OK"
+    return value
 
 
 def explain_flags(value: int) -> str:
     """Return one line per bit set in ``value``: its name and what it means for the values.
+
+    Raises the same ``TypeError`` / ``ValueError`` as :func:`describe_flags`.
 
     Examples
     --------
@@ -170,7 +178,7 @@ def explain_flags(value: int) -> str:
     >>> explain_flags(0)
     'OK: every value is finite and computed by the plain formulas'
     """
-    value = int(value)
+    value = _flag_value(value, "explain_flags")
     lines = [f"{FLAG_NAMES[bit]}: {FLAG_MEANINGS[bit]}" for bit in FLAG_NAMES if value & bit]
     unknown = value & ~sum(FLAG_NAMES)
     if unknown:

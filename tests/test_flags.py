@@ -44,3 +44,18 @@ def test_usable_vertices_have_finite_values():
     assert ok.any() and (c.flags[ok] != 0).any()  # some informational flags are kept
     for name in ("gaussian", "mean", "k1", "k2", "mixed_area"):
         assert np.isfinite(getattr(c, name)[ok]).all()
+
+
+@pytest.mark.parametrize("bad", [-1, 1 << 16, -(1 << 40)])
+def test_explain_flags_rejects_values_outside_uint16_like_describe_flags(bad):
+    for function in (fl.explain_flags, fl.describe_flags):
+        with pytest.raises(ValueError, match=r"outside 0\.\.65535"):
+            function(bad)
+    with pytest.raises(TypeError, match="explain_flags takes one flag value"):
+        fl.explain_flags(2.0)
+    with pytest.raises(TypeError, match="explain_flags takes one flag value"):
+        fl.explain_flags(True)
+    assert fl.explain_flags(np.uint16(0xFFFF)).endswith(
+        "bits not defined by this version of meshcurv"
+    )
+    assert fl.explain_flags(np.int64(fl.BOUNDARY)).startswith("BOUNDARY: ")
