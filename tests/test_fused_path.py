@@ -141,6 +141,17 @@ def test_fused_pass_needs_no_face_geometry():
     assert "geometry" not in vars(mesh) and "laplacian" not in vars(mesh)
 
 
+@pytest.mark.parametrize("estimator", ["jet", "quadric", "lsq"])
+@pytest.mark.parametrize("rings", [None, 2])
+def test_point_fit_estimators_need_no_face_geometry(estimator, rings):
+    from meshcurv.estimators import principal_with_estimator
+
+    sphere = meshes.icosphere(2)
+    mesh = MeshPipeline(sphere.vertices, sphere.faces)
+    principal_with_estimator(mesh, estimator, rings=rings)
+    assert "geometry" not in vars(mesh)
+
+
 @pytest.mark.filterwarnings("ignore::meshcurv.MeshOrientationWarning")
 @pytest.mark.parametrize(
     "name", ["jittered torus", "bow-tie", "duplicate and repeated-index faces"]

@@ -335,10 +335,9 @@ def curvature_tensors(
     ``normals``); options must have passed :func:`check_estimator_options`.
     """
     adj = mesh.adj
-    g = mesh.geometry
     normals = mesh.normals
     geodesic = neighbourhood == "geodesic"
-    if estimator in ("quadric", "jet"):
+    if estimator in ("quadric", "jet"):  # positions and vertex normals only
         if geodesic:
             raise ValueError(
                 f'neighbourhood="geodesic" is not available for estimator={estimator!r} (its '
@@ -361,6 +360,7 @@ def curvature_tensors(
             max(1, min(mesh.V.shape[0], numba.get_num_threads())),
         )  # fmt: skip
     if estimator in EDGE_MODES and not geodesic:
+        g = mesh.geometry
         beta, jump, edge_area = edge_bending_kernel(
             mesh.V, mesh.F, g.normals, g.areas, g.degenerate, adj.edges, adj.edge_faces,
             adj.edge_face_count,
@@ -377,6 +377,7 @@ def curvature_tensors(
             mesh.V, normals, mesh.fit_normals, nb_indptr, nb_indices, 0.0
         )
         return principal_to_tensor_kernel(k1, k2, dir1, normals)
+    g = mesh.geometry  # face normals, areas, degenerate faces
     if estimator == "normal_covariance":
         nf_indptr, nf_indices = face_neighbourhood(
             adj.vf_indptr, adj.vf_indices, mesh.F.shape[0], nb_indptr, nb_indices, inner_end
