@@ -28,7 +28,9 @@ error falls as ``h^3`` or faster. The jet needs more samples: with fewer than
 test, the vertex gets the next lower degree. The higher degree costs robustness to noise:
 noise in the positions is amplified more by 14 coefficients than by 5 (``docs/estimators.md``).
 
-The normal equations are built from moments ``sum x^i y^j`` and solved by Cholesky
+The normal equations are read off the moments ``sum x^i y^j`` and ``sum z x^i y^j`` of the
+samples (:func:`height_moments`; :func:`quartic_moments` is the same sums written out for the
+default degree 4, the costliest step of the default estimator) and solved by Cholesky
 factorisation (:func:`solve_augmented`).
 
 Curvature of the fitted surface at the origin, from its fundamental forms (do Carmo, 3-3):
