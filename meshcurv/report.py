@@ -477,11 +477,14 @@ def _components(n: int, pairs: np.ndarray, used: np.ndarray) -> tuple[int, np.nd
     return int(present.sum()), out
 
 
-def _topology(V: np.ndarray, F: np.ndarray, adj) -> SimpleNamespace:
+def _topology(V: np.ndarray, F: np.ndarray, adj, orientation: bool = True) -> SimpleNamespace:
     """Components, boundary loops, orientability and genus per component (part of the report).
 
     ``V``, ``F`` validated, ``adj`` their adjacency. Returns the arrays :func:`inspect_mesh`
-    builds its report from; :func:`component_topology` is the short form.
+    builds its report from; :func:`component_topology` is the short form. With
+    ``orientation=False`` the orientation search (``orientation`` in the result) is skipped
+    where it cannot change the genus: a mesh without inconsistently oriented edges is already
+    consistently oriented, so each of its components is orientable.
     """
     n = V.shape[0]
     ignored = adj.face_ignored
@@ -510,14 +513,18 @@ def _topology(V: np.ndarray, F: np.ndarray, adj) -> SimpleNamespace:
     bad_vertex = adj.is_bowtie | adj.on_nonmanifold_edge
     comp_manifold = np.bincount(vertex_component[used], weights=bad_vertex[used], minlength=k) == 0
 
-    orientation = orient_adjacency(V, adj)
-    patch_orientable = orientation.component_orientable
-    patch = orientation.component[kept]
-    comp_orientable = (
-        np.bincount(face_component, weights=~patch_orientable[patch], minlength=k) == 0
-        if kept.size
-        else np.zeros(0, dtype=bool)
-    )
+    if orientation or adj.n_inconsistent_edges:
+        orientation = orient_adjacency(V, adj)
+        patch_orientable = orientation.component_orientable
+        patch = orientation.component[kept]
+        comp_orientable = (
+            np.bincount(face_component, weights=~patch_orientable[patch], minlength=k) == 0
+            if kept.size
+            else np.zeros(0, dtype=bool)
+        )
+    else:
+        orientation = None
+        comp_orientable = np.ones(k if kept.size else 0, dtype=bool)
     comp_euler = comp_v - comp_e + comp_f
     genus_twice = 2 - comp_euler - comp_loops
     meaningful = comp_manifold & comp_orientable & (genus_twice >= 0) & (genus_twice % 2 == 0)
@@ -548,7 +555,7 @@ def component_topology(V: np.ndarray, F: np.ndarray, adj) -> tuple[int, np.ndarr
     >>> k, genus.tolist(), loops
     (1, [1], 0)
     """
-    t = _topology(V, F, adj)
+    t = _topology(V, F, adj, orientation=False)
     return t.k, t.comp_genus, t.n_loops
 
 

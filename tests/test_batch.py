@@ -12,6 +12,7 @@ import threading
 import time
 import warnings
 
+import messy_cases as mc
 import numpy as np
 import pytest
 
@@ -101,9 +102,9 @@ def messy_topologies():
     holed = (s.vertices, s.faces[3:])  # a sphere with a hole
     bowtie_V = np.vstack([h.vertices, h.vertices[:1] * 0 + [9.0, 9.0, 9.0]])
     lone = (bowtie_V, h.faces)  # an isolated vertex
-    flipped = (t.vertices, np.vstack([t.faces[:5, ::-1], t.faces[5:]]))  # non-orientable winding
+    flipped = (t.vertices, np.vstack([t.faces[:5, ::-1], t.faces[5:]]))  # inconsistent winding
     return {"two components": two, "sphere with a hole": holed, "isolated vertex": lone,
-            "inconsistent winding": flipped}  # fmt: skip
+            "inconsistent winding": flipped, "Moebius strip": mc.mobius()}  # fmt: skip
 
 
 @pytest.mark.filterwarnings("ignore::meshcurv.MeshOrientationWarning")
