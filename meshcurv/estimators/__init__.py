@@ -79,7 +79,7 @@ from .neighbourhoods import (
     face_neighbourhood,
     ring_neighbourhood,
 )
-from .normal_covariance import normal_covariance_tensor_kernel
+from .normal_covariance import normal_covariance_patch_kernel, normal_covariance_tensor_kernel
 from .quadric import CREASE_ANGLE_DEGREES, height_fit_tensor_kernel
 from .smoothing import smooth_tensors
 
@@ -97,16 +97,28 @@ ESTIMATORS = (
     "quadric",
 )
 
-#: Ring count used when neither ``rings`` nor ``radius`` is given.
+#: Ring count used when neither ``rings`` nor ``radius`` is given, for the estimators whose
+#: default neighbourhood is the same on every mesh.
 DEFAULT_RINGS = {
     "lsq": 1,
-    "normal_cycle": 1,
-    "edge_tensor": 1,
-    "edge_tensor_literal": 1,
-    "normal_covariance": 1,
     "quadric": 2,
     "jet": 3,
 }
+
+#: Estimators whose default neighbourhood grows with the mesh: the k-ring with
+#: ``k = max(1, round(n ** 0.25 / RING_SCALE_DIVISOR))`` on a mesh of ``n`` vertices
+#: (:func:`default_neighbourhood`).
+SCALED_RING_ESTIMATORS = ("normal_cycle", "edge_tensor", "edge_tensor_literal")
+
+#: ``k = round(n ** 0.25 / RING_SCALE_DIVISOR)``: 2 rings at 1k-5k vertices, 5 at 100k, 9 at 1M.
+RING_SCALE_DIVISOR = 3.5
+
+#: Estimators whose default neighbourhood is a ball that grows with the mesh: radius
+#: ``RADIUS_SCALE * h * n ** 0.25`` (``h`` the mean edge length; :func:`default_neighbourhood`).
+SCALED_RADIUS_ESTIMATORS = ("normal_covariance",)
+
+#: ``radius = RADIUS_SCALE * h * n ** 0.25``: 1.75 h at 1k vertices, 5.3 h at 100k.
+RADIUS_SCALE = 0.3
 
 #: Largest accepted ``rings`` (Numba's int64 holds it; a ring that wide covers any mesh).
 MAX_RINGS = 2**31 - 1
@@ -145,11 +157,55 @@ def jet_degree(rings: int | None, radius: float | None, mean_edge: float = 0.0) 
     return 4 if small else 2
 
 
+def default_neighbourhood(
+    estimator: str, n_vertices: int, mean_edge: float | None = None
+) -> tuple[int | None, float | None]:
+    r"""``(rings, radius)`` an estimator uses when neither is given, on a mesh of ``n_vertices``.
+
+    Exactly one of the two is not None:
+
+    * ``"jet"``, ``"quadric"``, ``"lsq"``: the fixed k-ring of :data:`DEFAULT_RINGS`;
+    * the edge tensors (:data:`SCALED_RING_ESTIMATORS`): the k-ring with
+      ``k = max(1, round(n^{1/4} / RING_SCALE_DIVISOR))``;
+    * ``"normal_covariance"`` (:data:`SCALED_RADIUS_ESTIMATORS`): the ball of radius
+      ``RADIUS_SCALE * h * n^{1/4}``, ``h = mean_edge`` the mean edge length (the one ring
+      where ``h`` is not a positive finite length).
+
+    Why they grow: on irregular meshes (valence 4 and 8, jittered vertices) these estimators
+    have an error of order one on a patch of fixed size in edges, whatever the resolution
+    (the bound of Cohen-Steiner and Morvan 2003 for the normal cycle over a ball of radius
+    ``r`` is ``O(h / r + r)``), so their patch must grow in edges while it shrinks in length:
+    ``r ~ sqrt(h L)`` for a length ``L`` of the mesh. With ``L = h sqrt(n)`` (the side of a
+    square of the mesh's area, up to a constant) that is ``r / h ~ n^{1/4}``. The constants are
+    the measured best on 1k-5k-vertex meshes (``docs/accuracy.md``) whose 100k-vertex call stays
+    within twice the jet's. A count of vertices, not a length, sets the rings, so the default
+    is exactly the same for the mesh scaled, rotated or relabelled.
+
+    >>> default_neighbourhood("jet", 100_000)
+    (3, None)
+    >>> [default_neighbourhood("normal_cycle", n)[0] for n in (500, 1_000, 100_000, 10**6)]
+    [1, 2, 5, 9]
+    >>> default_neighbourhood("normal_covariance", 10_000, 0.01)
+    (None, 0.03)
+    """
+    if estimator in DEFAULT_RINGS:
+        return DEFAULT_RINGS[estimator], None
+    size = max(int(n_vertices), 1) ** 0.25
+    if estimator in SCALED_RING_ESTIMATORS:
+        return max(1, math.floor(size / RING_SCALE_DIVISOR + 0.5)), None
+    if estimator in SCALED_RADIUS_ESTIMATORS:
+        if mean_edge is None or not (math.isfinite(mean_edge) and mean_edge > 0.0):
+            return 1, None
+        return None, RADIUS_SCALE * float(mean_edge) * size
+    raise ValueError(f"estimator must be one of {ESTIMATORS}; got {estimator!r}")
+
+
 def support_rings(
     estimator: str = DEFAULT_ESTIMATOR,
     rings: int | None = None,
     radius: float | None = None,
     smooth_iterations: int = 0,
+    n_vertices: int | None = None,
 ) -> int | None:
     """How many rings around ``v`` hold every vertex whose position can change ``v``'s result.
 
@@ -170,14 +226,27 @@ def support_rings(
 
     ``smooth_iterations = s`` adds ``s`` (each step averages the one-ring's tensors).
 
+    The default k-ring of the edge tensors grows with the mesh (:func:`default_neighbourhood`):
+    without ``rings`` their support needs ``n_vertices``. The default of
+    ``"normal_covariance"`` is a ball: None.
+
     >>> support_rings(), support_rings("lsq"), support_rings("normal_cycle", rings=2)
     (4, 2, 2)
-    >>> support_rings("jet", radius=0.1) is None
-    True
+    >>> support_rings("normal_cycle", n_vertices=100_000)
+    5
+    >>> support_rings("jet", radius=0.1) is None, support_rings("normal_covariance") is None
+    (True, True)
     """
     estimator, rings, radius, smooth_iterations = check_estimator_options(
         estimator, rings, radius, smooth_iterations
     )
+    if rings is None and radius is None:
+        if estimator in SCALED_RING_ESTIMATORS and n_vertices is None:
+            raise ValueError(
+                f"the default k-ring of estimator={estimator!r} grows with the mesh; pass "
+                "n_vertices= (the mesh's vertex count) or rings="
+            )
+        rings, radius = default_neighbourhood(estimator, n_vertices or 1, 1.0)
     if radius is not None:
         return None
     base = rings + 1 if estimator in ("jet", "quadric", "lsq") else rings
@@ -187,8 +256,9 @@ def support_rings(
 def check_estimator_options(estimator, rings, radius, smooth_iterations):
     """Validate the estimator keywords; return ``(estimator, rings, radius, smooth_iterations)``.
 
-    ``rings`` is filled in from :data:`DEFAULT_RINGS` when neither it nor ``radius`` is given;
-    ``radius`` is returned as a float or None.
+    ``rings`` is filled in from :data:`DEFAULT_RINGS` when neither it nor ``radius`` is given
+    and the estimator's default does not depend on the mesh; otherwise both stay None (see
+    :func:`default_neighbourhood`). ``radius`` is returned as a float or None.
     """
     if not isinstance(estimator, str):
         raise TypeError(f"estimator must be a string, one of {ESTIMATORS}; got {estimator!r}")
@@ -210,7 +280,7 @@ def check_estimator_options(estimator, rings, radius, smooth_iterations):
         radius = float(radius)
         if not (math.isfinite(radius) and radius > 0.0):
             raise ValueError(f"radius must be a positive finite length; got {radius}")
-    if rings is None and radius is None:
+    if rings is None and radius is None and estimator in DEFAULT_RINGS:
         rings = DEFAULT_RINGS[estimator]
     if isinstance(smooth_iterations, bool) or not isinstance(smooth_iterations, numbers.Integral):
         raise TypeError(
@@ -370,6 +440,13 @@ def curvature_tensors(
             EDGE_MODES[estimator],
             max(1, min(mesh.V.shape[0], numba.get_num_threads())),
         )  # fmt: skip
+    if estimator == "normal_covariance" and not geodesic:
+        return normal_covariance_patch_kernel(
+            mesh.V, mesh.F, g.normals, g.areas, g.degenerate, normals, adj.vv_indptr,
+            adj.vv_indices, adj.vf_indptr, adj.vf_indices, 1 if rings is None else rings,
+            0.0 if radius is None else radius,
+            max(1, min(mesh.V.shape[0], numba.get_num_threads())),
+        )  # fmt: skip
     nb_indptr, nb_indices, inner_end = _vertex_neighbourhood(mesh, rings, radius, neighbourhood)
     if estimator == "lsq":
         k1, k2, dir1, _, _ = principal_curvature_kernel(
@@ -420,6 +497,10 @@ def principal_with_estimator(
     )
     from ..geodesic import check_neighbourhood
 
+    if rings is None and radius is None:  # a default that grows with the mesh
+        n = mesh.V.shape[0]
+        h = mesh.mean_edge_length if estimator in SCALED_RADIUS_ESTIMATORS else None
+        rings, radius = default_neighbourhood(estimator, n, h)
     check_neighbourhood(neighbourhood, radius)
     if rings is not None:  # a ring wider than the mesh is the whole component: stop growing there
         rings = min(rings, max(1, mesh.V.shape[0]))

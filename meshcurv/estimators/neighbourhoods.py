@@ -360,3 +360,67 @@ def gather_edge_patch(
             wbuf[count] = frac
             count += 1
     return ebuf, wbuf, count
+
+
+@kernel
+def gather_face_patch(
+    v, V, vv_indptr, vv_indices, vf_indptr, vf_indices, rings, radius, vstamp, fstamp, vbuf, fbuf
+):
+    """The face neighbourhood of one vertex without a table (as in :func:`face_neighbourhood`).
+
+    The vertices are the closed ``(rings - 1)``-ring of ``v`` (``radius <= 0``) or the ball
+    neighbourhood of :func:`ball_neighbourhood` (``radius > 0``), in breadth-first order; their
+    faces are listed once each, in the order :func:`face_neighbourhood` lists them. ``vstamp``
+    / ``fstamp`` (one per vertex / face) are marked with ``v + 1`` and never cleared; ``vbuf``
+    must hold ``n`` items.
+
+    Returns
+    -------
+    (fbuf, count) : the face buffer (grown if needed) and the face count.
+    """
+    r2 = radius * radius
+    vbuf[0] = v
+    vstamp[v] = v + 1
+    nv = 1
+    if radius > 0.0:
+        q = 0
+        while q < nv:
+            u = vbuf[q]
+            q += 1
+            for p in range(vv_indptr[u], vv_indptr[u + 1]):
+                w = vv_indices[p]
+                if vstamp[w] == v + 1:
+                    continue
+                dx = V[w, 0] - V[v, 0]
+                dy = V[w, 1] - V[v, 1]
+                dz = V[w, 2] - V[v, 2]
+                if dx * dx + dy * dy + dz * dz > r2:
+                    continue
+                vstamp[w] = v + 1
+                vbuf[nv] = w
+                nv += 1
+    else:
+        level_start = 0
+        for _ in range(rings - 1):
+            level_end = nv
+            for q in range(level_start, level_end):
+                u = vbuf[q]
+                for p in range(vv_indptr[u], vv_indptr[u + 1]):
+                    w = vv_indices[p]
+                    if vstamp[w] != v + 1:
+                        vstamp[w] = v + 1
+                        vbuf[nv] = w
+                        nv += 1
+            level_start = level_end
+    count = 0
+    for q in range(nv):
+        u = vbuf[q]
+        fbuf = _grown(fbuf, count, count + vf_indptr[u + 1] - vf_indptr[u])
+        for p in range(vf_indptr[u], vf_indptr[u + 1]):
+            f = vf_indices[p]
+            if fstamp[f] == v + 1:
+                continue
+            fstamp[f] = v + 1
+            fbuf[count] = f
+            count += 1
+    return fbuf, count

@@ -63,6 +63,7 @@ import numpy as np
 
 from .._jit import kernel, parallel_kernel, prange
 from ..normals import tangent_frame
+from .neighbourhoods import gather_face_patch
 
 #: Smallest normalised spread ``det M / (tr M)^2`` of the face centroids for which the estimate is
 #: trusted (the isotropic maximum is 0.25).
@@ -83,6 +84,94 @@ def sqrt_psd_2x2(a11, a12, a22):
         return 0.0, 0.0, 0.0
     t = math.sqrt(t2)
     return (a11 + s) / t, a12 / t, (a22 + s) / t
+
+
+@kernel
+def face_centroids(V, F):
+    """``(p_a + p_b + p_c) / 3`` of every face ``(a, b, c)``."""
+    m = F.shape[0]
+    out = np.empty((m, 3))
+    for f in range(m):
+        for d in range(3):
+            out[f, d] = (V[F[f, 0], d] + V[F[f, 1], d] + V[F[f, 2], d]) / 3.0
+    return out
+
+
+@kernel
+def normal_covariance_at(v, V, centroids, face_normals, areas, degenerate, normals, f_ids, start,
+                         stop, tensor):  # fmt: skip
+    """``tensor[v] = Q_v`` from the faces ``f_ids[start:stop]`` (NaN where undefined)."""
+    nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+    tensor[v, 0] = np.nan
+    tensor[v, 1] = np.nan
+    tensor[v, 2] = np.nan
+    if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
+        return
+    t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
+    # area-weighted moments of the normals and of the centroids in the tangent plane (u, w),
+    # centroids taken from p_v: C and M are the central second moments
+    total = 0.0
+    sum_nu = 0.0
+    sum_nw = 0.0
+    sum_cu = 0.0
+    sum_cw = 0.0
+    c11 = 0.0
+    c12 = 0.0
+    c22 = 0.0
+    m11 = 0.0
+    m12 = 0.0
+    m22 = 0.0
+    for q in range(start, stop):
+        f = f_ids[q]
+        if degenerate[f]:
+            continue
+        a = areas[f]
+        cx = centroids[f, 0] - V[v, 0]
+        cy = centroids[f, 1] - V[v, 1]
+        cz = centroids[f, 2] - V[v, 2]
+        fx, fy, fz = face_normals[f, 0], face_normals[f, 1], face_normals[f, 2]
+        nu = fx * t1x + fy * t1y + fz * t1z
+        nw = fx * t2x + fy * t2y + fz * t2z
+        pu = cx * t1x + cy * t1y + cz * t1z
+        pw = cx * t2x + cy * t2y + cz * t2z
+        total += a
+        sum_nu += a * nu
+        sum_nw += a * nw
+        sum_cu += a * pu
+        sum_cw += a * pw
+        c11 += a * nu * nu
+        c12 += a * nu * nw
+        c22 += a * nw * nw
+        m11 += a * pu * pu
+        m12 += a * pu * pw
+        m22 += a * pw * pw
+    if not total > 0.0:
+        return
+    # sum a (x - mean)(y - mean) = sum a x y - (sum a x)(sum a y) / sum a; the tangential
+    # normal components and the centroids from p_v are small, so little cancels
+    c11 -= sum_nu * sum_nu / total
+    c12 -= sum_nu * sum_nw / total
+    c22 -= sum_nw * sum_nw / total
+    m11 -= sum_cu * sum_cu / total
+    m12 -= sum_cu * sum_cw / total
+    m22 -= sum_cw * sum_cw / total
+    trace = m11 + m22
+    det = m11 * m22 - m12 * m12
+    if not (trace > 0.0 and det / (trace * trace) > COVARIANCE_MIN_SPREAD):
+        return
+    # R = M^(1/2), X = R C R, Y = X^(1/2), Q = R^-1 Y R^-1
+    r11, r12, r22 = sqrt_psd_2x2(m11, m12, m22)
+    x11 = r11 * (c11 * r11 + c12 * r12) + r12 * (c12 * r11 + c22 * r12)
+    x12 = r11 * (c11 * r12 + c12 * r22) + r12 * (c12 * r12 + c22 * r22)
+    x22 = r12 * (c11 * r12 + c12 * r22) + r22 * (c12 * r12 + c22 * r22)
+    y11, y12, y22 = sqrt_psd_2x2(x11, x12, x22)
+    det_r = r11 * r22 - r12 * r12
+    i11 = r22 / det_r
+    i12 = -r12 / det_r
+    i22 = r11 / det_r
+    tensor[v, 0] = i11 * (y11 * i11 + y12 * i12) + i12 * (y12 * i11 + y22 * i12)
+    tensor[v, 1] = i11 * (y11 * i12 + y12 * i22) + i12 * (y12 * i12 + y22 * i22)
+    tensor[v, 2] = i12 * (y11 * i12 + y12 * i22) + i22 * (y12 * i12 + y22 * i22)
 
 
 @parallel_kernel
@@ -110,80 +199,54 @@ def normal_covariance_tensor_kernel(
     """
     n = normals.shape[0]
     tensor = np.empty((n, 3))
+    centroids = face_centroids(V, F)
     for v in prange(n):
-        nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
-        tensor[v, 0] = np.nan
-        tensor[v, 1] = np.nan
-        tensor[v, 2] = np.nan
-        if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
-            continue
-        t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
-        total = 0.0
-        # area-weighted means of the normal and of the centroid, in the tangent plane (u, w)
-        mean_nu = 0.0
-        mean_nw = 0.0
-        mean_cu = 0.0
-        mean_cw = 0.0
-        for q in range(nf_indptr[v], nf_indptr[v + 1]):
-            f = nf_indices[q]
-            if degenerate[f]:
-                continue
-            a = areas[f]
-            cx = (V[F[f, 0], 0] + V[F[f, 1], 0] + V[F[f, 2], 0]) / 3.0 - V[v, 0]
-            cy = (V[F[f, 0], 1] + V[F[f, 1], 1] + V[F[f, 2], 1]) / 3.0 - V[v, 1]
-            cz = (V[F[f, 0], 2] + V[F[f, 1], 2] + V[F[f, 2], 2]) / 3.0 - V[v, 2]
-            fx, fy, fz = face_normals[f, 0], face_normals[f, 1], face_normals[f, 2]
-            total += a
-            mean_nu += a * (fx * t1x + fy * t1y + fz * t1z)
-            mean_nw += a * (fx * t2x + fy * t2y + fz * t2z)
-            mean_cu += a * (cx * t1x + cy * t1y + cz * t1z)
-            mean_cw += a * (cx * t2x + cy * t2y + cz * t2z)
-        if not total > 0.0:
-            continue
-        mean_nu /= total
-        mean_nw /= total
-        mean_cu /= total
-        mean_cw /= total
-        c11 = 0.0
-        c12 = 0.0
-        c22 = 0.0
-        m11 = 0.0
-        m12 = 0.0
-        m22 = 0.0
-        for q in range(nf_indptr[v], nf_indptr[v + 1]):
-            f = nf_indices[q]
-            if degenerate[f]:
-                continue
-            a = areas[f]
-            cx = (V[F[f, 0], 0] + V[F[f, 1], 0] + V[F[f, 2], 0]) / 3.0 - V[v, 0]
-            cy = (V[F[f, 0], 1] + V[F[f, 1], 1] + V[F[f, 2], 1]) / 3.0 - V[v, 1]
-            cz = (V[F[f, 0], 2] + V[F[f, 1], 2] + V[F[f, 2], 2]) / 3.0 - V[v, 2]
-            fx, fy, fz = face_normals[f, 0], face_normals[f, 1], face_normals[f, 2]
-            du = fx * t1x + fy * t1y + fz * t1z - mean_nu
-            dw = fx * t2x + fy * t2y + fz * t2z - mean_nw
-            pu = cx * t1x + cy * t1y + cz * t1z - mean_cu
-            pw = cx * t2x + cy * t2y + cz * t2z - mean_cw
-            c11 += a * du * du
-            c12 += a * du * dw
-            c22 += a * dw * dw
-            m11 += a * pu * pu
-            m12 += a * pu * pw
-            m22 += a * pw * pw
-        trace = m11 + m22
-        det = m11 * m22 - m12 * m12
-        if not (trace > 0.0 and det / (trace * trace) > COVARIANCE_MIN_SPREAD):
-            continue
-        # R = M^(1/2), X = R C R, Y = X^(1/2), Q = R^-1 Y R^-1
-        r11, r12, r22 = sqrt_psd_2x2(m11, m12, m22)
-        x11 = r11 * (c11 * r11 + c12 * r12) + r12 * (c12 * r11 + c22 * r12)
-        x12 = r11 * (c11 * r12 + c12 * r22) + r12 * (c12 * r12 + c22 * r22)
-        x22 = r12 * (c11 * r12 + c12 * r22) + r22 * (c12 * r12 + c22 * r22)
-        y11, y12, y22 = sqrt_psd_2x2(x11, x12, x22)
-        det_r = r11 * r22 - r12 * r12
-        i11 = r22 / det_r
-        i12 = -r12 / det_r
-        i22 = r11 / det_r
-        tensor[v, 0] = i11 * (y11 * i11 + y12 * i12) + i12 * (y12 * i11 + y22 * i12)
-        tensor[v, 1] = i11 * (y11 * i12 + y12 * i22) + i12 * (y12 * i12 + y22 * i22)
-        tensor[v, 2] = i12 * (y11 * i12 + y12 * i22) + i22 * (y12 * i12 + y22 * i22)
+        normal_covariance_at(
+            v, V, centroids, face_normals, areas, degenerate, normals, nf_indices, nf_indptr[v],
+            nf_indptr[v + 1], tensor,
+        )  # fmt: skip
+    return tensor
+
+
+@kernel
+def normal_covariance_block(V, centroids, face_normals, areas, degenerate, normals, vv_indptr,
+                            vv_indices, vf_indptr, vf_indices, rings, radius, start, stop,
+                            tensor):  # fmt: skip
+    """Tensors of the vertices ``start <= v < stop``, each gathering its own faces."""
+    n = normals.shape[0]
+    vstamp = np.zeros(n, np.int64)
+    fstamp = np.zeros(centroids.shape[0], np.int64)
+    vbuf = np.empty(n, np.int64)
+    fbuf = np.empty(64, np.int64)
+    for v in range(start, stop):
+        fbuf, count = gather_face_patch(
+            v, V, vv_indptr, vv_indices, vf_indptr, vf_indices, rings, radius, vstamp, fstamp,
+            vbuf, fbuf,
+        )  # fmt: skip
+        normal_covariance_at(
+            v, V, centroids, face_normals, areas, degenerate, normals, fbuf, 0, count, tensor
+        )
+
+
+@parallel_kernel
+def normal_covariance_patch_kernel(V, F, face_normals, areas, degenerate, normals, vv_indptr,
+                                   vv_indices, vf_indptr, vf_indices, rings, radius,
+                                   n_chunks):  # fmt: skip
+    """:func:`normal_covariance_tensor_kernel` with per-vertex patches (no neighbourhood table).
+
+    ``rings``/``radius`` as in :func:`~meshcurv.estimators.neighbourhoods.gather_face_patch`
+    (``radius > 0``: the ball); ``n_chunks`` blocks of vertices run in parallel, each with its
+    own stamp arrays. Same faces in the same order as the tables of
+    :func:`~meshcurv.estimators.neighbourhoods.face_neighbourhood`, so the same values.
+    """
+    n = normals.shape[0]
+    tensor = np.empty((n, 3))
+    centroids = face_centroids(V, F)
+    block = (n + n_chunks - 1) // n_chunks
+    for chunk in prange(n_chunks):
+        normal_covariance_block(
+            V, centroids, face_normals, areas, degenerate, normals, vv_indptr, vv_indices,
+            vf_indptr, vf_indices, rings, radius, chunk * block, min(n, (chunk + 1) * block),
+            tensor,
+        )  # fmt: skip
     return tensor
