@@ -56,6 +56,7 @@ __all__ = [
     "Support",
     "compute_curvatures",
     "halo_support",
+    "pin_default_neighbourhood",
     "open_store",
     "partition_vertices",
 ]
@@ -123,6 +124,56 @@ def _estimator_rings(estimator: str) -> int:
     return int(table[estimator])
 
 
+def _check_known_options(options: Mapping[str, Any]) -> None:
+    unknown = sorted(set(options) - LOCAL_OPTIONS - SUPPORT_OPTIONS)
+    if unknown:
+        raise ValueError(
+            f"meshcurv.chunked does not know how far option(s) {', '.join(unknown)} look around "
+            "a vertex, so it cannot size the halo of a chunk; compute this mesh in one piece "
+            "with meshcurv.compute_curvatures, or extend meshcurv.chunked.halo_support"
+        )
+
+
+def _default_grows_with_the_mesh(options: Mapping[str, Any]) -> bool:
+    """No ``rings``/``radius`` for an estimator whose default neighbourhood grows with the mesh."""
+    from .estimators import DEFAULT_RINGS
+
+    opts = {**_api_defaults(), **options}
+    return (
+        bool(opts.get("principal", True))
+        and opts.get("rings") is None
+        and opts.get("radius") is None
+        and opts.get("estimator") not in DEFAULT_RINGS
+    )
+
+
+def pin_default_neighbourhood(
+    options: Mapping[str, Any], n_vertices: int, mean_edge: float | None = None
+) -> dict[str, Any]:
+    """``options`` with a default neighbourhood that grows with the mesh written out.
+
+    The edge tensors' default k-ring and the normal covariance's default ball depend on the
+    whole mesh (its vertex count ``n_vertices`` and mean edge length ``mean_edge``, see
+    :func:`meshcurv.estimators.default_neighbourhood`); a chunk, a submesh, must get them from
+    the whole mesh, as ``rings=`` or ``radius=``. Other options are returned unchanged.
+
+    >>> pin_default_neighbourhood({"estimator": "normal_cycle"}, 100_000)
+    {'estimator': 'normal_cycle', 'rings': 5}
+    >>> pin_default_neighbourhood({"estimator": "jet"}, 100_000)
+    {'estimator': 'jet'}
+    """
+    from .estimators import default_neighbourhood
+
+    options = dict(options)
+    if not _default_grows_with_the_mesh(options):
+        return options
+    estimator = {**_api_defaults(), **options}["estimator"]
+    rings, radius = default_neighbourhood(estimator, n_vertices, mean_edge)
+    if radius is None:
+        return {**options, "rings": rings}
+    return {**options, "radius": radius}
+
+
 def halo_support(options: Mapping[str, Any] | None = None) -> Support:
     """How far the values of a vertex look, for the options of a ``compute_curvatures`` call.
 
@@ -130,9 +181,11 @@ def halo_support(options: Mapping[str, Any] | None = None) -> Support:
     the principal curvatures reads only the star of a vertex (its faces and their corners).
     The principal-curvature estimators read, around a vertex,
 
-    * ``rings=k`` (or the estimator's default ring count, :data:`meshcurv.estimators.
-      DEFAULT_RINGS`): the closed k-ring and the normals of its vertices, so the stars of the
-      k-ring must be complete (edge and face neighbourhoods use the ``(k - 1)``-ring, inside);
+    * ``rings=k`` (or the estimator's fixed default ring count, :data:`meshcurv.estimators.
+      DEFAULT_RINGS`; a default that grows with the mesh must be written out first,
+      :func:`pin_default_neighbourhood`): the closed k-ring and the normals of its vertices,
+      so the stars of the k-ring must be complete (edge and face neighbourhoods use the
+      ``(k - 1)``-ring, inside);
     * ``radius=r``: the part of the mesh connected to the vertex inside the ball of radius
       ``r``, and the stars of its vertices;
     * ``smooth_iterations=s``: the tensors of the s-ring, so the neighbourhoods grow by ``s``
@@ -161,12 +214,12 @@ def halo_support(options: Mapping[str, Any] | None = None) -> Support:
     Support(rings=2, radius=0.5)
     """
     options = dict(options or {})
-    unknown = sorted(set(options) - LOCAL_OPTIONS - SUPPORT_OPTIONS)
-    if unknown:
+    _check_known_options(options)
+    if _default_grows_with_the_mesh(options):
         raise ValueError(
-            f"meshcurv.chunked does not know how far option(s) {', '.join(unknown)} look around "
-            "a vertex, so it cannot size the halo of a chunk; compute this mesh in one piece "
-            "with meshcurv.compute_curvatures, or extend meshcurv.chunked.halo_support"
+            f"the default neighbourhood of estimator={options.get('estimator')!r} grows with the "
+            "mesh; write it out first with meshcurv.chunked.pin_default_neighbourhood (or pass "
+            "rings= or radius=)"
         )
     opts = {**_api_defaults(), **options}
     if not opts.get("principal", True):
@@ -682,7 +735,7 @@ def _validate_options(options: dict) -> None:
         raise TypeError(
             "adjacency= is not supported by meshcurv.chunked (each chunk builds its own)"
         )
-    halo_support(options)
+    _check_known_options(options)
     V = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, -1.0, 0.0]])
     F = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]])
     with warnings.catch_warnings():
@@ -822,8 +875,15 @@ def compute_curvatures(
     F = _Rows(faces, "faces")
     _check_inputs(V, F)
     _validate_options(options)
-    support = halo_support(options)
     n = len(V)
+    # a default neighbourhood that grows with the mesh is sized on the whole mesh; a ball needs
+    # its mean edge length (first pass below)
+    ball_default = _default_grows_with_the_mesh(options) and (
+        pin_default_neighbourhood(options, n, 1.0).get("radius") is not None
+    )
+    if not ball_default:
+        options = pin_default_neighbourhood(options, n)
+    support = halo_support({**options, "principal": False} if ball_default else options)
     if n_chunks is None:
         n_chunks = max(1, math.ceil(n / 250_000))
     if isinstance(n_chunks, bool) or not isinstance(n_chunks, (int, np.integer)) or n_chunks < 1:
@@ -861,15 +921,21 @@ def compute_curvatures(
             }
             for i in range(min(n_chunks, n))
         ]
-        if _jet_degree_needs_the_whole_mesh(options):
-            # the jet's degree for a radius follows the mesh's mean edge length: a first pass
-            # without the principal stage gives the global value, which is then pinned
+        if ball_default or _jet_degree_needs_the_whole_mesh(options):
+            # the default ball and the jet's degree for a radius follow the mesh's mean edge
+            # length: a first pass without the principal stage gives the global value, which is
+            # then pinned
             pre = [{**s, "options": {**options, "principal": False}} for s in specs]
             pre_mel = _mean_edge_length(_run(client, _compute_chunk, pre, False, "chunks"))
-            from .estimators import jet_degree
+            if ball_default:
+                options = pin_default_neighbourhood(options, n, pre_mel)
+                support = halo_support(options)
+            if _jet_degree_needs_the_whole_mesh(options):
+                from .estimators import jet_degree
 
-            degree = jet_degree(options.get("rings"), options["radius"], pre_mel)
-            specs = [{**s, "options": {**options, "jet_degree": degree}} for s in specs]
+                degree = jet_degree(options.get("rings"), options["radius"], pre_mel)
+                options = {**options, "jet_degree": degree}
+            specs = [{**s, "support": support, "options": options} for s in specs]
         metas = _run(client, _compute_chunk, specs, progress, "chunks")
         mel = _mean_edge_length(metas)
         scalars = metas[0]["scalars"]

@@ -1,7 +1,7 @@
 """The curvature-tensor estimators of meshcurv.estimators on analytic surfaces, and their options.
 
-Error bounds are the values measured when the estimators were written (see
-``bench/estimators_table.md``) with a margin of about 1.5x.
+Error bounds are the values measured with each estimator's default neighbourhood (see
+``docs/accuracy.md``) with a margin of about 1.5x.
 """
 
 from __future__ import annotations
@@ -63,18 +63,20 @@ BOUNDS = {
     ("lsq", "jittered_torus"): (0.13, 0.09, (2.5, 6.0)),
     ("lsq", "ellipsoid"): (0.38, 0.15, (1.0, 2.4)),
     ("lsq", "saddle"): (0.10, 0.065, (0.03, 0.6)),
-    ("normal_cycle", "sphere"): (0.085, 0.04, None),
-    ("normal_cycle", "torus"): (0.065, 0.017, (0.35, 0.5)),
-    ("normal_cycle", "jittered_torus"): (0.29, 0.26, (5.2, 15.5)),
-    ("normal_cycle", "ellipsoid"): (0.16, 0.06, (0.75, 2.2)),
-    ("normal_cycle", "saddle"): (0.025, 0.006, (0.02, 0.03)),
-    ("edge_tensor", "sphere"): (0.075, 0.04, None),
-    ("edge_tensor", "torus"): (0.035, 0.01, (0.35, 0.5)),
-    ("edge_tensor", "jittered_torus"): (0.28, 0.26, (5.2, 15.5)),
-    ("edge_tensor", "ellipsoid"): (0.13, 0.06, (0.75, 2.2)),
-    ("edge_tensor", "saddle"): (0.017, 0.005, (0.02, 0.03)),
-    ("normal_covariance", "sphere"): (0.085, 0.04, None),
-    ("normal_covariance", "ellipsoid"): (0.11, 0.055, (0.6, 2.2)),
+    ("normal_cycle", "sphere"): (0.13, 0.045, None),
+    ("normal_cycle", "torus"): (0.22, 0.067, (0.36, 0.47)),
+    ("normal_cycle", "jittered_torus"): (0.24, 0.09, (2.7, 5.8)),
+    ("normal_cycle", "ellipsoid"): (0.52, 0.17, (0.87, 2.6)),
+    ("normal_cycle", "saddle"): (0.10, 0.036, (0.03, 0.6)),
+    ("edge_tensor", "sphere"): (0.05, 0.026, None),
+    ("edge_tensor", "torus"): (0.24, 0.061, (0.45, 0.47)),
+    ("edge_tensor", "jittered_torus"): (0.26, 0.10, (2.8, 5.9)),
+    ("edge_tensor", "ellipsoid"): (0.52, 0.18, (0.87, 2.4)),
+    ("edge_tensor", "saddle"): (0.08, 0.032, (0.045, 0.6)),
+    ("normal_covariance", "sphere"): (0.035, 0.014, None),
+    ("normal_covariance", "torus"): (0.16, 0.092, (1.25, 10.4)),
+    ("normal_covariance", "jittered_torus"): (0.16, 0.099, (3.0, 13.8)),
+    ("normal_covariance", "ellipsoid"): (0.37, 0.30, (1.2, 5.1)),
     ("quadric", "sphere"): (0.14, 0.035, None),
     ("quadric", "torus"): (0.43, 0.10, (1.1, 1.4)),
     ("quadric", "jittered_torus"): (0.47, 0.12, (2.3, 5.3)),
@@ -82,8 +84,6 @@ BOUNDS = {
     ("quadric", "saddle"): (0.065, 0.02, (0.07, 1.0)),
 }
 
-# errors decrease with refinement (the one-ring edge tensors do not converge on irregular meshes)
-NOT_CONVERGENT = {("normal_cycle", "jittered_torus"), ("edge_tensor", "jittered_torus")}
 
 
 @pytest.mark.parametrize(("estimator", "surface"), sorted(BOUNDS))
@@ -107,10 +107,8 @@ def test_accuracy_on_analytic_surfaces(estimator, surface):
         assert p95 < direction_bound[1]
     if max(c1, c2) < 1e-12:  # exact at both resolutions (lsq with Max's normals on a sphere)
         assert max(f1, f2) < 1e-12
-    elif (estimator, surface) not in NOT_CONVERGENT:
+    else:  # errors decrease with refinement
         assert max(f1, f2) < max(c1, c2)
-    else:  # honest record: the one-ring normal cycle stalls at about 17% on irregular meshes
-        assert max(f1, f2) > 0.5 * max(c1, c2)
 
 
 def _est(mesh, estimator, **options):
@@ -128,8 +126,8 @@ def test_edge_tensors_converge_on_irregular_meshes_with_a_larger_neighbourhood(e
     # measured on the fine jittered torus: one-ring 0.17, smoothed 0.045, radius 1.5 h 0.076
     mesh = SURFACES["jittered_torus"][1]
     h = _edge_length(mesh)
-    one_ring = max(errors(mesh, *_est(mesh, estimator))[:2])
-    smoothed = max(errors(mesh, *_est(mesh, estimator, smooth_iterations=2))[:2])
+    one_ring = max(errors(mesh, *_est(mesh, estimator, rings=1))[:2])
+    smoothed = max(errors(mesh, *_est(mesh, estimator, rings=1, smooth_iterations=2))[:2])
     ball = max(errors(mesh, *_est(mesh, estimator, radius=1.5 * h))[:2])
     assert one_ring > 0.12
     assert smoothed < 0.07
@@ -141,13 +139,14 @@ def test_one_ring_normal_cycle_is_biased_on_valence_4_8_grids():
     # resolutions, radius 2h 0.10 -> 0.044, two smoothing steps 0.065 -> 0.043
     coarse, fine = (height_field("saddle", n) for n in (11, 21))
     for mesh in (coarse, fine):
-        assert max(errors(mesh, *_est(mesh, "normal_cycle"))[:2]) > 0.3
+        assert max(errors(mesh, *_est(mesh, "normal_cycle", rings=1))[:2]) > 0.3
     ball = [
         max(errors(m, *_est(m, "normal_cycle", radius=2 * _edge_length(m)))[:2])
         for m in (coarse, fine)
     ]
     assert ball[1] < ball[0] < 0.15
-    assert max(errors(fine, *_est(fine, "normal_cycle", smooth_iterations=2))[:2]) < 0.065
+    smoothed = _est(fine, "normal_cycle", rings=1, smooth_iterations=2)
+    assert max(errors(fine, *smoothed)[:2]) < 0.065
 
 
 def test_literal_edge_tensor_does_not_estimate_curvature():
@@ -167,7 +166,7 @@ def test_normal_cycle_eigenvector_swap_on_a_cylinder():
     # edges along the axis carry the dihedral angle: T's large eigenvector is the axis, the
     # direction of *zero* curvature; the returned k1 = 1/r must point around the cylinder
     mesh = cylinder(24, 8, radius=2.0, length=3.0)
-    k1, k2, d1 = _est(mesh, "normal_cycle")
+    k1, k2, d1 = _est(mesh, "normal_cycle", rings=1)
     inside = mesh.interior
     assert np.allclose(k1[inside], 0.5, rtol=0.02)
     assert np.allclose(k2[inside], 0.0, atol=1e-9)

@@ -106,12 +106,15 @@ DEFAULT_RINGS = {
 }
 
 #: Estimators whose default neighbourhood grows with the mesh: the k-ring with
-#: ``k = max(1, round(n ** 0.25 / RING_SCALE_DIVISOR))`` on a mesh of ``n`` vertices
+#: ``k = max(2, round(n ** 0.25 / RING_SCALE_DIVISOR))`` on a mesh of ``n`` vertices
 #: (:func:`default_neighbourhood`).
 SCALED_RING_ESTIMATORS = ("normal_cycle", "edge_tensor", "edge_tensor_literal")
 
-#: ``k = round(n ** 0.25 / RING_SCALE_DIVISOR)``: 2 rings at 1k-5k vertices, 5 at 100k, 9 at 1M.
+#: ``k = round(n ** 0.25 / RING_SCALE_DIVISOR)``: 2 rings up to 5k vertices, 5 at 100k, 9 at 1M.
 RING_SCALE_DIVISOR = 3.5
+
+#: Fewest rings of a default that grows with the mesh (see :func:`default_neighbourhood`).
+SCALED_MIN_RINGS = 2
 
 #: Estimators whose default neighbourhood is a ball that grows with the mesh: radius
 #: ``RADIUS_SCALE * h * n ** 0.25`` (``h`` the mean edge length; :func:`default_neighbourhood`).
@@ -166,7 +169,7 @@ def default_neighbourhood(
 
     * ``"jet"``, ``"quadric"``, ``"lsq"``: the fixed k-ring of :data:`DEFAULT_RINGS`;
     * the edge tensors (:data:`SCALED_RING_ESTIMATORS`): the k-ring with
-      ``k = max(1, round(n^{1/4} / RING_SCALE_DIVISOR))``;
+      ``k = max(2, round(n^{1/4} / RING_SCALE_DIVISOR))``;
     * ``"normal_covariance"`` (:data:`SCALED_RADIUS_ESTIMATORS`): the ball of radius
       ``RADIUS_SCALE * h * n^{1/4}``, ``h = mean_edge`` the mean edge length (the one ring
       where ``h`` is not a positive finite length).
@@ -178,13 +181,20 @@ def default_neighbourhood(
     ``r ~ sqrt(h L)`` for a length ``L`` of the mesh. With ``L = h sqrt(n)`` (the side of a
     square of the mesh's area, up to a constant) that is ``r / h ~ n^{1/4}``. The constants are
     the measured best on 1k-5k-vertex meshes (``docs/accuracy.md``) whose 100k-vertex call stays
-    within twice the jet's. A count of vertices, not a length, sets the rings, so the default
-    is exactly the same for the mesh scaled, rotated or relabelled.
+    within about twice the jet's. A count of vertices, not a length, sets the rings, so the
+    default is exactly the same for the mesh scaled, rotated or relabelled.
+
+    The k-ring never has fewer than :data:`SCALED_MIN_RINGS` = 2 rings: going from one ring to
+    two at four times the vertices keeps the patch's size in length, which on regular
+    (valence-6) meshes trades the one ring's small error for the larger bias of a two-ring patch
+    of the same size (measured for ``"edge_tensor"`` on tori of 288 and 1152 vertices: 0.023 at
+    one ring, 0.041 at two), so the error would grow at that step. From two rings on, every
+    step of the rule shrinks the patch in length and the error falls.
 
     >>> default_neighbourhood("jet", 100_000)
     (3, None)
-    >>> [default_neighbourhood("normal_cycle", n)[0] for n in (500, 1_000, 100_000, 10**6)]
-    [1, 2, 5, 9]
+    >>> [default_neighbourhood("normal_cycle", n)[0] for n in (500, 10_000, 100_000, 10**6)]
+    [2, 3, 5, 9]
     >>> default_neighbourhood("normal_covariance", 10_000, 0.01)
     (None, 0.03)
     """
@@ -192,7 +202,7 @@ def default_neighbourhood(
         return DEFAULT_RINGS[estimator], None
     size = max(int(n_vertices), 1) ** 0.25
     if estimator in SCALED_RING_ESTIMATORS:
-        return max(1, math.floor(size / RING_SCALE_DIVISOR + 0.5)), None
+        return max(SCALED_MIN_RINGS, math.floor(size / RING_SCALE_DIVISOR + 0.5)), None
     if estimator in SCALED_RADIUS_ESTIMATORS:
         if mean_edge is None or not (math.isfinite(mean_edge) and mean_edge > 0.0):
             return 1, None
