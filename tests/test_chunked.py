@@ -114,6 +114,18 @@ def test_every_estimator_and_neighbourhood(mesh, estimator, neighbourhood):
     assert_same(*whole_and_chunked(*mesh, **options))
 
 
+@pytest.mark.parametrize("estimator", ["normal_cycle", "normal_covariance"])
+def test_default_neighbourhood_that_grows_with_the_mesh(estimator):
+    # 6272 vertices: the edge tensors' default is the 3-ring, the normal covariance's a ball of
+    # 2.7 mean edges; a chunk (a submesh) must use the whole mesh's, not its own
+    t = torus(112, 56, jitter=0.3, seed=3)
+    assert meshcurv.estimators.default_neighbourhood(estimator, t.n_vertices, 1.0) in (
+        (3, None),
+        (None, 0.3 * t.n_vertices**0.25),
+    )
+    assert_same(*whole_and_chunked(t.vertices, t.faces, n_chunks=3, estimator=estimator))
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "options",
@@ -151,9 +163,22 @@ def test_halo_support_of_options():
     assert chunked.halo_support({}) == chunked.Support(rings=default_rings)
     assert chunked.halo_support({"estimator": default_estimator}) == chunked.halo_support({})
     for name in meshcurv.ESTIMATORS:
-        rings = meshcurv.estimators.DEFAULT_RINGS[name]
-        assert chunked.halo_support({"estimator": name}) == chunked.Support(rings=rings)
         assert chunked.halo_support({"estimator": name, "rings": 3}) == chunked.Support(rings=3)
+        if name in meshcurv.estimators.DEFAULT_RINGS:
+            rings = meshcurv.estimators.DEFAULT_RINGS[name]
+            assert chunked.halo_support({"estimator": name}) == chunked.Support(rings=rings)
+            continue
+        # a default that grows with the mesh is written out on the whole mesh first
+        with pytest.raises(ValueError, match="pin_default_neighbourhood"):
+            chunked.halo_support({"estimator": name})
+        pinned = chunked.pin_default_neighbourhood({"estimator": name}, 100_000, 0.01)
+        rings, radius = meshcurv.estimators.default_neighbourhood(name, 100_000, 0.01)
+        if radius is None:
+            assert pinned == {"estimator": name, "rings": rings}
+            assert chunked.halo_support(pinned) == chunked.Support(rings=rings)
+        else:
+            assert pinned == {"estimator": name, "radius": radius}
+            assert chunked.halo_support(pinned) == chunked.Support(rings=0, radius=radius)
     assert chunked.halo_support({"rings": 2, "smooth_iterations": 2}).rings == 4
     assert chunked.halo_support({"radius": 0.25}) == chunked.Support(rings=0, radius=0.25)
     assert chunked.halo_support({"principal": False}) == chunked.Support(rings=0)

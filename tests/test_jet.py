@@ -230,24 +230,6 @@ FAMILIES = {
     "icosphere": lambda k: icosphere({2: 3, 4: 4}[k]),
 }
 
-# estimator and mesh families on which the default neighbourhood does not converge (measured:
-# the one-ring edge tensors are biased by about 39% on valence-4/8 grids and 14% on jittered
-# ones at every resolution; the normal-covariance magnitudes likewise; the literal edge tensor
-# does not estimate curvature at all). Their radius paths converge; see docs/estimators.md.
-NOT_CONVERGENT = {
-    ("normal_cycle", "alternating"),
-    ("normal_cycle", "jittered"),
-    ("edge_tensor", "alternating"),
-    ("edge_tensor", "jittered"),
-    ("normal_covariance", "alternating"),
-    ("normal_covariance", "jittered"),
-    ("edge_tensor_literal", "regular"),
-    ("edge_tensor_literal", "alternating"),
-    ("edge_tensor_literal", "jittered"),
-    ("edge_tensor_literal", "icosphere"),
-}
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("family", sorted(FAMILIES))
 @pytest.mark.parametrize("estimator", ESTIMATORS)
@@ -257,10 +239,11 @@ def test_convergence_under_refinement(estimator, family):
         mesh = FAMILIES[family](k)
         k1, k2, _, _ = principal_curvatures(mesh.vertices, mesh.faces, estimator=estimator)
         errors.append(np.hypot(*rel_errors(mesh, k1, k2, estimator == "normal_covariance")))
-    if (estimator, family) in NOT_CONVERGENT:
-        assert errors[1] > 0.5 * errors[0]  # listed honestly: no real gain
-    else:
-        assert errors[1] <= errors[0] + 1e-12
+    assert errors[1] <= errors[0] + 1e-12
+    if estimator == "edge_tensor_literal":
+        # it does not estimate curvature: it converges to (k1 - k2) / 2 and -(k1 - k2) / 2
+        # (tests/test_edge_tensors.py), so its error against the curvature stays
+        assert errors[1] > 0.5 * errors[0]
 
 
 @pytest.mark.slow
@@ -284,9 +267,13 @@ def test_support_rings_table():
     assert support_rings("jet", rings=5) == 6
     assert support_rings("lsq") == 2
     assert support_rings("quadric") == 3
-    assert support_rings("normal_cycle") == 1
+    assert support_rings("normal_cycle", n_vertices=1000) == 2
+    assert support_rings("edge_tensor", n_vertices=100_000) == 5
+    assert support_rings("normal_covariance") is None  # a ball
+    with pytest.raises(ValueError, match="n_vertices"):
+        support_rings("normal_cycle")
     assert support_rings("normal_covariance", rings=3) == 3
-    assert support_rings("edge_tensor", smooth_iterations=2) == 3
+    assert support_rings("edge_tensor", smooth_iterations=2, n_vertices=1000) == 4
     assert support_rings("normal_cycle", radius=0.5) is None
     with pytest.raises(ValueError, match="estimator"):
         support_rings("nope")
@@ -300,7 +287,7 @@ def test_moving_a_vertex_outside_the_support_changes_nothing(estimator, options)
     mesh = torus(24, 12, jitter=0.3, seed=5)
     V = mesh.vertices.copy()
     adj = meshcurv.build_adjacency(mesh.faces, mesh.n_vertices)
-    k = support_rings(estimator, **options)
+    k = support_rings(estimator, **options, n_vertices=mesh.n_vertices)
     # ring distance from vertex 0
     dist = np.full(mesh.n_vertices, -1)
     dist[0] = 0
