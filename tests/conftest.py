@@ -45,3 +45,43 @@ def angle_error_degrees(dirs: np.ndarray, exact: np.ndarray, mask) -> np.ndarray
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261213)
+
+
+def convergence_meshes(family: str, level: int):
+    """Meshes of the convergence tests; ``level + 1`` has 4x the vertices of ``level``.
+
+    ``family``: ``"regular"`` (valence 6), ``"alternating"`` (diagonals alternating: valence 4
+    and 8), ``"jittered"`` (vertices moved 30% of the spacing) tori of 16 x 8 x 4^level
+    vertices, or ``"icosphere"`` (subdivision ``2 + level``).
+    """
+    from meshcurv.meshes import icosphere, torus
+
+    a = 8 * 2**level
+    if family == "regular":
+        return torus(2 * a, a)
+    if family == "alternating":
+        return torus(2 * a, a, diagonal="alternate")
+    if family == "jittered":
+        return torus(2 * a, a, jitter=0.3, seed=1)
+    if family == "icosphere":
+        return icosphere(2 + level)
+    raise ValueError(family)
+
+
+CONVERGENCE_FAMILIES = ("regular", "alternating", "jittered", "icosphere")
+
+
+def curvature_error(mesh, k1, k2, unsigned: bool = False) -> float:
+    """``hypot`` of the RMS errors of k1 and k2 over the interior, over the RMS curvature.
+
+    ``unsigned``: compare with the magnitudes ``|k|``, larger first.
+    """
+    a1, a2 = mesh.k1, mesh.k2
+    if unsigned:
+        big = np.abs(a1) >= np.abs(a2)
+        a1, a2 = np.where(big, np.abs(a1), np.abs(a2)), np.where(big, np.abs(a2), np.abs(a1))
+    inside = mesh.interior
+    scale = np.sqrt(np.mean(a1[inside] ** 2 + a2[inside] ** 2) / 2)
+    e1 = np.sqrt(np.mean((k1 - a1)[inside] ** 2)) / scale
+    e2 = np.sqrt(np.mean((k2 - a2)[inside] ** 2)) / scale
+    return float(np.hypot(e1, e2))

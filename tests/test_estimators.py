@@ -85,7 +85,6 @@ BOUNDS = {
 }
 
 
-
 @pytest.mark.parametrize(("estimator", "surface"), sorted(BOUNDS))
 def test_accuracy_on_analytic_surfaces(estimator, surface):
     coarse_bound, fine_bound, direction_bound = BOUNDS[(estimator, surface)]

@@ -230,6 +230,7 @@ FAMILIES = {
     "icosphere": lambda k: icosphere({2: 3, 4: 4}[k]),
 }
 
+
 @pytest.mark.slow
 @pytest.mark.parametrize("family", sorted(FAMILIES))
 @pytest.mark.parametrize("estimator", ESTIMATORS)
