@@ -68,18 +68,20 @@ def test_default_ring_count_grows_as_the_fourth_root_of_the_vertex_count():
     assert np.all(np.diff(counts) >= 0)
 
 
+@pytest.mark.parametrize(
+    ("n_major", "rings"), [(24, 2), pytest.param(112, 3, marks=pytest.mark.slow)]
+)
 @pytest.mark.parametrize("estimator", SCALED_RING_ESTIMATORS)
-def test_default_equals_the_explicit_ring_count(estimator):
-    mesh = torus(112, 56, jitter=0.3, seed=2)  # 6272 vertices: 3 rings
-    rings, radius = default_neighbourhood(estimator, mesh.n_vertices)
-    assert (rings, radius) == (3, None)
+def test_default_equals_the_explicit_ring_count(estimator, n_major, rings):
+    mesh = torus(n_major, n_major // 2, jitter=0.3, seed=2)  # 288 or 6272 vertices
+    assert default_neighbourhood(estimator, mesh.n_vertices) == (rings, None)
     default = _run(mesh, estimator)
-    explicit = _run(mesh, estimator, rings=3)
+    explicit = _run(mesh, estimator, rings=rings)
     np.testing.assert_array_equal(default[0], explicit[0])
     np.testing.assert_array_equal(default[1], explicit[1])
     one_ring = _run(mesh, estimator, rings=1)  # the former default, one argument away
     assert not np.array_equal(default[0], one_ring[0])
-    assert support_rings(estimator, n_vertices=mesh.n_vertices) == 3
+    assert support_rings(estimator, n_vertices=mesh.n_vertices) == rings
 
 
 # --- convergence with the default ---------------------------------------------------------------
