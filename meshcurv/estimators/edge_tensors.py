@@ -4,7 +4,7 @@ On a triangle mesh the normal is constant on each face and jumps across the edge
 the bending sits on the edges. Both estimators here add up, edge by edge, how much the normal
 turns across the edge and in which direction, over a neighbourhood ``B`` of the vertex (see
 :mod:`meshcurv.estimators.neighbourhoods`: the edges at ``v`` for ``rings=1``, clipped at a ball for
-``radius=r``), and divide by the area of ``B``.
+``radius=r``; the default grows with the mesh, see below), and divide by the area of ``B``.
 
 Per-edge quantities
 -------------------
@@ -62,6 +62,29 @@ t_e) / |P(n_v \times t_e)|`` (pointing from ``f-`` to ``f+``):
 where ``|B|`` (twice the barycentric area for the one-ring) plays the role of the article's
 ``2 A_v``. Since ``\Delta n_e \approx 2 \sin(\beta/2)\, d_e`` this is the binormal form of the
 normal cycle with ``2 \sin(\beta / 2)`` in place of ``\beta``.
+
+Default neighbourhood: a k-ring that grows with the mesh
+--------------------------------------------------------
+On a regular (valence-6) mesh the one-ring tensors converge (their error falls as ``h^2``), but
+on the meshes people have they do not: on a grid split along alternating diagonals (valence 4
+and 8) the one-ring is lopsided and the estimate is off by about 55% (RMS, relative) at every
+resolution, on a jittered mesh by about 19%. The error of the normal cycle over a ball of
+radius ``r`` is ``O(h / r + r)`` (Cohen-Steiner and Morvan 2003): the first term, the patch's
+boundary cutting the mesh, only falls if the patch grows in edges; the second, the surface
+turning inside the patch, only if it shrinks in length. So with neither ``rings`` nor
+``radius`` the patch is the k-ring with ``k = max(2, round(n^{1/4} / 3.5))`` on a mesh of ``n``
+vertices (:func:`meshcurv.estimators.default_neighbourhood`): ``r = k h`` grows like
+``sqrt(h L)`` (``L ~ h sqrt(n)`` a length of the mesh), which balances the two terms. That is
+2 rings up to about 5,900 vertices, 3 at 10k, 5 at 100k, 9 at 1M. Never one ring: from one
+ring to two at four times the vertices the patch keeps its size in length, and on regular
+meshes the error would grow at that step. Measured on tori of 1152 and 4608 vertices
+(``docs/accuracy.md``): the error falls on every mesh type (alternating diagonals 0.20 ->
+0.18, jittered 0.083 -> 0.068, regular 0.049 -> 0.013), where the one-ring stays at 0.56 and
+0.20 on the first two; on regular meshes the one-ring itself is more accurate (0.0031 at 4608
+vertices). The cost per vertex grows with the patch, ``~ k^2``: at 100k vertices the default
+call took about twice the time of the jet's default call (measured), at 1M it would take about
+seven times (from the growth of the patch; not measured). ``rings=1`` is the one-ring;
+``rings=k`` or ``radius=r`` any other patch.
 
 References
 ----------

@@ -1,8 +1,8 @@
 r"""Principal directions and unsigned curvature magnitudes from the covariance of face normals.
 
-Over the faces ``f`` of a neighbourhood of ``v`` (the faces at ``v`` for ``rings=1``; see
-:mod:`meshcurv.estimators.neighbourhoods`) with areas ``A_f``, unit normals ``n_f`` and
-centroids ``c_f``,
+Over the faces ``f`` of a neighbourhood of ``v`` (the faces at ``v`` for ``rings=1``; by default
+a ball that grows with the mesh, see below; :mod:`meshcurv.estimators.neighbourhoods`) with
+areas ``A_f``, unit normals ``n_f`` and centroids ``c_f``,
 the normal covariance of the curvature-theory article ("Curvature on Surfaces:
 Theoretical Foundations for Discrete Curvature on Triangle Meshes", section 5 of its estimators) is
 
@@ -47,6 +47,29 @@ The directions are meaningful where ``|k|`` differs clearly between the two dire
 centroids must span the tangent plane: with ``m11, m12, m22`` the entries of ``M``, the spread
 ``(m11 m22 - m12^2) / (m11 + m22)^2`` must exceed :data:`COVARIANCE_MIN_SPREAD` (scale-free),
 otherwise the vertex gets NaN (``FIT_FALLBACK``).
+
+Default neighbourhood: a ball that grows with the mesh
+------------------------------------------------------
+``Q = |S|`` needs more than ``n_f - \bar n \approx S (c_f - \bar c)``: where the surface is a
+saddle (``S`` indefinite) the positive solution of ``Q M Q = S M S`` is ``|S|`` only if ``M``
+is isotropic (or shares the eigenvectors of ``S``); otherwise it is another matrix, whatever the
+resolution. A k-ring is as anisotropic as the triangulation, so the k-ring estimate does not
+converge on the saddle-shaped inner half of a torus (measured on tori of 1152 and 4608
+vertices: one ring 0.28 -> 0.27 (RMS, relative), three rings 0.23 -> 0.23; on the jittered torus
+0.45 -> 0.45). The faces of a Euclidean ball have ``M`` isotropic up to ``O(h / r)``, and the
+bias of the first-order relation grows as ``r``, so with neither ``rings`` nor ``radius`` the
+neighbourhood is the ball of radius ``r = 0.3 h n^{1/4}`` (``h`` the mean edge length, ``n``
+the vertex count; :func:`meshcurv.estimators.default_neighbourhood`), which grows in edges and
+shrinks in length as ``sqrt(h L)`` with ``L ~ h sqrt(n)``: 1.75 h at 1152 vertices, 5.3 h at
+100k. Measured on the same tori: regular 0.065 -> 0.033, alternating diagonals 0.066 ->
+0.033, jittered 0.072 -> 0.038 (``docs/accuracy.md``). A ball keeps the same size in length
+where the mesh is finer, so on meshes whose edge length varies much the one-ring
+(``rings=1``) can be more accurate: on the ellipsoid (3, 2, 1) of ``docs/accuracy.md``, a
+stretched icosphere whose edges are shortest near the ends of its long axis, where it is most
+curved, the one-ring gives 0.036 -> 0.019, the default ball 0.20 -> 0.12. The faces of each
+vertex's ball are gathered per vertex (:func:`normal_covariance_patch_kernel`, no
+neighbourhood table): at 100k vertices the default call took about twice the time of the
+jet's default call.
 
 References
 ----------
