@@ -7,7 +7,8 @@ every bump (and the noise); large ones see the overall shape. :func:`multiscale`
 ``kind="radius"`` (default)
     the principal-curvature estimator on the ball of radius ``s h`` around each vertex
     (``h`` the mean edge length; :func:`meshcurv.compute_curvatures` with ``radius=``), i.e.
-    the same fit over a larger neighbourhood. Scale ``0`` means the estimator's own k-ring.
+    the same fit over a larger neighbourhood. Scale ``0`` means the estimator's own default
+    neighbourhood.
 ``kind="flow"``
     the one-ring estimate on the mesh smoothed by mean curvature flow for the time
     ``t = s h^2`` (:func:`meshcurv.flow.mean_curvature_flow`, implicit steps), rescaled about

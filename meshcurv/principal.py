@@ -18,6 +18,14 @@ to the curvature scale, angle vs Max field: icosphere (10k vertices) 0.7% vs 1e-
 (120 x 60) 0.17% vs 0.15%; jittered torus 5.3% vs 3.5%; but ellipsoid (3, 2, 1) with its
 stretched triangles 1.1% vs 2.0% for ``k1`` (``fit_normal_weighting`` selects the field).
 
+On irregular meshes the one-ring fit does not converge: the O(h) error of the vertex normals
+enters differences of normals that are themselves O(h). On tori with vertices jittered by 30% of
+the spacing (``docs/accuracy.md``) its error is 0.068 at 1152 vertices, 0.067 at 4608 and 0.066
+at 18,432: it does not grow under refinement, but it stalls at about 6.6%. The one-ring stays
+the default of ``estimator="lsq"`` all the same: it is the C++ module's method, which
+:mod:`meshcurv.compat` reproduces exactly; the default estimator (the jet) and the quadric
+converge on such meshes.
+
 The shape operator ``S = [[s11, s12], [s12, s22]]`` is the symmetric 2x2 map with
 ``Delta n ~ S Delta p``; each neighbour gives two equations in ``x = (s11, s12, s22)``:
 

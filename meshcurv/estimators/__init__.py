@@ -42,8 +42,13 @@ Neighbourhoods (:mod:`meshcurv.estimators.neighbourhoods`)
 ---------------------------------------------------------
 ``rings=k`` uses the k-ring; ``radius=r`` the part of the mesh connected to ``v`` inside the
 Euclidean ball of radius ``r`` (in the units of the vertices; scale it with the mesh). At most
-one of them may be given; with neither, the estimator's default ring count
-(:data:`DEFAULT_RINGS`) is used. What "the k-ring" means per family:
+one of them may be given; with neither, the estimator's default (:func:`default_neighbourhood`):
+a fixed ring count for the point fits (:data:`DEFAULT_RINGS`: ``jet`` 3, ``quadric`` 2,
+``lsq`` 1), and a neighbourhood that grows with the mesh for the estimators that do not
+converge on a patch of fixed size in edges: the edge tensors use the k-ring with
+``k = max(2, round(n^{1/4} / 3.5))`` for ``n`` vertices (2 rings up to about 5,900 vertices,
+5 at 100k), ``normal_covariance`` the ball of radius ``0.3 h n^{1/4}`` (``h`` the mean edge
+length). ``rings=1`` gives their former one-ring. What "the k-ring" means per family:
 
 * point fits (``jet``, ``quadric``, ``lsq``): the vertices of the closed k-ring;
 * edge tensors: the edges with an endpoint in the closed ``(k - 1)``-ring (``k = 1``: the edges
