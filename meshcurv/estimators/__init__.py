@@ -192,8 +192,8 @@ def default_neighbourhood(
     The k-ring never has fewer than :data:`SCALED_MIN_RINGS` = 2 rings: going from one ring to
     two at four times the vertices keeps the patch's size in length, which on regular
     (valence-6) meshes trades the one ring's small error for the larger bias of a two-ring patch
-    of the same size (measured for ``"edge_tensor"`` on tori of 288 and 1152 vertices: 0.023 at
-    one ring, 0.041 at two), so the error would grow at that step. From two rings on, every
+    of the same size (measured for ``"edge_tensor"`` on tori of 288 and 1152 vertices: 0.030 at
+    one ring, 0.048 at two), so the error would grow at that step. From two rings on, every
     step of the rule shrinks the patch in length and the error falls.
 
     >>> default_neighbourhood("jet", 100_000)
