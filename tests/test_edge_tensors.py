@@ -58,14 +58,18 @@ def test_default_ring_count_grows_as_the_fourth_root_of_the_vertex_count():
         counts = [default_neighbourhood(estimator, n)[0] for n in (4, 500, 5_000, 6_000)]
         assert counts == [2, 2, 2, 3]
         assert default_neighbourhood(estimator, 100_000) == (5, None)
-        assert default_neighbourhood(estimator, 10**6) == (9, None)
-    # the threshold from 2 to 3 rings, from both sides: n^(1/4) / 3.5 = 2.5
-    threshold = (2.5 * RING_SCALE_DIVISOR) ** 4
+        assert default_neighbourhood(estimator, 10**6) == (8, None)
+    # the threshold from 2 to 3 rings, from both sides: n^(1/4) / 4.3 = 2
+    threshold = (2 * RING_SCALE_DIVISOR) ** 4
     assert default_neighbourhood("normal_cycle", int(threshold))[0] == SCALED_MIN_RINGS
     assert default_neighbourhood("normal_cycle", int(threshold) + 1)[0] == 3
-    sizes = np.unique(np.geomspace(1, 10**8, 400).astype(int))
-    counts = [default_neighbourhood("edge_tensor", int(n))[0] for n in sizes]
+    sizes = np.unique(np.geomspace(1, 10**8, 2000).astype(np.int64))
+    counts = np.array([default_neighbourhood("edge_tensor", int(n))[0] for n in sizes])
     assert np.all(np.diff(counts) >= 0)
+    # at 4x the vertices (h halves) the patch k h always shrinks in length: k(4n) < 2 k(n)
+    finer = np.array([default_neighbourhood("edge_tensor", 4 * int(n))[0] for n in sizes])
+    assert np.all(finer < 2 * counts)
+    assert np.all(finer >= counts)
 
 
 @pytest.mark.parametrize(

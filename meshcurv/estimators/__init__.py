@@ -46,7 +46,7 @@ one of them may be given; with neither, the estimator's default (:func:`default_
 a fixed ring count for the point fits (:data:`DEFAULT_RINGS`: ``jet`` 3, ``quadric`` 2,
 ``lsq`` 1), and a neighbourhood that grows with the mesh for the estimators that do not
 converge on a patch of fixed size in edges: the edge tensors use the k-ring with
-``k = max(2, round(n^{1/4} / 3.5))`` for ``n`` vertices (2 rings up to about 5,900 vertices,
+``k = max(2, ceil(n^{1/4} / 4.3))`` for ``n`` vertices (2 rings up to about 5,500 vertices,
 5 at 100k), ``normal_covariance`` the ball of radius ``0.3 h n^{1/4}`` (``h`` the mean edge
 length). ``rings=1`` gives their former one-ring. What "the k-ring" means per family:
 
@@ -111,12 +111,12 @@ DEFAULT_RINGS = {
 }
 
 #: Estimators whose default neighbourhood grows with the mesh: the k-ring with
-#: ``k = max(2, round(n ** 0.25 / RING_SCALE_DIVISOR))`` on a mesh of ``n`` vertices
+#: ``k = max(2, ceil(n ** 0.25 / RING_SCALE_DIVISOR))`` on a mesh of ``n`` vertices
 #: (:func:`default_neighbourhood`).
 SCALED_RING_ESTIMATORS = ("normal_cycle", "edge_tensor", "edge_tensor_literal")
 
-#: ``k = round(n ** 0.25 / RING_SCALE_DIVISOR)``: 2 rings up to 5k vertices, 5 at 100k, 9 at 1M.
-RING_SCALE_DIVISOR = 3.5
+#: ``k = ceil(n ** 0.25 / RING_SCALE_DIVISOR)``: 2 rings up to 5.4k vertices, 5 at 100k, 8 at 1M.
+RING_SCALE_DIVISOR = 4.3
 
 #: Fewest rings of a default that grows with the mesh (see :func:`default_neighbourhood`).
 SCALED_MIN_RINGS = 2
@@ -174,7 +174,7 @@ def default_neighbourhood(
 
     * ``"jet"``, ``"quadric"``, ``"lsq"``: the fixed k-ring of :data:`DEFAULT_RINGS`;
     * the edge tensors (:data:`SCALED_RING_ESTIMATORS`): the k-ring with
-      ``k = max(2, round(n^{1/4} / RING_SCALE_DIVISOR))``;
+      ``k = max(2, ceil(n^{1/4} / RING_SCALE_DIVISOR))``;
     * ``"normal_covariance"`` (:data:`SCALED_RADIUS_ESTIMATORS`): the ball of radius
       ``RADIUS_SCALE * h * n^{1/4}``, ``h = mean_edge`` the mean edge length (the one ring
       where ``h`` is not a positive finite length).
@@ -199,7 +199,7 @@ def default_neighbourhood(
     >>> default_neighbourhood("jet", 100_000)
     (3, None)
     >>> [default_neighbourhood("normal_cycle", n)[0] for n in (500, 10_000, 100_000, 10**6)]
-    [2, 3, 5, 9]
+    [2, 3, 5, 8]
     >>> default_neighbourhood("normal_covariance", 10_000, 0.01)
     (None, 0.03)
     """
@@ -207,7 +207,7 @@ def default_neighbourhood(
         return DEFAULT_RINGS[estimator], None
     size = max(int(n_vertices), 1) ** 0.25
     if estimator in SCALED_RING_ESTIMATORS:
-        return max(SCALED_MIN_RINGS, math.floor(size / RING_SCALE_DIVISOR + 0.5)), None
+        return max(SCALED_MIN_RINGS, math.ceil(size / RING_SCALE_DIVISOR)), None
     if estimator in SCALED_RADIUS_ESTIMATORS:
         if mean_edge is None or not (math.isfinite(mean_edge) and mean_edge > 0.0):
             return 1, None
