@@ -68,8 +68,8 @@ where the mesh is finer, so on meshes whose edge length varies much the one-ring
 stretched icosphere whose edges are shortest near the ends of its long axis, where it is most
 curved, the one-ring gives 0.036 -> 0.019, the default ball 0.20 -> 0.12. The faces of each
 vertex's ball are gathered per vertex (:func:`normal_covariance_patch_kernel`, no
-neighbourhood table): at 100k vertices the default call took about twice the time of the
-jet's default call.
+neighbourhood table): at 100k vertices the default call took 2.5 times the time of the jet's
+default call (one thread).
 
 References
 ----------
