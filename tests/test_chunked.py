@@ -114,6 +114,7 @@ def test_every_estimator_and_neighbourhood(mesh, estimator, neighbourhood):
     assert_same(*whole_and_chunked(*mesh, **options))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("estimator", ["normal_cycle", "normal_covariance"])
 def test_default_neighbourhood_that_grows_with_the_mesh(estimator):
     # 6272 vertices: the edge tensors' default is the 3-ring, the normal covariance's a ball of
