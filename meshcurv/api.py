@@ -85,7 +85,9 @@ def compute_curvatures(
         magnitudes); see :mod:`meshcurv.estimators`.
     rings : int, optional
         Neighbourhood of the estimator as a k-ring (default: the estimator's own: 3 for
-        ``"jet"``, 2 for ``"quadric"``, 1 otherwise). For noisy scans ``rings=5``.
+        ``"jet"``, 2 for ``"quadric"``, 1 for ``"lsq"``; for the edge tensors a k-ring and for
+        ``"normal_covariance"`` a ball that grow with the mesh,
+        :func:`meshcurv.estimators.default_neighbourhood`). For noisy scans ``rings=5``.
     radius : float, optional
         Neighbourhood as a Euclidean ball of this radius instead (a length, like ``vertices``).
     smooth_iterations : int, default 0
