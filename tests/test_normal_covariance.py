@@ -161,3 +161,9 @@ def test_default_scaled_by_7_3():
     )
     np.testing.assert_allclose(big.k1 * 7.3, k1, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(big.k2 * 7.3, k2, rtol=1e-10, atol=1e-12)
+
+
+def test_geodesic_neighbourhood_still_needs_an_explicit_radius():
+    mesh = torus(16, 8)
+    with pytest.raises(ValueError, match="give radius="):
+        _run(mesh, neighbourhood="geodesic")

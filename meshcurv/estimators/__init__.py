@@ -512,11 +512,11 @@ def principal_with_estimator(
     )
     from ..geodesic import check_neighbourhood
 
+    check_neighbourhood(neighbourhood, radius)  # "geodesic" needs an explicit radius
     if rings is None and radius is None:  # a default that grows with the mesh
         n = mesh.V.shape[0]
         h = mesh.mean_edge_length if estimator in SCALED_RADIUS_ESTIMATORS else None
         rings, radius = default_neighbourhood(estimator, n, h)
-    check_neighbourhood(neighbourhood, radius)
     if rings is not None:  # a ring wider than the mesh is the whole component: stop growing there
         rings = min(rings, max(1, mesh.V.shape[0]))
     if jet_degree is not None and (
