@@ -68,7 +68,7 @@ import numbers
 import numba
 import numpy as np
 
-from .._jit import parallel_kernel, prange
+from .._jit import empty_bools, empty_floats, empty_vectors, parallel_kernel, prange
 from ..geometry import mean_edge_length_kernel
 from ..normals import tangent_frame
 from ..principal import principal_curvature_kernel, symmetric_eigen_2x2
@@ -332,12 +332,13 @@ def tensor_principal_kernel(tensor, normals):
         The tensor is undefined.
     """
     n = normals.shape[0]
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    dir1 = np.empty((n, 3))
-    dir2 = np.empty((n, 3))
-    fallback = np.zeros(n, np.bool_)
+    k1 = empty_floats(n)
+    k2 = empty_floats(n)
+    dir1 = empty_vectors(n)
+    dir2 = empty_vectors(n)
+    fallback = empty_bools(n)
     for v in prange(n):
+        fallback[v] = False
         nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
         if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
             k1[v] = np.nan
@@ -419,10 +420,9 @@ def curvature_tensors(
     ``normals``); options must have passed :func:`check_estimator_options`.
     """
     adj = mesh.adj
-    g = mesh.geometry
     normals = mesh.normals
     geodesic = neighbourhood == "geodesic"
-    if estimator in ("quadric", "jet"):
+    if estimator in ("quadric", "jet"):  # positions and vertex normals only
         if geodesic:
             raise ValueError(
                 f'neighbourhood="geodesic" is not available for estimator={estimator!r} (its '
@@ -445,6 +445,7 @@ def curvature_tensors(
             max(1, min(mesh.V.shape[0], numba.get_num_threads())),
         )  # fmt: skip
     if estimator in EDGE_MODES and not geodesic:
+        g = mesh.geometry
         beta, jump, edge_area = edge_bending_kernel(
             mesh.V, mesh.F, g.normals, g.areas, g.degenerate, adj.edges, adj.edge_faces,
             adj.edge_face_count,
@@ -468,6 +469,7 @@ def curvature_tensors(
             mesh.V, normals, mesh.fit_normals, nb_indptr, nb_indices, 0.0
         )
         return principal_to_tensor_kernel(k1, k2, dir1, normals)
+    g = mesh.geometry  # face normals, areas, degenerate faces
     if estimator == "normal_covariance":
         nf_indptr, nf_indices = face_neighbourhood(
             adj.vf_indptr, adj.vf_indices, mesh.F.shape[0], nb_indptr, nb_indices, inner_end
