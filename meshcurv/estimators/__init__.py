@@ -457,6 +457,7 @@ def curvature_tensors(
             max(1, min(mesh.V.shape[0], numba.get_num_threads())),
         )  # fmt: skip
     if estimator == "normal_covariance" and not geodesic:
+        g = mesh.geometry
         return normal_covariance_patch_kernel(
             mesh.V, mesh.F, g.normals, g.areas, g.degenerate, normals, adj.vv_indptr,
             adj.vv_indices, adj.vf_indptr, adj.vf_indices, 1 if rings is None else rings,
