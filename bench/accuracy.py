@@ -310,9 +310,9 @@ def main(argv=None):
         "",
         "* Default neighbourhoods: `jet` 3 rings, `quadric` 2 rings, `lsq` one ring; the edge "
         "tensors (`normal_cycle`, `edge_tensor`, `edge_tensor_literal`) the k-ring with "
-        "k = max(2, ceil(n^(1/4) / 4.3)) for n vertices (2 rings on every mesh of this table); "
-        "`normal_covariance` the ball of radius 0.3 h n^(1/4), h the mean edge length "
-        "(1.4 h to 2.5 h here). `rings=1` gives the one-ring of the edge tensors and the normal "
+        "k = max(2, ceil(n^(1/4) / 4.5)) for n vertices (2 rings on every mesh of this table); "
+        "`normal_covariance` the ball of radius 0.25 h n^(1/4), h the mean edge length "
+        "(1.1 h to 2.1 h here). `rings=1` gives the one-ring of the edge tensors and the normal "
         "covariance.",
         "* **k1 / k2**: RMS error over the interior vertices divided by the RMS curvature "
         "`sqrt(mean(k1² + k2²) / 2)`. `normal_covariance` is compared with the magnitudes `|k|`.",

@@ -158,7 +158,7 @@ def pin_default_neighbourhood(
     the whole mesh, as ``rings=`` or ``radius=``. Other options are returned unchanged.
 
     >>> pin_default_neighbourhood({"estimator": "normal_cycle"}, 100_000)
-    {'estimator': 'normal_cycle', 'rings': 5}
+    {'estimator': 'normal_cycle', 'rings': 4}
     >>> pin_default_neighbourhood({"estimator": "jet"}, 100_000)
     {'estimator': 'jet'}
     """

@@ -117,12 +117,12 @@ def test_every_estimator_and_neighbourhood(mesh, estimator, neighbourhood):
 @pytest.mark.slow
 @pytest.mark.parametrize("estimator", ["normal_cycle", "normal_covariance"])
 def test_default_neighbourhood_that_grows_with_the_mesh(estimator):
-    # 6272 vertices: the edge tensors' default is the 3-ring, the normal covariance's a ball of
-    # 2.7 mean edges; a chunk (a submesh) must use the whole mesh's, not its own
-    t = torus(112, 56, jitter=0.3, seed=3)
+    # 7200 vertices: the edge tensors' default is the 3-ring, the normal covariance's a ball of
+    # 2.3 mean edges; a chunk (a submesh) must use the whole mesh's, not its own
+    t = torus(120, 60, jitter=0.3, seed=3)
     assert meshcurv.estimators.default_neighbourhood(estimator, t.n_vertices, 1.0) in (
         (3, None),
-        (None, 0.3 * t.n_vertices**0.25),
+        (None, meshcurv.estimators.RADIUS_SCALE * t.n_vertices**0.25),
     )
     assert_same(*whole_and_chunked(t.vertices, t.faces, n_chunks=3, estimator=estimator))
 

@@ -55,11 +55,11 @@ def _literal_limit_error(mesh, k1, k2):
 
 def test_default_ring_count_grows_as_the_fourth_root_of_the_vertex_count():
     for estimator in SCALED_RING_ESTIMATORS:
-        counts = [default_neighbourhood(estimator, n)[0] for n in (4, 500, 5_000, 6_000)]
+        counts = [default_neighbourhood(estimator, n)[0] for n in (4, 500, 6_000, 7_000)]
         assert counts == [2, 2, 2, 3]
-        assert default_neighbourhood(estimator, 100_000) == (5, None)
+        assert default_neighbourhood(estimator, 100_000) == (4, None)
         assert default_neighbourhood(estimator, 10**6) == (8, None)
-    # the threshold from 2 to 3 rings, from both sides: n^(1/4) / 4.3 = 2
+    # the threshold from 2 to 3 rings, from both sides: n^(1/4) / 4.5 = 2
     threshold = (2 * RING_SCALE_DIVISOR) ** 4
     assert default_neighbourhood("normal_cycle", int(threshold))[0] == SCALED_MIN_RINGS
     assert default_neighbourhood("normal_cycle", int(threshold) + 1)[0] == 3
@@ -73,11 +73,11 @@ def test_default_ring_count_grows_as_the_fourth_root_of_the_vertex_count():
 
 
 @pytest.mark.parametrize(
-    ("n_major", "rings"), [(24, 2), pytest.param(112, 3, marks=pytest.mark.slow)]
+    ("n_major", "rings"), [(24, 2), pytest.param(120, 3, marks=pytest.mark.slow)]
 )
 @pytest.mark.parametrize("estimator", SCALED_RING_ESTIMATORS)
 def test_default_equals_the_explicit_ring_count(estimator, n_major, rings):
-    mesh = torus(n_major, n_major // 2, jitter=0.3, seed=2)  # 288 or 6272 vertices
+    mesh = torus(n_major, n_major // 2, jitter=0.3, seed=2)  # 288 or 7200 vertices
     assert default_neighbourhood(estimator, mesh.n_vertices) == (rings, None)
     default = _run(mesh, estimator)
     explicit = _run(mesh, estimator, rings=rings)

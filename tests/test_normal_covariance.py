@@ -45,8 +45,8 @@ def test_default_is_a_ball_that_grows_with_the_mesh():
         None,
         RADIUS_SCALE * 0.02 * 10.0,
     )
-    # radius in mean edge lengths: 0.3 n^(1/4)
-    assert default_neighbourhood("normal_covariance", 100_000, 1.0)[1] == pytest.approx(5.33, 1e-3)
+    # radius in mean edge lengths: 0.25 n^(1/4)
+    assert default_neighbourhood("normal_covariance", 100_000, 1.0)[1] == pytest.approx(4.45, 1e-3)
     # no usable edge length (every edge of zero length): the one ring
     for h in (0.0, float("nan"), float("inf"), None):
         assert default_neighbourhood("normal_covariance", 1000, h) == (1, None)
@@ -66,8 +66,8 @@ def test_default_equals_the_explicit_radius():
 
 @pytest.mark.parametrize("family", CONVERGENCE_FAMILIES)
 def test_default_converges(family):
-    # measured (levels 0, 1): regular 0.22 -> 0.091, alternating 0.20 -> 0.089, jittered
-    # 0.23 -> 0.10, icosphere 0.026 -> 0.011
+    # measured (levels 0, 1): regular 0.22 -> 0.082, alternating 0.20 -> 0.10, jittered
+    # 0.25 -> 0.11, icosphere 0.073 -> 0.012
     coarse, fine = _errors(family, (0, 1))
     assert fine < 0.7 * coarse
 
@@ -75,7 +75,7 @@ def test_default_converges(family):
 @pytest.mark.slow
 @pytest.mark.parametrize("family", CONVERGENCE_FAMILIES)
 def test_default_converges_on_finer_meshes(family):
-    # measured (levels 1, 2): ratios 0.34-0.55
+    # measured (levels 1, 2): ratios 0.33-0.56
     coarse, fine = _errors(family, (1, 2))
     assert fine < 0.7 * coarse
 
@@ -84,7 +84,7 @@ def test_default_converges_on_finer_meshes(family):
 def test_rings_do_not_converge_where_the_surface_is_a_saddle():
     # why the default is a ball: on the inner, saddle-shaped half of a regular torus the k-rings
     # are anisotropic, and Q M Q = S M S then has a solution other than |S| (measured: the
-    # 3-ring stays at 0.23 at every resolution, the default ball falls 0.065 -> 0.033)
+    # 3-ring stays at 0.23 at every resolution, the default ball falls 0.058 -> 0.029)
     rings = [curvature_error(m, *_run(m, rings=3), unsigned=True) for m in _tori()]
     ball = [curvature_error(m, *_run(m), unsigned=True) for m in _tori()]
     assert rings[1] > 0.9 * rings[0] > 0.18

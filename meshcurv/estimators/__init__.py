@@ -46,8 +46,8 @@ one of them may be given; with neither, the estimator's default (:func:`default_
 a fixed ring count for the point fits (:data:`DEFAULT_RINGS`: ``jet`` 3, ``quadric`` 2,
 ``lsq`` 1), and a neighbourhood that grows with the mesh for the estimators that do not
 converge on a patch of fixed size in edges: the edge tensors use the k-ring with
-``k = max(2, ceil(n^{1/4} / 4.3))`` for ``n`` vertices (2 rings up to about 5,500 vertices,
-5 at 100k), ``normal_covariance`` the ball of radius ``0.3 h n^{1/4}`` (``h`` the mean edge
+``k = max(2, ceil(n^{1/4} / 4.5))`` for ``n`` vertices (2 rings up to about 6,500 vertices,
+4 at 100k), ``normal_covariance`` the ball of radius ``0.25 h n^{1/4}`` (``h`` the mean edge
 length). ``rings=1`` gives their former one-ring. What "the k-ring" means per family:
 
 * point fits (``jet``, ``quadric``, ``lsq``): the vertices of the closed k-ring;
@@ -115,8 +115,8 @@ DEFAULT_RINGS = {
 #: (:func:`default_neighbourhood`).
 SCALED_RING_ESTIMATORS = ("normal_cycle", "edge_tensor", "edge_tensor_literal")
 
-#: ``k = ceil(n ** 0.25 / RING_SCALE_DIVISOR)``: 2 rings up to 5.4k vertices, 5 at 100k, 8 at 1M.
-RING_SCALE_DIVISOR = 4.3
+#: ``k = ceil(n ** 0.25 / RING_SCALE_DIVISOR)``: 2 rings up to 6.5k vertices, 4 at 100k, 8 at 1M.
+RING_SCALE_DIVISOR = 4.5
 
 #: Fewest rings of a default that grows with the mesh (see :func:`default_neighbourhood`).
 SCALED_MIN_RINGS = 2
@@ -125,8 +125,8 @@ SCALED_MIN_RINGS = 2
 #: ``RADIUS_SCALE * h * n ** 0.25`` (``h`` the mean edge length; :func:`default_neighbourhood`).
 SCALED_RADIUS_ESTIMATORS = ("normal_covariance",)
 
-#: ``radius = RADIUS_SCALE * h * n ** 0.25``: 1.75 h at 1k vertices, 5.3 h at 100k.
-RADIUS_SCALE = 0.3
+#: ``radius = RADIUS_SCALE * h * n ** 0.25``: 1.5 h at 1k vertices, 4.5 h at 100k.
+RADIUS_SCALE = 0.25
 
 #: Largest accepted ``rings`` (Numba's int64 holds it; a ring that wide covers any mesh).
 MAX_RINGS = 2**31 - 1
@@ -199,9 +199,9 @@ def default_neighbourhood(
     >>> default_neighbourhood("jet", 100_000)
     (3, None)
     >>> [default_neighbourhood("normal_cycle", n)[0] for n in (500, 10_000, 100_000, 10**6)]
-    [2, 3, 5, 8]
+    [2, 3, 4, 8]
     >>> default_neighbourhood("normal_covariance", 10_000, 0.01)
-    (None, 0.03)
+    (None, 0.025)
     """
     if estimator in DEFAULT_RINGS:
         return DEFAULT_RINGS[estimator], None
@@ -248,7 +248,7 @@ def support_rings(
     >>> support_rings(), support_rings("lsq"), support_rings("normal_cycle", rings=2)
     (4, 2, 2)
     >>> support_rings("normal_cycle", n_vertices=100_000)
-    5
+    4
     >>> support_rings("jet", radius=0.1) is None, support_rings("normal_covariance") is None
     (True, True)
     """

@@ -72,10 +72,10 @@ resolution, on a jittered mesh by about 19%. The error of the normal cycle over 
 radius ``r`` is ``O(h / r + r)`` (Cohen-Steiner and Morvan 2003): the first term, the patch's
 boundary cutting the mesh, only falls if the patch grows in edges; the second, the surface
 turning inside the patch, only if it shrinks in length. So with neither ``rings`` nor
-``radius`` the patch is the k-ring with ``k = max(2, ceil(n^{1/4} / 4.3))`` on a mesh of ``n``
+``radius`` the patch is the k-ring with ``k = max(2, ceil(n^{1/4} / 4.5))`` on a mesh of ``n``
 vertices (:func:`meshcurv.estimators.default_neighbourhood`): ``r = k h`` grows like
 ``sqrt(h L)`` (``L ~ h sqrt(n)`` a length of the mesh), which balances the two terms. That is
-2 rings up to about 5,500 vertices, 3 at 10k, 5 at 100k, 8 at 1M. Never one ring: from one
+2 rings up to about 6,500 vertices, 3 at 10k, 4 at 100k, 8 at 1M. Never one ring: from one
 ring to two at four times the vertices the patch keeps its size in length, and on regular
 meshes the error would grow at that step. Measured on tori of 1152 and 4608 vertices
 (``docs/accuracy.md``): the error falls on every mesh type (alternating diagonals 0.20 ->
@@ -83,7 +83,7 @@ meshes the error would grow at that step. Measured on tori of 1152 and 4608 vert
 0.20 on the first two; on regular meshes the one-ring itself is more accurate (0.0031 at 4608
 vertices). The cost per vertex grows with the patch, ``~ k^2``: at 100k vertices the default
 call took 2.2 times the time of the jet's default call (measured, one thread), at 1M it would
-take about six times (from the growth of the patch; not measured). ``rings=1`` is the one-ring;
+take about eight times (from the growth of the patch; not measured). ``rings=1`` is the one-ring;
 ``rings=k`` or ``radius=r`` any other patch.
 
 References
