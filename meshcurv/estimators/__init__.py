@@ -125,7 +125,7 @@ SCALED_MIN_RINGS = 2
 #: ``RADIUS_SCALE * h * n ** 0.25`` (``h`` the mean edge length; :func:`default_neighbourhood`).
 SCALED_RADIUS_ESTIMATORS = ("normal_covariance",)
 
-#: ``radius = RADIUS_SCALE * h * n ** 0.25``: 1.5 h at 1k vertices, 4.5 h at 100k.
+#: ``radius = RADIUS_SCALE * h * n ** 0.25``: 1.5 h at 1k vertices, 4.4 h at 100k.
 RADIUS_SCALE = 0.25
 
 #: Largest accepted ``rings`` (Numba's int64 holds it; a ring that wide covers any mesh).
@@ -186,7 +186,7 @@ def default_neighbourhood(
     ``r ~ sqrt(h L)`` for a length ``L`` of the mesh. With ``L = h sqrt(n)`` (the side of a
     square of the mesh's area, up to a constant) that is ``r / h ~ n^{1/4}``. The constants are
     the measured best on 1k-5k-vertex meshes (``docs/accuracy.md``) whose 100k-vertex call stays
-    within 2.5 times the jet's. A count of vertices, not a length, sets the rings, so the
+    within 2.3 times the jet's. A count of vertices, not a length, sets the rings, so the
     default is exactly the same for the mesh scaled, rotated or relabelled.
 
     The k-ring never has fewer than :data:`SCALED_MIN_RINGS` = 2 rings: going from one ring to

@@ -82,7 +82,7 @@ meshes the error would grow at that step. Measured on tori of 1152 and 4608 vert
 0.18, jittered 0.083 -> 0.068, regular 0.049 -> 0.013), where the one-ring stays at 0.56 and
 0.20 on the first two; on regular meshes the one-ring itself is more accurate (0.0031 at 4608
 vertices). The cost per vertex grows with the patch, ``~ k^2``: at 100k vertices the default
-call took 2.2 times the time of the jet's default call (measured, one thread), at 1M it would
+call took 1.6-1.8 times the time of the jet's default call (measured, one thread), at 1M it would
 take about eight times (from the growth of the patch; not measured). ``rings=1`` is the one-ring;
 ``rings=k`` or ``radius=r`` any other patch.
 

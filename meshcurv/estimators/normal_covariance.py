@@ -60,7 +60,7 @@ vertices: one ring 0.28 -> 0.27 (RMS, relative), three rings 0.23 -> 0.23; on th
 bias of the first-order relation grows as ``r``, so with neither ``rings`` nor ``radius`` the
 neighbourhood is the ball of radius ``r = 0.25 h n^{1/4}`` (``h`` the mean edge length, ``n``
 the vertex count; :func:`meshcurv.estimators.default_neighbourhood`), which grows in edges and
-shrinks in length as ``sqrt(h L)`` with ``L ~ h sqrt(n)``: 1.5 h at 1152 vertices, 4.5 h at
+shrinks in length as ``sqrt(h L)`` with ``L ~ h sqrt(n)``: 1.5 h at 1152 vertices, 4.4 h at
 100k. Measured on the same tori: regular 0.058 -> 0.029, alternating diagonals 0.060 ->
 0.030, jittered 0.075 -> 0.039 (``docs/accuracy.md``). A ball keeps the same size in length
 where the mesh is finer, so on meshes whose edge length varies much the one-ring
@@ -68,7 +68,7 @@ where the mesh is finer, so on meshes whose edge length varies much the one-ring
 stretched icosphere whose edges are shortest near the ends of its long axis, where it is most
 curved, the one-ring gives 0.036 -> 0.019, the default ball 0.16 -> 0.092. The faces of each
 vertex's ball are gathered per vertex (:func:`normal_covariance_patch_kernel`, no
-neighbourhood table): at 100k vertices the default call took 2.5 times the time of the jet's
+neighbourhood table): at 100k vertices the default call took 2.2 times the time of the jet's
 default call (one thread).
 
 References
