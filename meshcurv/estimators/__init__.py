@@ -42,8 +42,13 @@ Neighbourhoods (:mod:`meshcurv.estimators.neighbourhoods`)
 ---------------------------------------------------------
 ``rings=k`` uses the k-ring; ``radius=r`` the part of the mesh connected to ``v`` inside the
 Euclidean ball of radius ``r`` (in the units of the vertices; scale it with the mesh). At most
-one of them may be given; with neither, the estimator's default ring count
-(:data:`DEFAULT_RINGS`) is used. What "the k-ring" means per family:
+one of them may be given; with neither, the estimator's default (:func:`default_neighbourhood`):
+a fixed ring count for the point fits (:data:`DEFAULT_RINGS`: ``jet`` 3, ``quadric`` 2,
+``lsq`` 1), and a neighbourhood that grows with the mesh for the estimators that do not
+converge on a patch of fixed size in edges: the edge tensors use the k-ring with
+``k = max(2, ceil(n^{1/4} / 4.5))`` for ``n`` vertices (2 rings up to about 6,500 vertices,
+4 at 100k), ``normal_covariance`` the ball of radius ``0.25 h n^{1/4}`` (``h`` the mean edge
+length). ``rings=1`` gives their former one-ring. What "the k-ring" means per family:
 
 * point fits (``jet``, ``quadric``, ``lsq``): the vertices of the closed k-ring;
 * edge tensors: the edges with an endpoint in the closed ``(k - 1)``-ring (``k = 1``: the edges
@@ -79,7 +84,7 @@ from .neighbourhoods import (
     face_neighbourhood,
     ring_neighbourhood,
 )
-from .normal_covariance import normal_covariance_tensor_kernel
+from .normal_covariance import normal_covariance_patch_kernel, normal_covariance_tensor_kernel
 from .quadric import CREASE_ANGLE_DEGREES, height_fit_tensor_kernel
 from .smoothing import smooth_tensors
 
@@ -97,16 +102,31 @@ ESTIMATORS = (
     "quadric",
 )
 
-#: Ring count used when neither ``rings`` nor ``radius`` is given.
+#: Ring count used when neither ``rings`` nor ``radius`` is given, for the estimators whose
+#: default neighbourhood is the same on every mesh.
 DEFAULT_RINGS = {
     "lsq": 1,
-    "normal_cycle": 1,
-    "edge_tensor": 1,
-    "edge_tensor_literal": 1,
-    "normal_covariance": 1,
     "quadric": 2,
     "jet": 3,
 }
+
+#: Estimators whose default neighbourhood grows with the mesh: the k-ring with
+#: ``k = max(2, ceil(n ** 0.25 / RING_SCALE_DIVISOR))`` on a mesh of ``n`` vertices
+#: (:func:`default_neighbourhood`).
+SCALED_RING_ESTIMATORS = ("normal_cycle", "edge_tensor", "edge_tensor_literal")
+
+#: ``k = ceil(n ** 0.25 / RING_SCALE_DIVISOR)``: 2 rings up to 6.5k vertices, 4 at 100k, 8 at 1M.
+RING_SCALE_DIVISOR = 4.5
+
+#: Fewest rings of a default that grows with the mesh (see :func:`default_neighbourhood`).
+SCALED_MIN_RINGS = 2
+
+#: Estimators whose default neighbourhood is a ball that grows with the mesh: radius
+#: ``RADIUS_SCALE * h * n ** 0.25`` (``h`` the mean edge length; :func:`default_neighbourhood`).
+SCALED_RADIUS_ESTIMATORS = ("normal_covariance",)
+
+#: ``radius = RADIUS_SCALE * h * n ** 0.25``: 1.5 h at 1k vertices, 4.4 h at 100k.
+RADIUS_SCALE = 0.25
 
 #: Largest accepted ``rings`` (Numba's int64 holds it; a ring that wide covers any mesh).
 MAX_RINGS = 2**31 - 1
@@ -145,11 +165,62 @@ def jet_degree(rings: int | None, radius: float | None, mean_edge: float = 0.0) 
     return 4 if small else 2
 
 
+def default_neighbourhood(
+    estimator: str, n_vertices: int, mean_edge: float | None = None
+) -> tuple[int | None, float | None]:
+    r"""``(rings, radius)`` an estimator uses when neither is given, on a mesh of ``n_vertices``.
+
+    Exactly one of the two is not None:
+
+    * ``"jet"``, ``"quadric"``, ``"lsq"``: the fixed k-ring of :data:`DEFAULT_RINGS`;
+    * the edge tensors (:data:`SCALED_RING_ESTIMATORS`): the k-ring with
+      ``k = max(2, ceil(n^{1/4} / RING_SCALE_DIVISOR))``;
+    * ``"normal_covariance"`` (:data:`SCALED_RADIUS_ESTIMATORS`): the ball of radius
+      ``RADIUS_SCALE * h * n^{1/4}``, ``h = mean_edge`` the mean edge length (the one ring
+      where ``h`` is not a positive finite length).
+
+    Why they grow: on irregular meshes (valence 4 and 8, jittered vertices) these estimators
+    have an error of order one on a patch of fixed size in edges, whatever the resolution
+    (the bound of Cohen-Steiner and Morvan 2003 for the normal cycle over a ball of radius
+    ``r`` is ``O(h / r + r)``), so their patch must grow in edges while it shrinks in length:
+    ``r ~ sqrt(h L)`` for a length ``L`` of the mesh. With ``L = h sqrt(n)`` (the side of a
+    square of the mesh's area, up to a constant) that is ``r / h ~ n^{1/4}``. The constants are
+    the measured best on 1k-5k-vertex meshes (``docs/accuracy.md``) whose 100k-vertex call stays
+    within 2.3 times the jet's. A count of vertices, not a length, sets the rings, so the
+    default is exactly the same for the mesh scaled, rotated or relabelled.
+
+    The k-ring never has fewer than :data:`SCALED_MIN_RINGS` = 2 rings: going from one ring to
+    two at four times the vertices keeps the patch's size in length, which on regular
+    (valence-6) meshes trades the one ring's small error for the larger bias of a two-ring patch
+    of the same size (measured for ``"edge_tensor"`` on tori of 288 and 1152 vertices: 0.030 at
+    one ring, 0.048 at two), so the error would grow at that step. From two rings on, every
+    step of the rule shrinks the patch in length and the error falls.
+
+    >>> default_neighbourhood("jet", 100_000)
+    (3, None)
+    >>> [default_neighbourhood("normal_cycle", n)[0] for n in (500, 10_000, 100_000, 10**6)]
+    [2, 3, 4, 8]
+    >>> default_neighbourhood("normal_covariance", 10_000, 0.01)
+    (None, 0.025)
+    """
+    if estimator in DEFAULT_RINGS:
+        return DEFAULT_RINGS[estimator], None
+    size = max(int(n_vertices), 1) ** 0.25
+    if estimator in SCALED_RING_ESTIMATORS:
+        return max(SCALED_MIN_RINGS, math.ceil(size / RING_SCALE_DIVISOR)), None
+    if estimator in SCALED_RADIUS_ESTIMATORS:
+        if mean_edge is None or not (math.isfinite(mean_edge) and mean_edge > 0.0):
+            return 1, None
+        return None, RADIUS_SCALE * float(mean_edge) * size
+    raise ValueError(f"estimator must be one of {ESTIMATORS}; got {estimator!r}")
+
+
 def support_rings(
     estimator: str = DEFAULT_ESTIMATOR,
     rings: int | None = None,
     radius: float | None = None,
     smooth_iterations: int = 0,
+    n_vertices: int | None = None,
 ) -> int | None:
     """How many rings around ``v`` hold every vertex whose position can change ``v``'s result.
 
@@ -170,14 +241,27 @@ def support_rings(
 
     ``smooth_iterations = s`` adds ``s`` (each step averages the one-ring's tensors).
 
+    The default k-ring of the edge tensors grows with the mesh (:func:`default_neighbourhood`):
+    without ``rings`` their support needs ``n_vertices``. The default of
+    ``"normal_covariance"`` is a ball: None.
+
     >>> support_rings(), support_rings("lsq"), support_rings("normal_cycle", rings=2)
     (4, 2, 2)
-    >>> support_rings("jet", radius=0.1) is None
-    True
+    >>> support_rings("normal_cycle", n_vertices=100_000)
+    4
+    >>> support_rings("jet", radius=0.1) is None, support_rings("normal_covariance") is None
+    (True, True)
     """
     estimator, rings, radius, smooth_iterations = check_estimator_options(
         estimator, rings, radius, smooth_iterations
     )
+    if rings is None and radius is None:
+        if estimator in SCALED_RING_ESTIMATORS and n_vertices is None:
+            raise ValueError(
+                f"the default k-ring of estimator={estimator!r} grows with the mesh; pass "
+                "n_vertices= (the mesh's vertex count) or rings="
+            )
+        rings, radius = default_neighbourhood(estimator, n_vertices or 1, 1.0)
     if radius is not None:
         return None
     base = rings + 1 if estimator in ("jet", "quadric", "lsq") else rings
@@ -187,8 +271,9 @@ def support_rings(
 def check_estimator_options(estimator, rings, radius, smooth_iterations):
     """Validate the estimator keywords; return ``(estimator, rings, radius, smooth_iterations)``.
 
-    ``rings`` is filled in from :data:`DEFAULT_RINGS` when neither it nor ``radius`` is given;
-    ``radius`` is returned as a float or None.
+    ``rings`` is filled in from :data:`DEFAULT_RINGS` when neither it nor ``radius`` is given
+    and the estimator's default does not depend on the mesh; otherwise both stay None (see
+    :func:`default_neighbourhood`). ``radius`` is returned as a float or None.
     """
     if not isinstance(estimator, str):
         raise TypeError(f"estimator must be a string, one of {ESTIMATORS}; got {estimator!r}")
@@ -210,7 +295,7 @@ def check_estimator_options(estimator, rings, radius, smooth_iterations):
         radius = float(radius)
         if not (math.isfinite(radius) and radius > 0.0):
             raise ValueError(f"radius must be a positive finite length; got {radius}")
-    if rings is None and radius is None:
+    if rings is None and radius is None and estimator in DEFAULT_RINGS:
         rings = DEFAULT_RINGS[estimator]
     if isinstance(smooth_iterations, bool) or not isinstance(smooth_iterations, numbers.Integral):
         raise TypeError(
@@ -371,6 +456,14 @@ def curvature_tensors(
             EDGE_MODES[estimator],
             max(1, min(mesh.V.shape[0], numba.get_num_threads())),
         )  # fmt: skip
+    if estimator == "normal_covariance" and not geodesic:
+        g = mesh.geometry
+        return normal_covariance_patch_kernel(
+            mesh.V, mesh.F, g.normals, g.areas, g.degenerate, normals, adj.vv_indptr,
+            adj.vv_indices, adj.vf_indptr, adj.vf_indices, 1 if rings is None else rings,
+            0.0 if radius is None else radius,
+            max(1, min(mesh.V.shape[0], numba.get_num_threads())),
+        )  # fmt: skip
     nb_indptr, nb_indices, inner_end = _vertex_neighbourhood(mesh, rings, radius, neighbourhood)
     if estimator == "lsq":
         k1, k2, dir1, _, _ = principal_curvature_kernel(
@@ -422,7 +515,11 @@ def principal_with_estimator(
     )
     from ..geodesic import check_neighbourhood
 
-    check_neighbourhood(neighbourhood, radius)
+    check_neighbourhood(neighbourhood, radius)  # "geodesic" needs an explicit radius
+    if rings is None and radius is None:  # a default that grows with the mesh
+        n = mesh.V.shape[0]
+        h = mesh.mean_edge_length if estimator in SCALED_RADIUS_ESTIMATORS else None
+        rings, radius = default_neighbourhood(estimator, n, h)
     if rings is not None:  # a ring wider than the mesh is the whole component: stop growing there
         rings = min(rings, max(1, mesh.V.shape[0]))
     if jet_degree is not None and (
