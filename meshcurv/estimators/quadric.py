@@ -168,7 +168,17 @@ def solve_augmented(A, m):
             return False
         lkk = math.sqrt(acc)
         A[k, k] = lkk
-        for r in range(k + 1, m):
+        r = k + 1
+        while r + 1 < m:  # rows r and r + 1 together: two independent sums keep the CPU busy
+            acc0 = A[r, k]
+            acc1 = A[r + 1, k]
+            for j in range(k):
+                acc0 -= A[r, j] * A[k, j]
+                acc1 -= A[r + 1, j] * A[k, j]
+            A[r, k] = acc0 / lkk
+            A[r + 1, k] = acc1 / lkk
+            r += 2
+        if r < m:
             acc = A[r, k]
             for j in range(k):
                 acc -= A[r, j] * A[k, j]
