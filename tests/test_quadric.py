@@ -16,6 +16,7 @@ from meshcurv.estimators.quadric import (
     basis_exponents,
     fit_height_polynomial,
     height_moments,
+    quadratic_moments,
     quartic_moments,
     solve_augmented,
 )
@@ -59,17 +60,19 @@ def test_height_moments_are_the_sums_of_monomials(order, seed, count):
             assert rhs[i, j] == pytest.approx(want_rhs[i, j], rel=1e-12, abs=1e-12)
 
 
+@pytest.mark.parametrize("order", [2, 4])
 @given(seed=st.integers(0, 2**32 - 1), count=st.integers(0, 70))
 @settings(max_examples=50, deadline=None)
-def test_quartic_moments_equal_the_generic_moments(seed, count):
+def test_written_out_moments_equal_the_generic_moments(order, seed, count):
     xs, ys, zs = samples(seed, count)
     generic = np.zeros((9, 9)), np.zeros((5, 5))
     written = np.zeros((9, 9)), np.zeros((5, 5))
-    height_moments(4, xs, ys, zs, count, *generic, np.empty(len(xs)), np.empty(len(xs)))
-    quartic_moments(xs, ys, zs, count, *written)
-    used = np.add.outer(np.arange(9), np.arange(9)) <= 8
+    height_moments(order, xs, ys, zs, count, *generic, np.empty(len(xs)), np.empty(len(xs)))
+    (quadratic_moments if order == 2 else quartic_moments)(xs, ys, zs, count, *written)
+    used = np.add.outer(np.arange(9), np.arange(9)) <= 2 * order
+    used_rhs = np.add.outer(np.arange(5), np.arange(5)) <= order
     np.testing.assert_allclose(written[0][used], generic[0][used], rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(written[1], generic[1], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(written[1][used_rhs], generic[1][used_rhs], rtol=1e-12, atol=1e-12)
     assert written[0][0, 0] == count
 
 

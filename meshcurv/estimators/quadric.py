@@ -29,8 +29,9 @@ test, the vertex gets the next lower degree. The higher degree costs robustness 
 noise in the positions is amplified more by 14 coefficients than by 5 (``docs/estimators.md``).
 
 The normal equations are read off the moments ``sum x^i y^j`` and ``sum z x^i y^j`` of the
-samples (:func:`height_moments`; :func:`quartic_moments` is the same sums written out for the
-default degree 4, the costliest step of the default estimator) and solved by Cholesky
+samples (:func:`height_moments`; :func:`quartic_moments` and :func:`quadratic_moments` are the
+same sums written out for degrees 4 and 2, the costliest step of the fits: independent running
+sums instead of one chain of additions per moment) and solved by Cholesky
 factorisation (:func:`solve_augmented`).
 
 Curvature of the fitted surface at the origin, from its fundamental forms (do Carmo, 3-3):
@@ -389,6 +390,65 @@ def quartic_moments(xs, ys, zs, count, mom, rhs):
 
 
 @kernel
+def quadratic_moments(xs, ys, zs, count, mom, rhs):
+    """:func:`height_moments` for ``order = 2``, written out like :func:`quartic_moments`.
+
+    The 15 moments ``sum x^i y^j`` (``i + j <= 4``) and the 6 ``sum z x^i y^j`` (``i + j <= 2``)
+    of the quadric and of the jets over large neighbourhoods, as independent running sums.
+    """
+    m00 = m01 = m02 = m03 = m04 = m10 = m11 = m12 = m13 = m20 = m21 = m22 = m30 = m31 = m40 = 0.0
+    r00 = r01 = r02 = r10 = r11 = r20 = 0.0
+    for q in range(count):
+        x1, y1, z = xs[q], ys[q], zs[q]
+        x2, y2 = x1 * x1, y1 * y1
+        x3, y3 = x2 * x1, y2 * y1
+        x4, y4 = x3 * x1, y3 * y1
+        m01 += y1
+        m02 += y2
+        m03 += y3
+        m04 += y4
+        m10 += x1
+        m11 += x1 * y1
+        m12 += x1 * y2
+        m13 += x1 * y3
+        m20 += x2
+        m21 += x2 * y1
+        m22 += x2 * y2
+        m30 += x3
+        m31 += x3 * y1
+        m40 += x4
+        zx1, zx2 = z * x1, z * x2
+        r00 += z
+        r01 += z * y1
+        r02 += z * y2
+        r10 += zx1
+        r11 += zx1 * y1
+        r20 += zx2
+    m00 = float(count)
+    mom[0, 0] = m00
+    mom[0, 1] = m01
+    mom[0, 2] = m02
+    mom[0, 3] = m03
+    mom[0, 4] = m04
+    mom[1, 0] = m10
+    mom[1, 1] = m11
+    mom[1, 2] = m12
+    mom[1, 3] = m13
+    mom[2, 0] = m20
+    mom[2, 1] = m21
+    mom[2, 2] = m22
+    mom[3, 0] = m30
+    mom[3, 1] = m31
+    mom[4, 0] = m40
+    rhs[0, 0] = r00
+    rhs[0, 1] = r01
+    rhs[0, 2] = r02
+    rhs[1, 0] = r10
+    rhs[1, 1] = r11
+    rhs[2, 0] = r20
+
+
+@kernel
 def fit_height_polynomial(order, mom, rhs, ex, ey, A):
     """Least-squares coefficients of the height polynomial of degree ``order`` (2, 3 or 4).
 
@@ -525,6 +585,8 @@ def height_fit_block(
             deg -= 1
         if deg == 4:
             quartic_moments(xs, ys, zs, neighbours, mom, rhs)
+        elif deg == 2:
+            quadratic_moments(xs, ys, zs, neighbours, mom, rhs)
         else:
             height_moments(deg, xs, ys, zs, neighbours, mom, rhs, w, wx)
         m = 0
