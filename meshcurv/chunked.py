@@ -196,24 +196,6 @@ def _npy_header(path: str | os.PathLike) -> tuple[tuple[int, ...], np.dtype, boo
         return shape, dtype, fortran, fh.tell()
 
 
-def _npy_path_of(array: Any) -> str | None:
-    """The ``.npy`` file a memory map covers entirely (as ``np.load(..., mmap_mode=)`` gives)."""
-    if not isinstance(array, np.memmap) or not getattr(array, "filename", None):
-        return None
-    try:
-        shape, dtype, fortran, offset = _npy_header(array.filename)
-    except (OSError, ValueError):
-        return None
-    whole = (
-        tuple(shape) == array.shape
-        and dtype == array.dtype
-        and not fortran
-        and array.offset == offset
-        and array.flags.c_contiguous
-    )
-    return str(array.filename) if whole else None
-
-
 class _Rows:
     """Row blocks of an ``(N, 3)`` array: in memory, in a ``.npy`` file, or any sliceable array.
 

@@ -295,3 +295,259 @@ def test_stats_report_the_chunks(mesh):
     assert stats["halo_vertices"] > 0
     assert stats["max_submesh_vertices"] < mesh[0].shape[0]
     assert len(stats["chunk_seconds"]) == 4
+
+
+# --- small meshes through every input kind, store and option (fast in plain Python) ---------
+
+
+@pytest.fixture(scope="module")
+def small():
+    """An open jittered saddle: boundary vertices, 49 vertices, some chunks far from others."""
+    h = height_field("saddle", n=7, jitter=0.3, seed=5)
+    return h.vertices, h.faces
+
+
+def test_default_number_of_chunks_is_one_for_a_small_mesh(small):
+    stats = {}
+    c = chunked.compute_curvatures(*small, stats=stats)
+    assert stats["n_chunks"] == 1 and stats["halo_vertices"] == 0
+    assert_same(meshcurv.compute_curvatures(*small), c)
+
+
+def test_npy_paths_fortran_files_version_2_headers_and_lists(tmp_path, small):
+    V, F = small
+    whole = meshcurv.compute_curvatures(V, F, principal=False)
+    np.save(tmp_path / "V.npy", V)
+    np.save(tmp_path / "F.npy", F)
+    by_path = chunked.compute_curvatures(
+        str(tmp_path / "V.npy"), tmp_path / "F.npy", n_chunks=3, principal=False
+    )
+    assert_same(whole, by_path)
+    # a Fortran-ordered file (memory-mapped, not read at an offset) and a version 2.0 header
+    np.save(tmp_path / "VF.npy", np.asfortranarray(V))
+    with open(tmp_path / "F2.npy", "wb") as fh:
+        np.lib.format.write_array(fh, F, version=(2, 0))
+    assert np.lib.format.read_magic(open(tmp_path / "F2.npy", "rb")) == (2, 0)
+    other = chunked.compute_curvatures(
+        tmp_path / "VF.npy", tmp_path / "F2.npy", n_chunks=2, principal=False
+    )
+    assert_same(whole, other)
+    # nested lists (no .shape): converted once
+    listed = chunked.compute_curvatures(V.tolist(), F.tolist(), n_chunks=2, principal=False)
+    assert_same(whole, listed)
+
+
+def test_sliceable_inputs_are_only_sliced(small):
+    """A zarr/dask/h5py-like array is read by row slices only (no fancy indexing)."""
+    V, F = small
+
+    class Sliceable:
+        def __init__(self, a):
+            self.a, self.shape, self.dtype = a, a.shape, a.dtype
+            self.reads = []
+
+        def __getitem__(self, key):
+            self.reads.append(key)
+            return self.a[key]
+
+    sv, sf = Sliceable(V), Sliceable(F)
+    c = chunked.compute_curvatures(sv, sf, n_chunks=3)
+    assert_same(meshcurv.compute_curvatures(V, F), c)
+    assert sv.reads and all(isinstance(k, slice) for k in sv.reads)
+    assert sf.reads and all(isinstance(k, slice) for k in sf.reads)
+
+
+def test_input_dtypes_and_values_are_checked_like_the_whole_mesh_call(small):
+    V, F = small
+    with pytest.raises(TypeError, match="vertices must hold real numbers; got dtype <U"):
+        chunked.compute_curvatures(V.astype(str), F)
+    with pytest.raises(TypeError, match="faces must hold integer vertex indices; got dtype <U"):
+        chunked.compute_curvatures(V, F.astype(str))
+    with pytest.raises(ValueError, match="vertices is empty"):
+        chunked.compute_curvatures(np.zeros((0, 3)), np.zeros((0, 3), int))
+    with pytest.raises(TypeError, match="non-integral values"):
+        chunked.compute_curvatures(V, F + 0.5)
+    # integral floats are indices, as in the whole-mesh call
+    c = chunked.compute_curvatures(V, F.astype(np.float64), n_chunks=2, principal=False)
+    assert_same(meshcurv.compute_curvatures(V, F, principal=False), c)
+    with pytest.raises(ValueError, match="n_chunks must be a positive integer; got True"):
+        chunked.compute_curvatures(V, F, n_chunks=True)
+
+
+def test_radius_neighbourhood_grows_the_halo_through_the_ball(small):
+    V, F = small
+    mel = meshcurv.inspect_mesh(V, F).mean_edge_length
+    options = {"estimator": "lsq", "radius": 1.7 * mel}
+    assert chunked.halo_support(options) == chunked.Support(rings=0, radius=1.7 * mel)
+    stats = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", meshcurv.MeshOrientationWarning)
+        parts = chunked.compute_curvatures(V, F, n_chunks=4, stats=stats, **options)
+    assert_same(meshcurv.compute_curvatures(V, F, **options), parts)
+    assert stats["halo_vertices"] > 0
+    # a ball wider than the mesh: every chunk's core is the whole (connected) mesh
+    wide = {"estimator": "lsq", "radius": 100.0}
+    parts = chunked.compute_curvatures(V, F, n_chunks=2, stats=stats, **wide)
+    assert_same(meshcurv.compute_curvatures(V, F, **wide), parts)
+    assert stats["halo_vertices"] == V.shape[0]  # each of the 2 chunks sees the other's vertices
+
+
+def test_jet_over_a_radius_takes_its_degree_from_the_whole_mesh(small):
+    """The jet's degree for a radius follows the global mean edge length (a first pass)."""
+    V, F = small
+    mel = meshcurv.inspect_mesh(V, F).mean_edge_length
+    assert chunked._jet_degree_needs_the_whole_mesh({"estimator": "jet", "radius": 2.5 * mel})
+    assert not chunked._jet_degree_needs_the_whole_mesh(
+        {"estimator": "jet", "radius": 2.5 * mel, "jet_degree": 2}
+    )
+    whole, parts = whole_and_chunked(V, F, n_chunks=4, estimator="jet", radius=2.5 * mel)
+    assert_same(whole, parts)
+
+
+@pytest.mark.parametrize("suffix", ["_npy", ".zarr"])
+def test_store_of_a_small_mesh(tmp_path, small, suffix):
+    if suffix == ".zarr":
+        pytest.importorskip("zarr")
+    V, F = small
+    whole = meshcurv.compute_curvatures(V, F, principal=False)
+    out = tmp_path / "sub" / f"result{suffix}"  # the parent folder is created
+    store = chunked.compute_curvatures(
+        V, F, n_chunks=3, out=out, principal=False, flat_tolerance=np.float64(0.25)
+    )
+    assert store.format == ("zarr" if suffix == ".zarr" else "npy")
+    assert store.n_vertices == V.shape[0]
+    assert store.attrs["options"] == {"principal": False, "flat_tolerance": 0.25}
+    assert "k1" in store.attrs["none_fields"]
+    expected = meshcurv.compute_curvatures(V, F, principal=False, flat_tolerance=0.25)
+    assert_same(expected, store.load())
+    assert store.mean_edge_length == pytest.approx(whole.mean_edge_length, rel=1e-12)
+    with pytest.raises(KeyError, match="no field 'k1' in .*stored: "):
+        store["k1"]
+    assert sorted(p.name for p in out.parent.iterdir()) == [out.name]  # no scratch, no .part
+    with pytest.raises(ValueError, match=r"out=.*result.* exists; pass overwrite=True"):
+        chunked.compute_curvatures(V, F, out=out)
+    again = chunked.compute_curvatures(V, F, n_chunks=2, out=out, overwrite=True)
+    assert_same(meshcurv.compute_curvatures(V, F), chunked.open_store(out).load())
+    assert again.fields == chunked.open_store(out).fields
+    assert sorted(p.name for p in out.parent.iterdir()) == [out.name]
+
+
+def test_store_refuses_to_overwrite_its_inputs_and_unknown_folders(tmp_path, small):
+    V, F = small
+    folder = tmp_path / "data"
+    folder.mkdir()
+    np.save(folder / "V.npy", V)
+    with pytest.raises(ValueError, match=r"out=.*data would overwrite the input .*V\.npy"):
+        chunked.compute_curvatures(folder / "V.npy", F, out=folder, overwrite=True)
+    assert np.array_equal(np.load(folder / "V.npy"), V)
+    with pytest.raises(ValueError, match="is not a meshcurv result store"):
+        chunked.open_store(folder)
+
+
+def test_store_that_appears_while_computing_is_kept(tmp_path, small, monkeypatch):
+    """Another process creates ``out`` during the run: it is not replaced, nothing is left."""
+    V, F = small
+    out = tmp_path / "result"
+    original = chunked._create_store
+
+    def create_and_race(path, *args):
+        original(path, *args)
+        out.mkdir()
+        (out / "theirs.txt").write_text("keep")
+
+    monkeypatch.setattr(chunked, "_create_store", create_and_race)
+    with pytest.raises(ValueError, match="appeared while computing; not replacing it"):
+        chunked.compute_curvatures(V, F, n_chunks=2, out=out, principal=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result"]
+    assert [p.name for p in out.iterdir()] == ["theirs.txt"]
+
+
+def test_store_without_zarr_says_how_to_get_it(tmp_path, small, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_zarr(name, *args, **kwargs):
+        if name == "zarr":
+            raise ImportError("No module named 'zarr'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_zarr)
+    with pytest.raises(meshcurv.io.MissingDependencyError, match=r"needs zarr: pip install"):
+        chunked.compute_curvatures(*small, out=tmp_path / "r.zarr")
+    assert not list(tmp_path.iterdir())
+
+
+def test_warnings_of_the_chunks_reach_the_caller_once(small, monkeypatch):
+    V, F = small
+    original = meshcurv.compute_curvatures
+
+    def noisy(*args, **kwargs):
+        warnings.warn("a note from the estimator", RuntimeWarning, stacklevel=2)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(meshcurv, "compute_curvatures", noisy)
+    with pytest.warns(RuntimeWarning, match="a note from the estimator") as record:
+        chunked.compute_curvatures(V, F, n_chunks=3, principal=False)
+    assert len([w for w in record if w.category is RuntimeWarning]) == 1
+
+
+def test_progress_bar_over_chunks(small, monkeypatch):
+    tqdm = pytest.importorskip("tqdm")
+    bars = []
+
+    def bar(iterable, **kwargs):  # tqdm hides itself off a terminal: record what it was asked
+        bars.append(kwargs)
+        return iterable
+
+    monkeypatch.setattr(tqdm, "tqdm", bar)
+    c = chunked.compute_curvatures(*small, n_chunks=3, principal=False, progress=True)
+    assert_same(meshcurv.compute_curvatures(*small, principal=False), c)
+    assert bars == [{"total": 3, "desc": "chunks", "unit": "chunk", "disable": None}]
+
+
+def test_progress_without_tqdm_is_no_bar(small, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_tqdm(name, *args, **kwargs):
+        if name == "tqdm":
+            raise ImportError("No module named 'tqdm'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_tqdm)
+    c = chunked.compute_curvatures(*small, n_chunks=2, principal=False, progress=True)
+    assert_same(meshcurv.compute_curvatures(*small, principal=False), c)
+
+
+@pytest.fixture(scope="module")
+def inprocess_client():
+    """A Dask cluster with one worker thread in this process (starts in a few milliseconds)."""
+    distributed = pytest.importorskip("distributed")
+    import logging
+
+    cluster = distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
+        silence_logs=logging.ERROR,
+    )  # fmt: skip
+    client = distributed.Client(cluster)
+    yield client
+    client.close()
+    cluster.close()
+
+
+def test_chunks_on_a_client_read_copies_of_in_memory_inputs(tmp_path, small, inprocess_client):
+    V, F = small
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    store = chunked.compute_curvatures(
+        V, F, n_chunks=3, client=inprocess_client, out=tmp_path / "r", scratch_dir=scratch
+    )
+    assert_same(meshcurv.compute_curvatures(V, F), store.load())
+    assert not list(scratch.iterdir())  # the copies of V and F are removed with the scratch
+    np.save(tmp_path / "V.npy", V)
+    by_path = chunked.compute_curvatures(
+        tmp_path / "V.npy", F, n_chunks=2, client=inprocess_client, principal=False
+    )
+    assert_same(meshcurv.compute_curvatures(V, F, principal=False), by_path)
