@@ -202,16 +202,16 @@ def threads_for(n_vertices: int):
     """
     if _JIT_DISABLED or n_vertices >= SERIAL_BELOW:
         yield
-        return
-    previous = getattr(_calling_thread, "serial", False)
-    _calling_thread.serial = True
-    try:
-        yield
-    finally:
-        _calling_thread.serial = previous
+    else:  # pragma: no cover - compiled kernels only (plain Python has no second compilation)
+        previous = getattr(_calling_thread, "serial", False)
+        _calling_thread.serial = True
+        try:
+            yield
+        finally:
+            _calling_thread.serial = previous
 
 
-class ParallelKernel:
+class ParallelKernel:  # pragma: no cover - made only with compiled kernels (parallel_kernel)
     """A per-element kernel compiled twice: with ``parallel=True`` and serially, each on demand.
 
     Calls run the serial compilation inside :func:`threads_for` for a small mesh, the parallel
@@ -277,7 +277,7 @@ def parallel_kernel(fn):
     """
     if _JIT_DISABLED:
         return fn
-    return ParallelKernel(fn)
+    return ParallelKernel(fn)  # pragma: no cover - compiled kernels only
 
 
 prange = numba.prange
