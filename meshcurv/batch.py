@@ -143,6 +143,21 @@ def _stats(row: dict, c, report) -> None:
             row[f"{label}_p{p}"] = None if x is None else float(x)
 
 
+def _with_radius(options: dict, relative_radius: float | None, V, F) -> dict:
+    """``options`` with ``radius`` = ``relative_radius`` times this mesh's mean edge length."""
+    if relative_radius is None:
+        return options
+    from .cli import _mean_edge_length
+
+    h = _mean_edge_length(V, F)
+    if not (math.isfinite(h) and h > 0):
+        raise ValueError(
+            f"relative_radius {relative_radius:g}: the mean edge length h of this mesh is {h:g}; "
+            "give an absolute radius instead"
+        )
+    return {**options, "radius": relative_radius * h}
+
+
 def process_file(task: dict) -> dict:
     """Read, compute, write one file; return its summary row (never raises for a bad file)."""
     import meshcurv
@@ -153,8 +168,13 @@ def process_file(task: dict) -> dict:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # conversion and orientation notes: see the flags
-            V, F = meshcurv.read_mesh(task["path"], weld_stl=task.get("weld_stl", True))
-            c = meshcurv.compute_curvatures(V, F, **task["options"])
+            V, F = meshcurv.read_mesh(
+                task["path"], weld=task.get("weld") or 0.0, weld_stl=task.get("weld_stl", True)
+            )
+            if task.get("orient"):
+                F = meshcurv.orient_faces(V, F).faces
+            options = _with_radius(task["options"], task.get("relative_radius"), V, F)
+            c = meshcurv.compute_curvatures(V, F, **options)
         report = meshcurv.inspect_mesh(V, F)
         fields = curvature_fields(c, task.get("quantities"))
         meshcurv.write_fields(task["output"], V, F, fields)
@@ -311,7 +331,10 @@ def compute_files(
     quantities: Sequence[str] | None = None,
     force: bool = False,
     weld_stl: bool = True,
+    weld: float = 0.0,
+    orient: bool = False,
     progress: bool = False,
+    relative_radius: float | None = None,
     **options: Any,
 ) -> list[dict]:
     """Compute and write the curvature of every file; write and return the summary.
@@ -332,10 +355,17 @@ def compute_files(
         Fields to write (default: all).
     force : bool, default False
         Recompute inputs whose output is already up to date (otherwise they are skipped).
-    weld_stl : bool, default True
-        Passed to :func:`meshcurv.read_mesh`.
+    weld_stl, weld : bool, float
+        Passed to :func:`meshcurv.read_mesh` (``weld``: join vertices closer than this times
+        the bounding-box diagonal; default 0: none).
+    orient : bool, default False
+        Orient the faces consistently (:func:`meshcurv.orient_faces`) before computing.
     progress : bool, default False
         One progress bar over the files (needs tqdm).
+    relative_radius : float, optional
+        Neighbourhood radius in mean edge lengths of each mesh: ``radius`` is this times the
+        mesh's mean edge length (what ``meshcurv compute --radius 3h`` means). Not with
+        ``radius``.
     **options
         Keyword arguments of :func:`meshcurv.compute_curvatures`.
 
@@ -358,7 +388,14 @@ def compute_files(
             f"format must be one of {' '.join(sorted(f.lstrip('.') for f in OUTPUT_FORMATS))}; "
             f"got {format!r}"
         )
-    _check_options(options, quantities)
+    if relative_radius is not None:
+        if options.get("radius") is not None:
+            raise ValueError(
+                "give radius= (a length) or relative_radius= (in edge lengths), not both"
+            )
+        _check_options({**options, "radius": relative_radius}, quantities)
+    else:
+        _check_options(options, quantities)
     inputs = [Path(p) for p in paths]
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
@@ -382,6 +419,9 @@ def compute_files(
                 "options": dict(options),
                 "quantities": list(quantities) if quantities else None,
                 "weld_stl": weld_stl,
+                "weld": weld,
+                "orient": orient,
+                "relative_radius": relative_radius,
             }
         )
     try:
@@ -445,11 +485,18 @@ def local_cluster(n_workers: int, **kwargs: Any):
 
 
 def _cli_options(args) -> dict:
+    """Keywords of :func:`compute_files` from the estimator options of ``meshcurv compute``."""
     options = {"principal": not args.no_principal, "normal_weighting": args.normal_weighting}
-    for name in ("estimator", "rings", "radius", "smooth_iterations", "fit_normal_weighting"):
+    for name in ("estimator", "rings", "fit_normal_weighting"):
         value = getattr(args, name, None)  # estimator options, where the CLI has them
         if value is not None:
             options[name] = value
+    radius = getattr(args, "radius", None)  # (value, in mean edge lengths?) from --radius
+    if radius is not None:
+        value, in_edge_lengths = radius
+        options["relative_radius" if in_edge_lengths else "radius"] = value
+    if getattr(args, "smooth", None):
+        options["smooth_iterations"] = args.smooth
     return options
 
 
@@ -486,6 +533,8 @@ def run_cli(args, reporter) -> int:
             quantities=quantities,
             force=args.force,
             weld_stl=not args.no_weld_stl,
+            weld=args.weld or 0.0,
+            orient=args.orient,
             progress=not args.no_progress,
             **_cli_options(args),
         )

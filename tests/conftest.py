@@ -45,3 +45,23 @@ def angle_error_degrees(dirs: np.ndarray, exact: np.ndarray, mask) -> np.ndarray
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261213)
+
+
+@pytest.fixture(scope="session")
+def inprocess_client():
+    """A Dask cluster of one worker thread in this process (starts in milliseconds).
+
+    Runs the client code paths of ``meshcurv.batch`` and ``meshcurv.chunked`` without starting
+    worker processes; the process-cluster tests are marked ``slow``.
+    """
+    distributed = pytest.importorskip("distributed")
+    import logging
+
+    cluster = distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
+        silence_logs=logging.ERROR,
+    )  # fmt: skip
+    client = distributed.Client(cluster)
+    yield client
+    client.close()
+    cluster.close()

@@ -263,3 +263,285 @@ def test_output_paths_never_name_any_input(tmp_path):
     targets = output_paths(inputs, tmp_path, "ply")
     assert {t.resolve() for t in targets}.isdisjoint({p.resolve() for p in inputs})
     assert len({t.resolve() for t in targets}) == 2
+
+
+# --- failures, options and the client code paths, on small meshes (fast in plain Python) ----
+
+
+def _block_import(monkeypatch, *names):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def blocked(name, *args, **kwargs):
+        if name.split(".")[0] in names:
+            raise ImportError(f"No module named {name!r}")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", blocked)
+
+
+def test_failed_rows_say_why_in_one_line(tmp_path, monkeypatch):
+    inputs = write_meshes(tmp_path / "in", count=1, n_major=8, n_minor=6)
+    missing = tmp_path / "in" / "missing.npz"
+    original = meshcurv.compute_curvatures
+
+    def buggy(V, F, **options):
+        if V.shape[0] == 48:  # the torus, not the saddle or the tetrahedron of the option check
+            raise RuntimeError("something\n  went wrong")
+        return original(V, F, **options)
+
+    monkeypatch.setattr(meshcurv, "compute_curvatures", buggy)
+    rows = batch.compute_files([*inputs, missing], tmp_path / "out", format="npz")
+    status = [r["status"] for r in rows]
+    assert status == [
+        "failed: RuntimeError: something went wrong",  # not a user error: the type is named
+        "ok",
+        f"failed: no such file: {missing}",
+    ]
+    assert not (tmp_path / "out" / "torus0.npz").exists()
+    monkeypatch.setattr(meshcurv, "compute_curvatures", original)
+
+    def disk_full(path, *args, **kwargs):
+        raise OSError(28, "No space left on device", str(path))
+
+    monkeypatch.setattr(meshcurv, "write_fields", disk_full)
+    rows = batch.compute_files(inputs[:1], tmp_path / "full", format="npz")
+    assert (
+        rows[0]["status"] == f"failed: No space left on device: {tmp_path / 'full' / 'torus0.npz'}"
+    )
+
+
+def test_stray_temporaries_of_a_killed_writer_are_removed(tmp_path):
+    inputs = write_meshes(tmp_path / "in", count=1, n_major=8, n_minor=6)[:1]
+    out = tmp_path / "out"
+    out.mkdir()
+    stray = out / ".torus0.npz.meshcurv-123-abcdef12.part"
+    stray.write_bytes(b"half a file")
+    other = out / "notes.part"
+    other.write_text("not ours")
+    rows = batch.compute_files(inputs, out, format="npz")
+    assert rows[0]["status"] == "ok"
+    assert not stray.exists() and other.exists()
+    assert {p.name for p in out.iterdir()} - {"summary.parquet"} == {
+        "notes.part", "summary.csv", "torus0.npz"
+    }  # fmt: skip
+
+
+def test_summary_without_pyarrow_is_csv_only(tmp_path, monkeypatch):
+    inputs = write_meshes(tmp_path / "in", count=1, n_major=8, n_minor=6)[:1]
+    _block_import(monkeypatch, "pyarrow")
+    rows = batch.compute_files(inputs, tmp_path / "out", format="npz")
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["summary.csv", "torus0.npz"]
+    assert (
+        batch.read_summary(tmp_path / "out" / "summary.csv")[0]["vertices"] == rows[0]["vertices"]
+    )
+
+
+def test_progress_without_tqdm_still_computes(tmp_path, monkeypatch):
+    inputs = write_meshes(tmp_path / "in", count=1, n_major=8, n_minor=6)
+    _block_import(monkeypatch, "tqdm")
+    rows = batch.compute_files(inputs, tmp_path / "out", format="npz", progress=True)
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+
+
+def test_out_dir_that_is_a_file_is_refused(tmp_path):
+    inputs = write_meshes(tmp_path / "in", count=1, n_major=8, n_minor=6)
+    target = tmp_path / "taken"
+    target.write_text("mine")
+    with pytest.raises(ValueError, match="taken is a file, not a folder"):
+        batch.compute_files(inputs, target, format="npz")
+    assert target.read_text() == "mine"
+    assert main(["compute", *map(str, inputs), "-o", str(target), "--workers", "0"]) == 2
+    assert target.read_text() == "mine"
+
+
+def test_up_to_date_is_false_when_a_file_is_missing(tmp_path):
+    there = tmp_path / "a.npz"
+    there.write_bytes(b"")
+    assert batch._up_to_date(there, there)
+    assert not batch._up_to_date(there, tmp_path / "gone.npz")
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        ["--estimator", "lsq", "--rings", "2", "--smooth", "1"],
+        ["--radius", "2.5h", "--no-principal"],
+        ["--radius", "0.9", "--normal-weighting", "area"],
+        ["--orient", "--weld", "1e-3"],
+    ],
+    ids=["rings-smooth", "radius-h", "radius", "orient-weld"],
+)
+def test_cli_options_with_workers_equal_the_single_file_command(tmp_path, options, capsys):
+    """``--workers 0`` writes exactly what ``compute`` writes file by file, for every option."""
+    t = torus(n_major=8, n_minor=6, jitter=0.2, seed=4)
+    F = t.faces.copy()
+    F[3] = F[3, ::-1]  # one flipped face, for --orient
+    V = np.vstack([t.vertices, t.vertices[:1] + 1e-6])  # a near-duplicate vertex, for --weld
+    F = np.vstack([F, [[48, int(F[0, 1]), int(F[0, 2])]]])
+    inp = tmp_path / "m.npz"
+    np.savez(inp, vertices=V, faces=F)
+    batch_argv = ["compute", str(inp), "-o", str(tmp_path / "b"), "--workers", "0"]
+    assert main([*batch_argv, "--format", "npz", *options]) == 0
+    assert main(["compute", str(inp), "-o", str(tmp_path / "single.npz"), *options]) == 0
+    capsys.readouterr()
+    single, batched = np.load(tmp_path / "single.npz"), np.load(tmp_path / "b" / "m.npz")
+    assert batched.files == single.files
+    for name in single.files:
+        np.testing.assert_array_equal(batched[name], single[name], err_msg=name)
+
+
+def test_relative_radius_is_in_edge_lengths_of_each_mesh(tmp_path):
+    small = torus(n_major=8, n_minor=6)
+    big = torus(n_major=8, n_minor=6, major_radius=30.0, minor_radius=10.0)  # 10 times larger
+    paths = []
+    for name, m in (("small", small), ("big", big)):
+        paths.append(tmp_path / f"{name}.npz")
+        np.savez(paths[-1], vertices=m.vertices, faces=m.faces)
+    rows = batch.compute_files(
+        paths, tmp_path / "out", format="npz", estimator="lsq", relative_radius=2.0
+    )
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    k_small = np.load(tmp_path / "out" / "small.npz")["k1"]
+    k_big = np.load(tmp_path / "out" / "big.npz")["k1"]
+    np.testing.assert_allclose(k_big * 10.0, k_small, rtol=1e-9)  # same neighbourhoods
+    with pytest.raises(ValueError, match="radius= .* or relative_radius= .*not both"):
+        batch.compute_files(paths, tmp_path / "out", radius=1.0, relative_radius=2.0)
+    one = tmp_path / "point.npz"  # no edges: no mean edge length
+    np.savez(one, vertices=np.zeros((3, 3)), faces=np.array([[0, 1, 2]]))
+    (row,) = batch.compute_files([one], tmp_path / "out2", format="npz", relative_radius=2.0)
+    assert row["status"] == (
+        "failed: relative_radius 2: the mean edge length h of this mesh is 0; "
+        "give an absolute radius instead"
+    )
+
+
+def test_cli_reports_failed_files_and_exits_2(tmp_path, capsys):
+    inputs = [*write_meshes(tmp_path / "in", count=1, n_major=8, n_minor=6)[:1]]
+    bad = bad_file(tmp_path / "in")
+    out = tmp_path / "o"
+    argv = ["compute", str(inputs[0]), str(bad), "-o", str(out), "--workers", "0"]
+    assert main([*argv, "--format", "npz", "--no-progress"]) == 2
+    text = capsys.readouterr()
+    assert f"meshcurv: error: {bad}: " in text.err and "Traceback" not in text.err
+    assert "2 files: 1 computed, 0 up to date (skipped), 1 failed" in text.out
+
+
+def test_missing_dask_is_named(tmp_path, monkeypatch, capsys):
+    inputs = write_meshes(tmp_path / "in", count=1, n_major=8, n_minor=6)
+    _block_import(monkeypatch, "distributed")
+    with pytest.raises(meshcurv.io.MissingDependencyError, match=r"pip install 'meshcurv\[dask\]'"):
+        batch.local_cluster(2)
+    argv = ["compute", *map(str, inputs), "-o", str(tmp_path / "o"), "--workers", "2"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("meshcurv: error: --workers and --scheduler need Dask")
+    assert not (tmp_path / "o").exists() or not list((tmp_path / "o").iterdir())
+
+
+def test_local_cluster_asks_for_single_threaded_quiet_workers(monkeypatch):
+    distributed = pytest.importorskip("distributed")
+    import dask
+
+    seen = {}
+
+    def fake_cluster(**settings):
+        seen.update(settings)
+        seen["profile"] = dask.config.get("distributed.worker.profile.enabled")
+        seen["trim"] = dask.config.get("distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_")
+        return "cluster"
+
+    monkeypatch.setattr(distributed, "LocalCluster", fake_cluster)
+    assert batch.local_cluster(3, env={"OMP_NUM_THREADS": "1"}, memory_limit="1GB") == "cluster"
+    assert seen.pop("silence_logs") > 0
+    assert seen == {
+        "n_workers": 3,
+        "threads_per_worker": 1,
+        "processes": True,
+        "dashboard_address": ":0",
+        "env": {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
+        "memory_limit": "1GB",
+        "profile": False,
+        "trim": None,
+    }
+
+
+def test_files_on_a_client_equal_files_in_this_process(tmp_path, inprocess_client):
+    inputs = [*write_meshes(tmp_path / "in", count=1, n_major=8, n_minor=6), bad_file(tmp_path)]
+    serial = batch.compute_files(inputs, tmp_path / "serial", format="npz")
+    spread = batch.compute_files(inputs, tmp_path / "dask", inprocess_client, format="npz")
+    for a, b in zip(serial, spread, strict=True):
+        assert {k: v for k, v in a.items() if k not in ("seconds", "output")} == {
+            k: v for k, v in b.items() if k not in ("seconds", "output")
+        }
+
+
+def test_tasks_that_fail_on_the_cluster_are_failed_rows(tmp_path, inprocess_client, monkeypatch):
+    inputs = write_meshes(tmp_path / "in", count=2, n_major=8, n_minor=6)
+
+    class KilledWorker(Exception):  # what distributed raises after a file killed its workers
+        pass
+
+    original = batch.process_file
+
+    def flaky(task):
+        if task["path"].endswith("torus0.npz"):
+            raise KilledWorker("attempted to run task 3 times")
+        if task["path"].endswith("torus1.npz"):
+            raise RuntimeError("lost the connection")
+        return original(task)
+
+    monkeypatch.setattr(batch, "process_file", flaky)
+    rows = batch.compute_files(inputs, tmp_path / "out", inprocess_client, format="npz")
+    assert [r["status"] for r in rows] == [
+        "failed: worker processes died while computing this file (out of memory?)",
+        "failed: RuntimeError: lost the connection",
+        "ok",
+    ]
+
+
+def test_cli_on_a_scheduler_address_and_on_a_local_cluster(
+    tmp_path, inprocess_client, monkeypatch, capsys
+):
+    inputs = [str(p) for p in write_meshes(tmp_path / "in", count=1, n_major=8, n_minor=6)]
+    address = inprocess_client.scheduler.address
+    argv = ["compute", *inputs, "--format", "npz", "--no-progress"]
+    assert main([*argv, "-o", str(tmp_path / "a"), "--scheduler", address]) == 0
+    assert "2 files: 2 computed" in capsys.readouterr().out
+    made = []
+
+    class Cluster:  # local_cluster(N) stand-in: the in-process cluster, closed like a real one
+        def __init__(self, n):
+            made.append(n)
+            self.scheduler_address = address
+            self.closed = False
+
+        def close(self):
+            self.closed = True
+
+    distributed = batch._require_distributed()
+    real_client = distributed.Client
+    monkeypatch.setattr(batch, "local_cluster", Cluster)
+    monkeypatch.setattr(distributed, "Client", lambda c: _Borrowed(real_client, c))
+    assert main([*argv, "-o", str(tmp_path / "b"), "--workers", "2"]) == 0
+    assert made == [2]
+    assert "2 files: 2 computed" in capsys.readouterr().out
+    assert inprocess_client.status == "running"  # only the borrowed client was closed
+    for name in ("torus0.npz", "saddle.npz"):
+        a, b = np.load(tmp_path / "a" / name), np.load(tmp_path / "b" / name)
+        np.testing.assert_array_equal(a["k1"], b["k1"])
+
+
+class _Borrowed:
+    """A client of an existing in-process cluster that ``close`` does not shut down."""
+
+    def __init__(self, client_type, cluster):
+        self.client = client_type(cluster.scheduler_address)
+        self.cluster = cluster
+
+    def __getattr__(self, name):
+        return getattr(self.client, name)
+
+    def close(self):
+        self.client.close()

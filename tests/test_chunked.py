@@ -521,22 +521,6 @@ def test_progress_without_tqdm_is_no_bar(small, monkeypatch):
     assert_same(meshcurv.compute_curvatures(*small, principal=False), c)
 
 
-@pytest.fixture(scope="module")
-def inprocess_client():
-    """A Dask cluster with one worker thread in this process (starts in a few milliseconds)."""
-    distributed = pytest.importorskip("distributed")
-    import logging
-
-    cluster = distributed.LocalCluster(
-        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
-        silence_logs=logging.ERROR,
-    )  # fmt: skip
-    client = distributed.Client(cluster)
-    yield client
-    client.close()
-    cluster.close()
-
-
 def test_chunks_on_a_client_read_copies_of_in_memory_inputs(tmp_path, small, inprocess_client):
     V, F = small
     scratch = tmp_path / "scratch"
