@@ -324,6 +324,7 @@ def test_subprocess_compute_info_and_errors(tmp_path, obj):
     assert _one_error_line(r.stderr) == "meshcurv: error: no such file: missing.stl"
 
 
+@pytest.mark.slow  # the full-size demo: half a minute as plain Python
 def test_subprocess_no_arguments_runs_the_demo(tmp_path):
     r = _run(cwd=tmp_path)
     assert r.returncode == 0, r.stderr
@@ -338,6 +339,9 @@ def test_subprocess_no_arguments_runs_the_demo(tmp_path):
 
 
 def test_demo_without_matplotlib_or_meshio_says_how_to_get_a_picture(tmp_path, monkeypatch, capsys):
+    import meshcurv.cli as cli
+
+    monkeypatch.setattr(cli, "_demo_mesh", _small_demo_mesh)
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     monkeypatch.setitem(sys.modules, "meshio", None)
     monkeypatch.setitem(sys.modules, "plotly", None)
@@ -662,3 +666,273 @@ def test_conversion_warnings_are_one_line_each(tmp_path, capsys):
     out, err = capsys.readouterr()
     (line,) = _lines(err)
     assert line.startswith("meshcurv: warning: ") and "triangulated" in line
+
+
+# ---------------------------------------------------------------------------------------------
+# less common paths, in-process on small meshes
+
+
+def _block_import(monkeypatch, *names):
+    for name in names:
+        monkeypatch.setitem(sys.modules, name, None)  # "import name" raises ImportError
+
+
+def test_several_files_without_tqdm_have_no_bar_but_every_line(npz, tmp_path, monkeypatch, capsys):
+    _block_import(monkeypatch, "tqdm")
+    other = _copy(npz, tmp_path / "other.npz")
+    assert main(["compute", str(npz), str(other), "-o", str(tmp_path / "o") + "/", "--format",
+                 "npz"]) == 0  # fmt: skip
+    out = capsys.readouterr().out.splitlines()
+    assert [line.split(" -> ")[0] for line in out] == [str(npz), str(other)]
+
+
+def test_os_errors_are_one_line_with_the_file_name(npz, tmp_path, monkeypatch, capsys):
+    import meshcurv.cli as cli
+
+    def disk_full(path, *args, **kwargs):
+        raise OSError(28, "No space left on device", str(path))
+
+    monkeypatch.setattr(cli, "write_fields", disk_full)
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz")]) == 2
+    (line,) = _lines(capsys.readouterr().err)
+    assert line == f"meshcurv: error: No space left on device: {tmp_path / 'o.npz'}"
+
+    def named(path, *args, **kwargs):  # the name is already in the message: not repeated
+        raise OSError(5, f"Input/output error writing {path}", str(path))
+
+    monkeypatch.setattr(cli, "write_fields", named)
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz")]) == 2
+    (line,) = _lines(capsys.readouterr().err)
+    assert line == f"meshcurv: error: Input/output error writing {tmp_path / 'o.npz'}"
+
+
+def test_no_weld_stl_keeps_every_facet_corner(tmp_path, capsys):
+    s = meshes.icosphere(1)
+    stl = tmp_path / "s.stl"
+    facets = [
+        "facet normal 0 0 0\nouter loop\n"
+        + "".join(f"vertex {x!r} {y!r} {z!r}\n" for x, y, z in s.vertices[face].tolist())
+        + "endloop\nendfacet\n"
+        for face in s.faces
+    ]
+    stl.write_text("solid s\n" + "".join(facets) + "endsolid s\n")
+    assert main(["info", str(stl), "--json", "--no-principal"]) == 0
+    welded = _json_out(capsys)
+    assert main(["info", str(stl), "--json", "--no-principal", "--no-weld-stl"]) == 0
+    corners = _json_out(capsys)
+    assert welded["n_vertices"] == s.vertices.shape[0]
+    assert corners["n_vertices"] == 3 * s.faces.shape[0]
+    assert "k1" not in corners["curvature"]  # --no-principal: no k1 statistics
+    out = tmp_path / "r.html"
+    pytest.importorskip("plotly")
+    assert main(["render", str(stl), "-o", str(out), "--no-weld-stl", "--title", "corners"]) == 0
+    assert "corners" in out.read_text()
+
+
+def _json_out(capsys) -> dict:
+    import json
+
+    return json.loads(capsys.readouterr().out)
+
+
+def test_orient_on_a_non_orientable_strip_warns_in_one_line(tmp_path, capsys):
+    from messy_cases import mobius
+
+    V, F = mobius(12)
+    path = tmp_path / "strip.npz"
+    np.savez(path, vertices=V, faces=F)
+    assert main(["compute", str(path), "-o", str(tmp_path / "o.npz"), "--orient"]) == 0
+    err = _lines(capsys.readouterr().err)
+    assert err[0].startswith("meshcurv: note: --orient reversed ")
+    assert err[1] == (
+        "meshcurv: warning: --orient: some component is not orientable (a Moebius-like strip); "
+        "its faces cannot all agree, signs of H, k1, k2 stay unreliable there"
+    )
+
+
+def test_relative_radius_on_a_mesh_without_edge_length(tmp_path, capsys):
+    from meshcurv.cli import _mean_edge_length
+
+    assert _mean_edge_length(np.zeros((3, 3)), np.array([[0, 0, 0]])) == 0.0  # no edges
+    assert _mean_edge_length(np.eye(3), np.array([[0, 1, 2]])) == pytest.approx(math.sqrt(2))
+    path = tmp_path / "flat.npz"  # three coincident corners: every edge has length 0
+    np.savez(path, vertices=np.zeros((3, 3)), faces=np.array([[0, 1, 2]]))
+    assert main(["compute", str(path), "-o", str(tmp_path / "o.npz"), "--radius", "2h"]) == 2
+    (line,) = _lines(capsys.readouterr().err)
+    assert line == (
+        "meshcurv: error: --radius 2h: the mean edge length h of this mesh is 0; "
+        "give an absolute radius instead"
+    )
+    assert not (tmp_path / "o.npz").exists()
+
+
+def test_a_quantity_that_is_a_file_hints_at_the_argument_order(npz, tmp_path, capsys):
+    other = _copy(npz, tmp_path / "other.npz")
+    assert main(["compute", str(npz), "-q", "mean", str(other)]) == 2
+    (line,) = _lines(capsys.readouterr().err)
+    assert f"unknown quantity {other} (an input file? put --quantities after the input" in line
+
+
+def test_info_of_a_mesh_without_usable_vertices(tmp_path, capsys):
+    path = tmp_path / "tri.npz"  # one triangle: every vertex on the boundary
+    np.savez(path, vertices=np.eye(3), faces=np.array([[0, 1, 2]]))
+    assert main(["info", str(path), "--json"]) == 0
+    data = _json_out(capsys)
+    assert data["n_usable_vertices"] == 0
+    assert data["curvature"] == {"K": None, "H": None, "k1": None, "k2": None}
+    assert main(["info", str(path)]) == 0
+    assert "surface area    0.866025" in capsys.readouterr().out
+
+
+def test_json_values_are_plain_json():
+    from meshcurv.cli import _jsonable
+
+    value = {1: (np.float32(1.5), np.int64(3)), "x": [float("nan"), -math.inf], "p": Path("a")}
+    assert _jsonable(value) == {"1": [1.5, 3], "x": [None, None], "p": "a"}
+    assert _jsonable(np.array([[1, 2]])) == [[1, 2]]
+
+
+def test_size_and_count_arguments(capsys):
+    import argparse
+
+    from meshcurv.cli import _parse_size, _read_options
+
+    assert _read_options(None) == {}  # no command-line options: read_mesh's defaults
+
+    assert _parse_size("640") == (640, None)
+    assert _parse_size("640x480") == (640, 480)
+    for bad in ("wide", "1x2x3"):
+        with pytest.raises(argparse.ArgumentTypeError, match="--size must look like 1500x1000"):
+            _parse_size(bad)
+    assert main(["render", "a.npz", "--size", "big"]) == 2
+    assert "--size must look like 1500x1000 or 1500" in capsys.readouterr().err
+    assert main(["compute", "a.npz", "--rings", "two"]) == 2
+    assert "--rings must be an integer; got 'two'" in capsys.readouterr().err
+    assert main(["compute", "a.npz", "--weld", "-1"]) == 2
+    assert "--weld must be >= 0 and finite; got '-1'" in capsys.readouterr().err
+
+
+def test_render_checks_before_computing(npz, tmp_path, capsys):
+    assert main(["render", str(npz), "--field", "k1", "--no-principal"]) == 2
+    (line,) = _lines(capsys.readouterr().err)
+    assert line == "meshcurv: error: --field k1 needs principal curvatures: drop --no-principal"
+
+
+def test_render_into_a_folder_and_to_html(npz, tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("plotly")
+    folder = tmp_path / "pictures"
+    folder.mkdir()
+    argv = ["render", str(npz), "-o", str(folder), "--size", "200", "--views", "top"]
+    assert main(argv) == 0
+    assert capsys.readouterr().out == f"wrote {folder / 'torus_mean.png'}\n"
+    assert (folder / "torus_mean.png").stat().st_size > 1000
+    html = tmp_path / "view.html"
+    assert main(["render", str(npz), "-o", str(html), "--field", "k2", "--max-faces", "100"]) == 0
+    assert "open it in a web browser; it needs no network" in capsys.readouterr().out
+    text = html.read_text()
+    assert "torus.npz (128 vertices, 256 faces)" in text and "k2" in text
+
+
+def _small_demo_mesh(name):
+    m = meshes.icosphere(1)
+    if name == "torus":  # a mesh with exact values for only some quantities
+        return type("Mesh", (), {"vertices": m.vertices, "faces": m.faces, "mean": m.mean})()
+    return m
+
+
+def test_demo_mesh_is_the_documented_torus():
+    from meshcurv.cli import _demo_mesh
+
+    t = _demo_mesh("torus")
+    assert t.vertices.shape == (96 * 48, 3)
+    assert np.ptp(t.vertices[:, 2]) == pytest.approx(2.0)  # minor radius 1
+    assert np.max(np.linalg.norm(t.vertices[:, :2], axis=1)) == pytest.approx(4.0)  # 3 + 1
+    s = _demo_mesh("sphere")
+    assert s.vertices.shape == (2562, 3)  # 4 subdivisions of the icosahedron
+    np.testing.assert_allclose(np.linalg.norm(s.vertices, axis=1), 1.0)
+
+
+def test_demo_writes_a_picture_and_a_view_or_only_prints(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("plotly")
+    import meshcurv.cli as cli
+    import meshcurv.render
+
+    real_render = meshcurv.render.render_curvatures
+
+    def small_picture(*args, **kwargs):  # 300 pixels wide: fast as plain Python too
+        return real_render(*args, size=(300, None), **kwargs)
+
+    monkeypatch.setattr(meshcurv.render, "render_curvatures", small_picture)
+    monkeypatch.setattr(cli, "_demo_mesh", _small_demo_mesh)
+    monkeypatch.chdir(tmp_path)
+    assert main(["demo", "--mesh", "torus", "--no-picture"]) == 0
+    out = capsys.readouterr().out
+    assert "  mean " in out and "  gaussian " not in out  # only the quantities known exactly
+    assert list(tmp_path.iterdir()) == []
+    assert main([]) == 0  # no command: the demo, with both pictures
+    out = capsys.readouterr().out
+    assert out.startswith("meshcurv: no command given, running the demo (see meshcurv --help)")
+    assert "wrote meshcurv_demo.png" in out and "wrote meshcurv_demo.html" in out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["meshcurv_demo.html", "meshcurv_demo.png"]
+
+
+def test_a_parser_bug_is_an_internal_error(monkeypatch, capsys):
+    import meshcurv.cli as cli
+
+    def broken():
+        raise AttributeError("no such option")
+
+    monkeypatch.setattr(cli, "_parser", broken)
+    assert main(["info", "a.npz"]) == 1
+    (line,) = _lines(capsys.readouterr().err)
+    assert line.startswith("meshcurv: internal error: AttributeError: no such option (this is a")
+
+
+def test_ctrl_c_exits_130_with_one_line(npz, tmp_path, monkeypatch, capsys):
+    import meshcurv.cli as cli
+
+    def interrupted(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "_compute", interrupted)
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz")]) == 130
+    assert capsys.readouterr().err == "meshcurv: interrupted\n"
+    assert not (tmp_path / "o.npz").exists()
+
+
+def test_a_closed_pipe_exits_1_quietly(npz, monkeypatch, capsys):
+    import meshcurv.cli as cli
+
+    redirected = []
+
+    def closed(*args):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(cli, "_compute", closed)
+    monkeypatch.setattr(cli.os, "dup2", lambda fd, to: redirected.append(to))
+    monkeypatch.setattr(sys.stdout, "fileno", lambda: 1, raising=False)
+    assert main(["info", str(npz)]) == 1
+    assert redirected == [1]  # stdout now goes to /dev/null: no second error at exit
+    assert capsys.readouterr().err == ""
+
+
+def test_main_runs_outside_the_main_thread(npz, tmp_path):
+    """Signal handlers can only be installed in the main thread; elsewhere main() still works."""
+    import threading
+
+    status = []
+    thread = threading.Thread(
+        target=lambda: status.append(main(["compute", str(npz), "-o", str(tmp_path / "o.npz")]))
+    )
+    thread.start()
+    thread.join()
+    assert status == [0] and (tmp_path / "o.npz").exists()
+
+
+def test_platforms_without_sighup(npz, tmp_path, monkeypatch):
+    import signal
+
+    monkeypatch.delattr(signal, "SIGHUP", raising=False)
+    assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz")]) == 0
