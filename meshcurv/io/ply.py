@@ -254,7 +254,7 @@ def _as_indices(values: np.ndarray, name: str, what: str) -> np.ndarray:
         if not whole.all():
             raise ValueError(
                 f"{name}: the {what} list holds a value that is not a vertex index "
-                f"({values[~whole][0]!r})"
+                f"({values[~whole][0].item()!r})"
             )
     return values.astype(np.int64)
 
