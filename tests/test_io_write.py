@@ -199,3 +199,77 @@ def test_write_fields_never_replaces_a_link_or_a_read_only_file(tmp_path):
         check_writable_target(tmp_path)
     leftovers = [p.name for p in tmp_path.iterdir() if re.match(r"\..*\.part$", p.name)]
     assert leftovers == []
+
+
+# ---------------------------------------------------------------------------------------------
+# dtypes VTK lacks, column names, bad fields
+
+
+TRIANGLE = (np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.0]]), np.array([[0, 1, 2]]))
+
+
+def test_vtp_converts_half_and_long_double_floats(tmp_path):
+    fields = {
+        "half": np.array([0.5, 1.5, -2.0], np.float16),
+        "long": np.array([1.0, 2.0, 3.0], np.longdouble),
+    }
+    _, _, got, point_data = _read_vtp(write_fields(tmp_path / "o.vtp", *TRIANGLE, fields))
+    types = {el.get("Name"): el.get("type") for el in point_data}
+    assert types["half"] == "Float32"  # VTK has no 16-bit float
+    if np.dtype(np.longdouble).itemsize > 8:
+        assert types["long"] == "Float64"  # nor an 80/128-bit one
+    np.testing.assert_array_equal(got["half"], [0.5, 1.5, -2.0])
+    np.testing.assert_array_equal(got["long"], [1.0, 2.0, 3.0])
+
+
+def test_csv_columns_of_vectors_that_are_not_3d(tmp_path):
+    uv = np.array([[0.0, 1.0], [2.0, 3.0], [4.0, 5.0]])
+    text = write_fields(tmp_path / "o.csv", *TRIANGLE, {"uv": uv}).read_text().splitlines()
+    assert text[0] == "vertex,x,y,z,uv_0,uv_1"
+    assert text[2] == "1,1.0,0.0,0.0,2.0,3.0"
+
+
+def test_fields_of_text_are_rejected(tmp_path):
+    with pytest.raises(TypeError, match=r"field 'label' has dtype <U1; use numbers or booleans"):
+        write_fields(tmp_path / "o.npz", *TRIANGLE, {"label": np.array(["a", "b", "c"])})
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_name_too_long_for_the_temporary_is_a_clear_error(tmp_path):
+    """The temporary's name is longer than the target's: the message names the target."""
+    path = tmp_path / ("m" * 240 + ".npz")  # a valid name; its temporary is not
+    with pytest.raises(OSError, match=r"cannot write .*mmmm\.npz: File name too long"):
+        write_fields(path, *TRIANGLE, {"a": np.zeros(3)})
+    assert not list(tmp_path.iterdir())
+
+
+def test_without_hard_links_no_clobber_still_refuses_an_existing_file(tmp_path, monkeypatch):
+    from meshcurv.io.write import atomic_path
+
+    def no_links(src, dst):
+        raise OSError(1, "Operation not permitted")  # FAT, some network shares
+
+    monkeypatch.setattr(os, "link", no_links)
+    target = tmp_path / "o.txt"
+    with atomic_path(target, overwrite=False) as tmp:
+        tmp.write_text("new")
+    assert target.read_text() == "new"
+    with pytest.raises(FileExistsError, match=r"late\.txt exists; pass --overwrite to replace it"):
+        with atomic_path(tmp_path / "late.txt", overwrite=False) as tmp:
+            tmp.write_text("mine")
+            (tmp_path / "late.txt").write_text("theirs")  # appears while writing
+    assert (tmp_path / "late.txt").read_text() == "theirs"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["late.txt", "o.txt"]
+
+
+def test_stale_temporaries_of_unknown_processes(tmp_path):
+    from meshcurv.io.write import STALE_AFTER, remove_stale_temporaries
+
+    huge = tmp_path / ".a.npz.meshcurv-9999999999-0123abcd.part"  # a pid no kernel gives out
+    zero = tmp_path / ".b.npz.meshcurv-0-0123abcd.part"  # never a real writer
+    for p in (huge, zero):
+        p.write_bytes(b"x")
+    now = huge.stat().st_mtime
+    assert remove_stale_temporaries(tmp_path, now=now) == [zero]  # cannot tell: kept while fresh
+    assert remove_stale_temporaries(tmp_path, now=now + STALE_AFTER + 1) == [huge]
+    assert remove_stale_temporaries(tmp_path / "missing") == []

@@ -350,3 +350,40 @@ def test_naive_degenerate_faces_contribute_nothing():
     assert r["mixed_area"][7] == 0 and np.isnan(r["gaussian"][7])
     assert np.isnan(r["normals"][7]).all()
     assert np.isnan(r["k1"][7])  # no finite normal -> no fit
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: M.torus(8, 6, diagonal="zigzag"), "diagonal must be 'same' or 'alternate'"),
+        (lambda: M.torus(8, 6, jitter=0.5), r"jitter must be in \[0, 0.5\) \(fraction of a cell"),
+        (lambda: M.torus(2, 6), "n_major and n_minor must be >= 3"),
+        (lambda: M.torus(8, 6, 1.0, 1.0), "need major_radius > minor_radius > 0; got R=1.0"),
+        (lambda: M.ellipsoid(1, (3.0, 0.0, 1.0)), r"axes must be positive; got \(3.0, 0.0, 1.0\)"),
+        (lambda: M.cylinder(2, 4), "need n_around >= 3 and n_along >= 2"),
+        (lambda: M.cylinder(8, 4, radius=-1.0), "radius and length must be positive"),
+        (lambda: M.capsule(2), "n_around must be >= 3; got 2"),
+        (lambda: M.capsule(8, length=0.0), "radius and length must be positive"),
+        (lambda: M.capsule(8, n_rings=2), "n_rings must be >= 3; got 2"),
+        (lambda: M.height_field("ridge"), "kind must be one of"),
+        (lambda: M.height_field(n=2), "n must be >= 3; got 2"),
+        (lambda: M.height_field(extent=0.0), "extent must be positive; got 0.0"),
+    ],
+)
+def test_generator_arguments_are_checked(make, message):
+    with pytest.raises(ValueError, match=message):
+        make()
+
+
+def test_example_mesh_checks_its_arrays():
+    s = M.icosphere(1)
+    n = s.vertices.shape[0]
+    fields = {k: getattr(s, k) for k in ("gaussian", "mean", "k1", "k2", "dir1", "dir2")}
+    good = dict(name="x", vertices=s.vertices, faces=s.faces, interior=s.interior, **fields)
+    M.ExampleMesh(**good)
+    with pytest.raises(ValueError, match=r"vertices must be \(n, 3\) and faces \(m, 3\)"):
+        M.ExampleMesh(**{**good, "faces": s.faces[:, :2]})
+    with pytest.raises(ValueError, match=rf"k2 must have shape \({n},\)"):
+        M.ExampleMesh(**{**good, "k2": s.k2[:-1]})
+    with pytest.raises(ValueError, match=rf"dir2 must have shape \({n}, 3\)"):
+        M.ExampleMesh(**{**good, "dir2": s.dir2[:, :2]})
