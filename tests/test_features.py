@@ -172,3 +172,40 @@ def test_bad_arguments(ell):
     c0 = meshcurv.compute_curvatures(V, F, principal=False)
     with pytest.raises(ValueError, match="principal"):
         ridges(V, F, c0)
+
+
+def test_a_face_crossed_three_times_joins_the_crossings_at_their_mean():
+    from meshcurv.meshes import regular_hexagon_fan
+
+    V, F = regular_hexagon_fan()
+    values = np.array([2.0, -0.9, 1.0, 0.5, -0.2, 1.1, -1.5])
+    angles = np.array([1.5, 0.8, 0.5, 2.2, 2.7, 2.1, 1.2])  # a direction field with a turn
+    directions = np.column_stack([np.cos(angles), np.sin(angles), np.zeros(7)])
+    lines = extremal_lines(V, F, values, directions, kind="max", threshold=0.0)
+    ends, count = np.unique(lines.segments, return_counts=True)
+    (centre,) = ends[count == 3]
+    at = (lines.segments == centre).any(axis=1)
+    others = lines.segments[at][lines.segments[at] != centre]
+    np.testing.assert_allclose(lines.points[centre], lines.points[others].mean(axis=0))
+    assert (lines.normals[at] == lines.normals[at][0]).all()  # the three lie in one face
+
+
+def test_vertex_gradient_skips_degenerate_faces_and_undefined_values():
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [1, 2, 0], [5, 5, 5.0]])
+    F = np.array([[0, 1, 2], [1, 3, 2], [1, 3, 4], [0, 0, 1]])  # (1, 3, 4): collinear; last: a
+    x = V[:, 0].copy()  # repeated corner; vertex 5 isolated
+    g = vertex_gradient(V, F, x)
+    np.testing.assert_allclose(g[:4], np.tile([1.0, 0.0, 0.0], (4, 1)), atol=1e-12)
+    assert np.isnan(g[4]).all() and np.isnan(g[5]).all()  # only zero-area faces, no faces
+    x[3] = np.nan
+    g = vertex_gradient(V, F, x)  # face (1, 3, 2) has an undefined corner: left out
+    np.testing.assert_allclose(g[[0, 1, 2]], np.tile([1.0, 0.0, 0.0], (3, 1)), atol=1e-12)
+    assert np.isnan(g[3]).all()
+    with pytest.raises(ValueError, match=r"values must have shape \(6,\); got \(5,\)"):
+        vertex_gradient(V, F, x[:5])
+
+
+def test_allowed_mask_shape_is_checked(ell):
+    e, c = ell
+    with pytest.raises(ValueError, match=r"allowed must have shape \(\d+,\); got \(3,\)"):
+        extremal_lines(e.vertices, e.faces, c.k1, c.dir1, allowed=np.ones(3, bool))
