@@ -107,3 +107,42 @@ def test_verbs_listed_in_help():
     assert r.returncode == 0
     for verb in ("geodesic", "flow", "features", "segment"):
         assert verb in r.stdout
+
+
+def test_output_into_a_folder_and_conversion_notes(tmp_path, capsys):
+    path = tmp_path / "square.obj"  # one quad: split into two triangles, with a note
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n")
+    folder = tmp_path / "out"
+    folder.mkdir()
+    assert main(["geodesic", str(path), "-s", "0", "--method", "edges", "-o", str(folder)]) == 0
+    out, err = capsys.readouterr()
+    assert err.startswith("meshcurv: note: square.obj: triangulated 1 quad(s) into 2 triangles")
+    assert f"wrote {folder / 'square.geodesic.ply'}" in out
+    assert (folder / "square.geodesic.ply").stat().st_size > 0
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["flow", "m.npz", "--time-step", "fast"], "expected a number; got 'fast'"),
+        (["flow", "m.npz", "--time-step", "0"], "expected a positive number; got '0'"),
+        (["geodesic", "m.npz", "-s", "first"], "expected a whole number; got 'first'"),
+        (["geodesic", "m.npz", "-s", "-2"], "expected a number >= 0; got '-2'"),
+    ],
+)
+def test_number_arguments_are_checked(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("meshcurv: error: ") and message in err and "Traceback" not in err
+
+
+def test_python_dash_m_runs_the_command_line(monkeypatch, capsys):
+    import runpy
+
+    from meshcurv import __version__
+
+    monkeypatch.setattr(sys, "argv", ["meshcurv", "--version"])
+    with pytest.raises(SystemExit) as exit_info:
+        runpy.run_module("meshcurv", run_name="__main__")
+    assert exit_info.value.code == 0
+    assert capsys.readouterr().out.strip() == f"meshcurv {__version__}"
