@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import struct
 import sys
 import warnings
@@ -477,3 +478,31 @@ def test_exact_groups_match_numpy_unique(dtype, collide, monkeypatch):
     Q[[3, 7]] = np.nan  # NaN positions stay apart
     group, first = weld_module.exact_groups(Q)
     assert group[3] != group[7] and first[group[3]] == 3
+
+
+def test_an_npz_holding_one_array_says_what_it_needs(tmp_path):
+    path = tmp_path / "single.npz"
+    with open(path, "wb") as fh:  # np.save to a file object: a .npy under an .npz name
+        np.save(fh, np.zeros((3, 3)))
+    with pytest.raises(ValueError, match=r"single\.npz holds a single array; an input \.npz needs"):
+        read_mesh(path)
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "detail"),
+    [
+        ("g.vtu", "<VTKFile type='UnstructuredGrid'><broken", "as vtu: "),
+        (
+            "g.vtk",
+            "# vtk DataFile Version 4.2\nx\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n",
+            "as vtk: ",
+        ),
+    ],
+)
+def test_files_meshio_cannot_parse_are_one_value_error(tmp_path, name, text, detail, capsys):
+    pytest.importorskip("meshio")
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(ValueError, match=rf"^could not read .*{re.escape(name)} {detail}\S"):
+        read_mesh(path)
+    assert capsys.readouterr() == ("", "")  # meshio's own printing is swallowed
