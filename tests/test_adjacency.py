@@ -90,3 +90,37 @@ def test_adjacency_mismatch_is_rejected():
         meshcurv.compute_curvatures(m.vertices, m.faces, adjacency={"vv": 1})
     with pytest.raises(ValueError, match="n_vertices must be positive"):
         meshcurv.build_adjacency(m.faces, 0)
+
+
+def _fin_mesh():
+    """Two triangles sharing edge 0-1, a third on the same edge (a fin), and an open fan."""
+    V = np.array([[0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -1, 0], [0.5, 0, 1], [3, 0, 0.0]])
+    F = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+    return V, F
+
+
+def test_degree_is_the_one_ring_size():
+    V, F = _fin_mesh()
+    adj = build_adjacency(F, V.shape[0])
+    np.testing.assert_array_equal(adj.degree, [4, 4, 2, 2, 2, 0])  # vertex 5 is isolated
+    s = meshes.icosphere(1)
+    adj = build_adjacency(s.faces, s.vertices.shape[0])
+    assert set(adj.degree.tolist()) == {5, 6}  # the 12 icosahedron corners have 5
+
+
+def test_edge_flags_kernel_agrees_with_the_adjacency():
+    import dataclasses
+
+    from meshcurv.adjacency import vertex_edge_flags
+
+    V, F = _fin_mesh()
+    adj = build_adjacency(F, V.shape[0])
+    on_boundary, on_nonmanifold = vertex_edge_flags(adj.vv_indptr, adj.vv_face_count)
+    np.testing.assert_array_equal(on_boundary, adj.is_boundary)
+    np.testing.assert_array_equal(on_nonmanifold, adj.on_nonmanifold_edge)
+    np.testing.assert_array_equal(on_nonmanifold, [True, True, False, False, False, False])
+    # the fans and orientation, recomputed when the one-ring pass did not provide them
+    fresh = dataclasses.replace(adj, ring_topology=None)
+    np.testing.assert_array_equal(fresh.fan_count, adj.fan_count)
+    np.testing.assert_array_equal(fresh.on_inconsistent_edge, adj.on_inconsistent_edge)
+    assert fresh.n_inconsistent_edges == adj.n_inconsistent_edges
