@@ -196,6 +196,26 @@ def _npy_header(path: str | os.PathLike) -> tuple[tuple[int, ...], np.dtype, boo
         return shape, dtype, fortran, fh.tell()
 
 
+def _npy_path_of(array: Any) -> str | None:
+    """The ``.npy`` file a memory map covers entirely (as ``np.load(..., mmap_mode=)`` gives)."""
+    if not isinstance(array, np.memmap) or not getattr(array, "filename", None):
+        return None
+    if getattr(array, "mode", "c") == "c":  # copy-on-write: changes are not in the file
+        return None
+    try:
+        shape, dtype, fortran, offset = _npy_header(array.filename)
+    except (OSError, ValueError):
+        return None
+    whole = (
+        tuple(shape) == array.shape
+        and dtype == array.dtype
+        and not fortran
+        and array.offset == offset
+        and array.flags.c_contiguous
+    )
+    return str(array.filename) if whole else None
+
+
 class _Rows:
     """Row blocks of an ``(N, 3)`` array: in memory, in a ``.npy`` file, or any sliceable array.
 
@@ -207,6 +227,9 @@ class _Rows:
         self.name = name
         self.path = None
         self.array = None
+        npy = _npy_path_of(source)  # a memory map of a whole .npy file: read the file itself
+        if npy is not None:
+            source = npy
         if isinstance(source, (str, os.PathLike)):
             shape, dtype, fortran, offset = _npy_header(source)
             if fortran:

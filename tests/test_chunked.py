@@ -337,6 +337,34 @@ def test_npy_paths_fortran_files_version_2_headers_and_lists(tmp_path, small):
     assert_same(whole, listed)
 
 
+def test_memory_maps_of_whole_npy_files_are_read_from_the_file(tmp_path, small):
+    """No copy for the workers, no memory map in them: the file itself is read block by block."""
+    V, F = small
+    np.save(tmp_path / "V.npy", V)
+    mm = np.load(tmp_path / "V.npy", mmap_mode="r")
+    assert chunked._Rows(mm, "vertices").path == str(tmp_path / "V.npy")
+    assert chunked._Rows(np.load(tmp_path / "V.npy", mmap_mode="r+"), "v").path is not None
+    for view in (mm[1:], mm[::-1]):  # part of the file, or not in its order: the view itself
+        assert chunked._Rows(view, "vertices").path is None
+    raw = np.memmap(tmp_path / "V.bin", dtype=V.dtype, mode="w+", shape=V.shape)
+    raw[:] = V  # a memory map of a raw file (no .npy header): read through the map
+    assert chunked._Rows(raw, "vertices").path is None
+    assert_same(
+        meshcurv.compute_curvatures(V, F, principal=False),
+        chunked.compute_curvatures(raw, F, n_chunks=2, principal=False),
+    )
+    private = np.load(tmp_path / "V.npy", mmap_mode="c")
+    private[0] += 1.0  # copy-on-write: the change is not in the file
+    assert chunked._Rows(private, "vertices").path is None
+    moved = chunked.compute_curvatures(private, F, n_chunks=2, principal=False)
+    expected = meshcurv.compute_curvatures(np.asarray(private), F, principal=False)
+    assert_same(expected, moved)
+    assert_same(
+        meshcurv.compute_curvatures(V, F, principal=False),
+        chunked.compute_curvatures(mm, F, n_chunks=2, principal=False),
+    )
+
+
 def test_sliceable_inputs_are_only_sliced(small):
     """A zarr/dask/h5py-like array is read by row slices only (no fancy indexing)."""
     V, F = small
