@@ -47,12 +47,13 @@ def rng():
     return np.random.default_rng(20261213)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def inprocess_client():
     """A Dask cluster of one worker thread in this process (starts in milliseconds).
 
     Runs the client code paths of ``meshcurv.batch`` and ``meshcurv.chunked`` without starting
-    worker processes; the process-cluster tests are marked ``slow``.
+    worker processes; the process-cluster tests are marked ``slow``. Closed at the end of each
+    module: its event loop keeps running in a thread, which slows down every later test.
     """
     distributed = pytest.importorskip("distributed")
     import logging
