@@ -85,3 +85,24 @@ def curvature_error(mesh, k1, k2, unsigned: bool = False) -> float:
     e1 = np.sqrt(np.mean((k1 - a1)[inside] ** 2)) / scale
     e2 = np.sqrt(np.mean((k2 - a2)[inside] ** 2)) / scale
     return float(np.hypot(e1, e2))
+
+
+@pytest.fixture(scope="module")
+def inprocess_client():
+    """A Dask cluster of one worker thread in this process (starts in milliseconds).
+
+    Runs the client code paths of ``meshcurv.batch`` and ``meshcurv.chunked`` without starting
+    worker processes; the process-cluster tests are marked ``slow``. Closed at the end of each
+    module: its event loop keeps running in a thread, which slows down every later test.
+    """
+    distributed = pytest.importorskip("distributed")
+    import logging
+
+    cluster = distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
+        silence_logs=logging.ERROR,
+    )  # fmt: skip
+    client = distributed.Client(cluster)
+    yield client
+    client.close()
+    cluster.close()
