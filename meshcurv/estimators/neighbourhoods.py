@@ -287,20 +287,14 @@ def face_neighbourhood(vf_indptr, vf_indices, n_faces, nb_indptr, nb_indices, in
 
 
 @kernel
-def gather_edge_patch(
-    v, V, vv_indptr, vv_indices, vv_edge, edges, rings, radius, vstamp, estamp, vbuf, ebuf, wbuf
-):
-    """The edge neighbourhood of one vertex without a table (as in :func:`edge_neighbourhood`).
+def patch_vertices(v, V, vv_indptr, vv_indices, rings, radius, vstamp, vbuf):
+    """The vertices of the patch of ``v``, breadth first, into ``vbuf``; returns their count.
 
-    The vertices are the closed ``(rings - 1)``-ring of ``v`` (``radius <= 0``) or the ball
-    neighbourhood of :func:`ball_neighbourhood` (``radius > 0``), in breadth-first order; their
-    edges are listed with the weight ``|e ∩ B| / |e|`` (1 without a ball), in the same order as
-    :func:`edge_neighbourhood` lists them. ``vstamp`` / ``estamp`` (one per vertex / edge) are
-    marked with ``v + 1`` and never cleared; ``vbuf`` must hold ``n`` items.
-
-    Returns
-    -------
-    (ebuf, wbuf, count) : the edge and weight buffers (grown if needed) and the edge count.
+    The closed ``(rings - 1)``-ring of ``v`` (``radius <= 0``), or the vertices connected to
+    ``v`` inside the ball ``|p - p_v| <= radius`` (``radius > 0``, as in
+    :func:`ball_neighbourhood`). ``vstamp`` (one per vertex) is marked with ``v + 1`` and never
+    cleared; ``vbuf`` must hold ``n`` items. Used by :func:`gather_edge_patch` and
+    :func:`gather_face_patch`.
     """
     r2 = radius * radius
     vbuf[0] = v
@@ -336,6 +330,26 @@ def gather_edge_patch(
                         vbuf[nv] = w
                         nv += 1
             level_start = level_end
+    return nv
+
+
+@kernel
+def gather_edge_patch(
+    v, V, vv_indptr, vv_indices, vv_edge, edges, rings, radius, vstamp, estamp, vbuf, ebuf, wbuf
+):
+    """The edge neighbourhood of one vertex without a table (as in :func:`edge_neighbourhood`).
+
+    The vertices are the closed ``(rings - 1)``-ring of ``v`` (``radius <= 0``) or the ball
+    neighbourhood of :func:`ball_neighbourhood` (``radius > 0``), in breadth-first order; their
+    edges are listed with the weight ``|e ∩ B| / |e|`` (1 without a ball), in the same order as
+    :func:`edge_neighbourhood` lists them. ``vstamp`` / ``estamp`` (one per vertex / edge) are
+    marked with ``v + 1`` and never cleared; ``vbuf`` must hold ``n`` items.
+
+    Returns
+    -------
+    (ebuf, wbuf, count) : the edge and weight buffers (grown if needed) and the edge count.
+    """
+    nv = patch_vertices(v, V, vv_indptr, vv_indices, rings, radius, vstamp, vbuf)
     count = 0
     for q in range(nv):
         u = vbuf[q]
@@ -378,40 +392,7 @@ def gather_face_patch(
     -------
     (fbuf, count) : the face buffer (grown if needed) and the face count.
     """
-    r2 = radius * radius
-    vbuf[0] = v
-    vstamp[v] = v + 1
-    nv = 1
-    if radius > 0.0:
-        q = 0
-        while q < nv:
-            u = vbuf[q]
-            q += 1
-            for p in range(vv_indptr[u], vv_indptr[u + 1]):
-                w = vv_indices[p]
-                if vstamp[w] == v + 1:
-                    continue
-                dx = V[w, 0] - V[v, 0]
-                dy = V[w, 1] - V[v, 1]
-                dz = V[w, 2] - V[v, 2]
-                if dx * dx + dy * dy + dz * dz > r2:
-                    continue
-                vstamp[w] = v + 1
-                vbuf[nv] = w
-                nv += 1
-    else:
-        level_start = 0
-        for _ in range(rings - 1):
-            level_end = nv
-            for q in range(level_start, level_end):
-                u = vbuf[q]
-                for p in range(vv_indptr[u], vv_indptr[u + 1]):
-                    w = vv_indices[p]
-                    if vstamp[w] != v + 1:
-                        vstamp[w] = v + 1
-                        vbuf[nv] = w
-                        nv += 1
-            level_start = level_end
+    nv = patch_vertices(v, V, vv_indptr, vv_indices, rings, radius, vstamp, vbuf)
     count = 0
     for q in range(nv):
         u = vbuf[q]
