@@ -454,7 +454,7 @@ def fit_height_polynomial(order, mom, rhs, ex, ey, A):
 
     The normal equations ``A c = b`` are read off the moments of :func:`height_moments`
     (``A_rc = sum x^(i_r + i_c) y^(j_r + j_c)``, ``b_r = sum z x^(i_r) y^(j_r)``, built for the
-    highest degree; a lower degree uses the leading block) and solved by :func:`solve_augmented`.
+    highest degree; a lower degree reads its top-left block) and solved by :func:`solve_augmented`.
     The coefficients, in the order of :func:`basis_exponents`, are left in ``A[:m, m]``; returns
     ``m``, or 0 if the system is ill-conditioned.
     """
