@@ -464,6 +464,13 @@ def local_cluster(n_workers: int, **kwargs: Any):
 
     Numba's thread pool is limited to one thread per worker (``NUMBA_NUM_THREADS=1``), so N
     workers use N cores; the dashboard (if bokeh is installed) gets a free port, not 8787.
+
+    The limit is in the environment each worker process *starts* with (Dask's
+    ``distributed.nanny.pre-spawn-environ``): a worker process imports meshcurv, and with it
+    Numba, while it starts, before Dask applies ``env=``, and Numba reads ``NUMBA_NUM_THREADS``
+    only once, at import. Given through ``env=`` alone, each worker kept one Numba thread per
+    core and two workers on two cores ran four threads (measured: 104 ms per 20k-vertex file
+    instead of 81 ms).
     """
     import logging
 
@@ -486,6 +493,7 @@ def local_cluster(n_workers: int, **kwargs: Any):
         # Dask sets MALLOC_TRIM_THRESHOLD_ in workers, which turns off glibc's adaptive mmap
         # threshold: every large NumPy temporary is then fresh, zero-filled pages
         "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+        **{f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in env.items()},
     }
     with dask.config.set(quiet):
         return distributed.LocalCluster(**settings)

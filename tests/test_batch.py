@@ -205,6 +205,15 @@ def client():
 
 
 @pytest.mark.slow
+def test_cluster_workers_run_one_numba_thread_each(client):
+    """The limit reaches Numba, which reads it once when a worker process imports it."""
+    import numba
+
+    assert set(client.run(numba.get_num_threads).values()) == {1}
+    assert set(client.run(lambda: numba.config.NUMBA_NUM_THREADS).values()) == {1}
+
+
+@pytest.mark.slow
 def test_cluster_rows_equal_serial_rows(tmp_path, client):
     inputs = [*write_meshes(tmp_path / "in"), bad_file(tmp_path / "in")]
     serial = batch.compute_files(inputs, tmp_path / "serial", format="npz")
@@ -486,6 +495,10 @@ def test_local_cluster_asks_for_single_threaded_quiet_workers(monkeypatch):
         seen.update(settings)
         seen["profile"] = dask.config.get("distributed.worker.profile.enabled")
         seen["trim"] = dask.config.get("distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_")
+        seen["spawn_env"] = {
+            k: dask.config.get(f"distributed.nanny.pre-spawn-environ.{k}")
+            for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS")
+        }
         return "cluster"
 
     monkeypatch.setattr(distributed, "LocalCluster", fake_cluster)
@@ -500,6 +513,7 @@ def test_local_cluster_asks_for_single_threaded_quiet_workers(monkeypatch):
         "memory_limit": "1GB",
         "profile": False,
         "trim": None,
+        "spawn_env": {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
     }
 
 
