@@ -164,7 +164,10 @@ def test_npz_input_needs_no_meshio(tmp_path, monkeypatch):
     with pytest.raises(MissingDependencyError, match=r"pip install 'meshcurv\[io\]'"):
         read_mesh(_touch(tmp_path / "m.vtk", "# vtk DataFile Version 4.2\n"))
     with pytest.raises(MissingDependencyError, match="meshio"):
-        write_fields(tmp_path / "o.ply", DUP_V, DUP_F, {})
+        write_fields(tmp_path / "o.vtu", DUP_V, DUP_F, {})
+    write_fields(tmp_path / "o.ply", DUP_V, DUP_F, {"a": np.arange(len(DUP_V))})  # NumPy alone
+    V, F = read_mesh(tmp_path / "o.ply")
+    np.testing.assert_array_equal(V, DUP_V)
 
 
 def _touch(path, text=""):
@@ -231,7 +234,6 @@ def test_round_trip_csv(tmp_path, torus, result):
 
 
 def test_round_trip_ply(tmp_path, torus, result):
-    pytest.importorskip("meshio")
     plyfile = pytest.importorskip("plyfile")
     path = write_fields(tmp_path / "c.ply", torus.vertices, torus.faces, result)
     ply = plyfile.PlyData.read(str(path))
@@ -245,6 +247,51 @@ def test_round_trip_ply(tmp_path, torus, result):
             _assert_same(vertex[name], arr)
     faces = np.vstack(ply["face"].data["vertex_indices"])
     np.testing.assert_array_equal(faces, torus.faces)
+
+
+def test_ply_records_equal_meshio_records(tmp_path, torus, result):
+    """The same bytes after the header as meshio's PLY writer, and the same properties."""
+    meshio = pytest.importorskip("meshio")
+    from meshcurv.io.write import _columns
+
+    path = write_fields(tmp_path / "c.ply", torus.vertices, torus.faces, result)
+    ref = tmp_path / "ref.ply"
+    cells = [("triangle", torus.faces.astype(np.int32))]
+    meshio.write(ref, meshio.Mesh(torus.vertices, cells, point_data=_columns(result.as_dict())))
+
+    def split(p):
+        data = p.read_bytes()
+        end = data.index(b"end_header\n") + len(b"end_header\n")
+        lines = [x for x in data[:end].split(b"\n") if not x.startswith(b"comment")]
+        return lines, data[end:]
+
+    (ours, body), (theirs, ref_body) = split(path), split(ref)
+    assert ours == theirs
+    assert body == ref_body
+
+
+def test_ply_field_dtypes(tmp_path, torus):
+    plyfile = pytest.importorskip("plyfile")
+    n = torus.n_vertices
+    fields = {
+        "half": np.linspace(0, 1, n).astype(np.float16),
+        "single": np.linspace(0, 1, n).astype(np.float32),
+        "small": np.arange(n, dtype=np.int16),
+        "label": np.arange(n, dtype=np.int64) - 5,  # fits int32
+        "big_unsigned": np.full(n, 2**32 - 1, np.uint64),  # fits uint32 only
+        "yes": np.arange(n) % 2 == 0,
+    }
+    path = write_fields(tmp_path / "d.ply", torus.vertices, torus.faces, fields)
+    vertex = plyfile.PlyData.read(str(path))["vertex"].data
+    expect = {"half": "f4", "single": "f4", "small": "i2", "label": "i4", "big_unsigned": "u4"}
+    for name, code in {**expect, "yes": "u1"}.items():
+        assert vertex.dtype[name].str[1:] == code, name
+        np.testing.assert_array_equal(vertex[name], fields[name].astype(vertex.dtype[name]))
+    np.testing.assert_array_equal(vertex["label"], fields["label"])
+    np.testing.assert_array_equal(vertex["big_unsigned"], fields["big_unsigned"])
+    with pytest.raises(ValueError, match=r"field 'wide' holds integers beyond 32 bits.*\.npz"):
+        write_fields(tmp_path / "e.ply", torus.vertices, torus.faces, {"wide": np.full(n, 2**40)})
+    assert not (tmp_path / "e.ply").exists() and sorted(os.listdir(tmp_path)) == ["d.ply"]
 
 
 @pytest.mark.parametrize("suffix", [".vtu", ".vtk"])
@@ -291,7 +338,7 @@ def test_writes_are_atomic(tmp_path, torus, monkeypatch):
     def broken(*args, **kwargs):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(np, "savez_compressed", broken)
+    monkeypatch.setattr(np, "savez", broken)
     with pytest.raises(OSError, match="No space"):
         write_fields(target, V, F, {"mean": np.zeros(len(V))})
     assert target.read_bytes() == b"previous content"

@@ -34,23 +34,29 @@ What writing produces
           point data, vectors as 3-component arrays, ``normals`` marked as the point normals;
           binary (raw appended data), written with NumPy alone. The format to use for ParaView
           and pyvista.
-``.ply``  binary PLY; every field is an extra ``vertex`` property (MeshLab, CloudCompare,
-          Blender). Vectors are split into components: ``normals`` -> ``nx ny nz`` (the
-          names those tools read as normals), any other ``name`` -> ``name_x name_y name_z``.
-``.vtu``  VTK XML unstructured grid with point data; vectors stay ``(n, 3)`` (ParaView reads it
-          as a volume grid, not a surface: prefer ``.vtp``).
+``.ply``  binary PLY, written with NumPy alone; every field is an extra ``vertex`` property
+          (MeshLab, CloudCompare, Blender). Vectors are split into components: ``normals`` ->
+          ``nx ny nz`` (the names those tools read as normals), any other ``name`` ->
+          ``name_x name_y name_z``. PLY has no 64-bit integers: such a field is stored as
+          ``int32`` (or ``uint32``) when its values fit, and is an error otherwise.
+``.vtu``  VTK XML unstructured grid with point data, uncompressed; vectors stay ``(n, 3)``
+          (ParaView reads it as a volume grid, not a surface: prefer ``.vtp``).
 ``.vtk``  legacy VTK, the same content.
-``.npz``  NumPy archive: ``vertices``, ``faces`` and one array per field, dtypes unchanged.
+``.npz``  NumPy archive (``np.savez``, uncompressed): ``vertices``, ``faces`` and one array
+          per field, dtypes unchanged.
 ``.csv``  one row per vertex: ``vertex, x, y, z`` then the fields (vectors split as for PLY);
           booleans as 0/1, floats as the shortest text that reads back to the same number
           (``-0.03783``, not ``-0.037830000000000003``), NaN as ``nan``.
 ========  ==============================================================================
 
-Booleans become ``uint8`` in PLY and VTK (neither has a boolean type). Field names must be
-printable, without white space, commas or quotes, and two fields may not give the same column
-(``nx`` beside ``normals``). Every file is written to a temporary file in the destination folder
-and renamed into place, so an interrupted run never leaves a truncated file under the final
-name; :func:`plan_outputs` decides and checks the targets of a whole batch before it starts.
+Booleans become ``uint8`` in PLY and VTK (neither has a boolean type). Nothing is compressed:
+on a 20,000-vertex mesh with every field, zlib made ``.npz`` 23% smaller and its write 30 times
+slower (200 ms instead of 7 ms), and a batch then spent more time compressing than computing.
+Field names must be printable, without white space, commas or quotes, and two fields may not
+give the same column (``nx`` beside ``normals``). Every file is written to a temporary file in
+the destination folder and renamed into place, so an interrupted run never leaves a truncated
+file under the final name; :func:`plan_outputs` decides and checks the targets of a whole batch
+before it starts.
 """
 
 from .convert import (

@@ -374,6 +374,65 @@ def _write_csv(tmp: Path, V: np.ndarray, columns: Mapping[str, np.ndarray]) -> N
             fh.write("\n")
 
 
+#: NumPy dtype -> PLY property type (the names meshio and plyfile write).
+_PLY_TYPES = {
+    "i1": "int8",
+    "u1": "uint8",
+    "i2": "int16",
+    "u2": "uint16",
+    "i4": "int32",
+    "u4": "uint32",
+    "f4": "float",
+    "f8": "double",
+}
+
+
+def _ply_column(name: str, col: np.ndarray) -> np.ndarray:
+    """``col`` in a type PLY has: 64-bit integers as 32-bit ones if every value fits."""
+    if col.dtype == np.float16:
+        return col.astype(np.float32)
+    if col.dtype.kind == "f" and col.dtype.itemsize > 8:
+        return col.astype(np.float64)
+    if col.dtype.kind in "iu" and col.dtype.itemsize == 8:
+        for narrow in (np.int32, np.uint32):
+            info = np.iinfo(narrow)
+            if col.size == 0 or (col.min() >= info.min and col.max() <= info.max):
+                return col.astype(narrow)
+        raise ValueError(
+            f"field {name!r} holds integers beyond 32 bits, which PLY cannot store; "
+            "write .npz, .vtp or .vtu, or convert the field to float"
+        )
+    return col
+
+
+def _write_ply(tmp: Path, V: np.ndarray, F: np.ndarray, columns: Mapping[str, np.ndarray]) -> None:
+    """Binary little-endian PLY, the header and records that meshio writes.
+
+    One ``vertex`` record per vertex (x, y, z, then the columns), then one ``face`` record per
+    triangle (a uint8 count 3 and three int32 indices). The records are packed into one
+    structured array per element and written in one call each.
+    """
+    cols = {"x": V[:, 0], "y": V[:, 1], "z": V[:, 2]}
+    cols.update((k, _ply_column(k, v)) for k, v in columns.items())
+    vertex = np.dtype([(k, v.dtype.newbyteorder("<")) for k, v in cols.items()])
+    records = np.empty(V.shape[0], vertex)
+    for k, v in cols.items():
+        records[k] = v
+    face = np.dtype([("n", "u1"), ("i", "<i4", (3,))])
+    triangles = np.empty(F.shape[0], face)
+    triangles["n"] = 3
+    triangles["i"] = F
+    header = ["ply", "format binary_little_endian 1.0", "comment written by meshcurv"]
+    header.append(f"element vertex {V.shape[0]}")
+    header += [f"property {_PLY_TYPES[v.dtype.str[1:]]} {k}" for k, v in cols.items()]
+    header.append(f"element face {F.shape[0]}")
+    header += ["property list uint8 int32 vertex_indices", "end_header", ""]
+    with open(tmp, "wb") as fh:
+        fh.write("\n".join(header).encode("ascii"))
+        fh.write(memoryview(records).cast("B"))
+        fh.write(memoryview(triangles).cast("B"))
+
+
 #: NumPy dtype -> VTK XML type name.
 _VTK_TYPES = {
     "i1": "Int8",
@@ -498,7 +557,7 @@ def write_fields(
     FileNotFoundError, FileExistsError, PermissionError, IsADirectoryError
         if the destination cannot be written (see :func:`check_writable_target`).
     MissingDependencyError
-        for ``.ply``, ``.vtu``, ``.vtk`` when meshio is not installed.
+        for ``.vtu`` and ``.vtk`` when meshio is not installed.
 
     Examples
     --------
@@ -526,21 +585,25 @@ def write_fields(
             f"field name(s) {sorted(clash)} clash with the mesh's own "
             f"{'arrays' if fmt == 'npz' else 'columns'}; rename them"
         )
-    meshio = _require_meshio(f"writing {path.name}") if fmt in ("ply", "vtu", "vtk") else None
+    meshio = _require_meshio(f"writing {path.name}") if fmt in ("vtu", "vtk") else None
     check_writable_target(path, overwrite=overwrite)
     with atomic_path(path, overwrite=overwrite) as tmp:
         if fmt == "npz":
             with open(tmp, "wb") as fh:  # a file object: np.savez would append ".npz" to a name
-                np.savez_compressed(fh, vertices=V, faces=F, **selected)
+                np.savez(fh, vertices=V, faces=F, **selected)
         elif fmt == "csv":
             _write_csv(tmp, V, _columns(selected))
         elif fmt == "vtp":
             _write_vtp(tmp, V, F, selected)
+        elif fmt == "ply":
+            _write_ply(tmp, V, F, _columns(selected))
         else:
-            point_data = _columns(selected) if fmt == "ply" else {
+            point_data = {
                 k: (v.astype(np.uint8) if v.dtype == bool else v) for k, v in selected.items()
-            }  # fmt: skip
-            cells = [("triangle", F.astype(np.int32) if fmt == "ply" else F)]
+            }
+            cells = [("triangle", F)]
             mesh = meshio.Mesh(V, cells, point_data=point_data)
-            meshio.write(tmp, mesh, file_format=fmt)
+            # uncompressed VTU: zlib took 30 times as long as the rest of the write
+            options = {"compression": None} if fmt == "vtu" else {}
+            meshio.write(tmp, mesh, file_format=fmt, **options)
     return path
