@@ -13,7 +13,12 @@ error_model="numpy"
     divisions. Kernels guard their divisions explicitly where it matters.
 fastmath
     deliberately *not* enabled: the degenerate-geometry guards rely on NaN/inf checks, which
-    ``nnan``/``ninf`` would remove.
+    ``nnan``/``ninf`` would remove. One exception, :func:`reduction_kernel`: the moment sums of
+    the height fits get LLVM's ``reassoc`` and ``contract`` flags only (no ``nnan``/``ninf``,
+    so NaN and inf propagate and compare as without them). Reordering a running sum over the
+    samples lets LLVM add several samples at once in vector registers: the 60 degree-4 moments
+    of 36 samples took 278 ns instead of 458 ns, and differ from the in-order sums by a few
+    units in the last place (measured 5e-15 relative).
 
 Cache directory
 ---------------
@@ -77,6 +82,9 @@ import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
 KERNEL_OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
+
+#: :data:`KERNEL_OPTIONS` plus the fast-math flags that only reorder sums (see "Options" above).
+REDUCTION_OPTIONS = {**KERNEL_OPTIONS, "fastmath": {"reassoc", "contract"}}
 
 #: Meshes with fewer vertices than this are computed on one thread (see "Threads" above).
 SERIAL_BELOW = 20_000
@@ -268,6 +276,14 @@ class ParallelKernel:  # pragma: no cover - made only with compiled kernels (par
 def kernel(fn):
     """Compile ``fn`` as a serial meshcurv kernel (``numba.njit`` with :data:`KERNEL_OPTIONS`)."""
     return _njit(fn, **KERNEL_OPTIONS)
+
+
+def reduction_kernel(fn):
+    """Compile ``fn`` as a serial kernel whose sums may be reordered (:data:`REDUCTION_OPTIONS`).
+
+    For loops that only accumulate sums of products (no NaN tests, no early exits).
+    """
+    return _njit(fn, **REDUCTION_OPTIONS)
 
 
 def parallel_kernel(fn):

@@ -31,7 +31,8 @@ noise in the positions is amplified more by 14 coefficients than by 5 (``docs/es
 The normal equations are read off the moments ``sum x^i y^j`` and ``sum z x^i y^j`` of the
 samples (:func:`height_moments`; :func:`quartic_moments` and :func:`quadratic_moments` are the
 same sums written out for degrees 4 and 2, the costliest step of the fits: independent running
-sums instead of one chain of additions per moment) and solved by Cholesky
+sums instead of one chain of additions per moment, which the compiler may reorder to add several
+samples at once, :func:`meshcurv._jit.reduction_kernel`) and solved by Cholesky
 factorisation (:func:`solve_augmented`).
 
 Curvature of the fitted surface at the origin, from its fundamental forms (do Carmo, 3-3):
@@ -88,7 +89,7 @@ import math
 
 import numpy as np
 
-from .._jit import empty_vectors, kernel, parallel_kernel, prange
+from .._jit import empty_vectors, kernel, parallel_kernel, prange, reduction_kernel
 from ..normals import tangent_frame
 
 #: Smallest pivot, relative to its diagonal entry of the scaled normal equations, for which a
@@ -243,7 +244,7 @@ def height_moments(order, xs, ys, zs, count, mom, rhs, w, wx):
             wx[q] *= xs[q]
 
 
-@kernel
+@reduction_kernel
 def quartic_moments(xs, ys, zs, count, mom, rhs):
     """:func:`height_moments` for ``order = 4``, written out: the same sums, about 1.5x faster.
 
@@ -389,7 +390,7 @@ def quartic_moments(xs, ys, zs, count, mom, rhs):
     rhs[4, 0] = r40
 
 
-@kernel
+@reduction_kernel
 def quadratic_moments(xs, ys, zs, count, mom, rhs):
     """:func:`height_moments` for ``order = 2``, written out like :func:`quartic_moments`.
 
