@@ -21,6 +21,7 @@ cluster of N processes) or ``--scheduler ADDRESS`` (an existing cluster) runs it
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import math
 import os
@@ -160,6 +161,24 @@ def _with_radius(options: dict, relative_radius: float | None, V, F) -> dict:
     return {**options, "radius": relative_radius * h}
 
 
+@contextlib.contextmanager
+def _numba_threads(n: int | None):
+    """Run the block on at most ``n`` Numba threads (this thread only; ``None``: unchanged)."""
+    from ._jit import _JIT_DISABLED
+
+    if n is None or _JIT_DISABLED:
+        yield
+        return
+    import numba
+
+    previous = numba.get_num_threads()
+    numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
+
+
 def process_file(task: dict) -> dict:
     """Read, compute, write one file; return its summary row (never raises for a bad file)."""
     import meshcurv
@@ -171,7 +190,7 @@ def process_file(task: dict) -> dict:
     t0 = time.perf_counter()
     row = _empty_row(task["path"], task["output"], "ok")
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), _numba_threads(task.get("threads")):
             warnings.simplefilter("ignore")  # conversion and orientation notes: see the flags
             V, F = meshcurv.read_mesh(
                 task["path"], weld=task.get("weld") or 0.0, weld_stl=task.get("weld_stl", True)
@@ -342,6 +361,7 @@ def compute_files(
     orient: bool = False,
     progress: bool = False,
     relative_radius: float | None = None,
+    threads: int | None = None,
     **options: Any,
 ) -> list[dict]:
     """Compute and write the curvature of every file; write and return the summary.
@@ -373,6 +393,10 @@ def compute_files(
         Neighbourhood radius in mean edge lengths of each mesh: ``radius`` is this times the
         mesh's mean edge length (what ``meshcurv compute --radius 3h`` means). Not with
         ``radius``.
+    threads : int, optional
+        Numba threads per file (at most ``NUMBA_NUM_THREADS``). Default: 1 on a ``client``
+        (its workers run one file per worker thread, so the cores are already shared out),
+        Numba's thread count in this process.
     **options
         Keyword arguments of :func:`meshcurv.compute_curvatures`.
 
@@ -403,6 +427,12 @@ def compute_files(
         _check_options({**options, "radius": relative_radius}, quantities)
     else:
         _check_options(options, quantities)
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
+    ):
+        raise ValueError(
+            f"threads must be a positive integer (Numba threads per file); got {threads!r}"
+        )
     inputs = [Path(p) for p in paths]
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
@@ -429,6 +459,7 @@ def compute_files(
                 "weld": weld,
                 "orient": orient,
                 "relative_radius": relative_radius,
+                "threads": threads if threads is not None else (1 if client is not None else None),
             }
         )
     try:
@@ -462,22 +493,22 @@ def _require_distributed():
 def local_cluster(n_workers: int, **kwargs: Any):
     """A :class:`distributed.LocalCluster` of ``n_workers`` single-threaded processes.
 
-    Numba's thread pool is limited to one thread per worker (``NUMBA_NUM_THREADS=1``), so N
-    workers use N cores; the dashboard (if bokeh is installed) gets a free port, not 8787.
+    Each file's task runs on one Numba thread (``threads=1`` of :func:`compute_files`, its
+    default with a client), so N workers use N cores; the dashboard (if bokeh is installed)
+    gets a free port, not 8787.
 
-    The limit is in the environment each worker process *starts* with (Dask's
-    ``distributed.nanny.pre-spawn-environ``): a worker process imports meshcurv, and with it
-    Numba, while it starts, before Dask applies ``env=``, and Numba reads ``NUMBA_NUM_THREADS``
-    only once, at import. Given through ``env=`` alone, each worker kept one Numba thread per
-    core and two workers on two cores ran four threads (measured: 104 ms per 20k-vertex file
-    instead of 81 ms).
+    The thread count is set by the task, not by ``NUMBA_NUM_THREADS`` in ``env=``: a worker
+    process imports meshcurv, and with it Numba, while it starts, before Dask applies ``env=``,
+    so Numba has read the variable already (two workers on two cores then ran four threads:
+    104 ms per 20k-vertex file instead of 81 ms), and a later change of it makes Numba refuse
+    to compile.
     """
     import logging
 
     import dask
 
     distributed = _require_distributed()
-    env = {"NUMBA_NUM_THREADS": "1", **kwargs.pop("env", {})}
+    env = dict(kwargs.pop("env", {}))
     settings = {
         "n_workers": n_workers,
         "threads_per_worker": 1,
@@ -493,7 +524,6 @@ def local_cluster(n_workers: int, **kwargs: Any):
         # Dask sets MALLOC_TRIM_THRESHOLD_ in workers, which turns off glibc's adaptive mmap
         # threshold: every large NumPy temporary is then fresh, zero-filled pages
         "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
-        **{f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in env.items()},
     }
     with dask.config.set(quiet):
         return distributed.LocalCluster(**settings)

@@ -204,13 +204,55 @@ def client():
     cluster.close()
 
 
-@pytest.mark.slow
-def test_cluster_workers_run_one_numba_thread_each(client):
-    """The limit reaches Numba, which reads it once when a worker process imports it."""
+ENVIRONMENT_NUMBA_THREADS = os.environ.get("NUMBA_NUM_THREADS")  # before any cluster starts
+
+
+def _threads_in_task(n):
     import numba
 
-    assert set(client.run(numba.get_num_threads).values()) == {1}
-    assert set(client.run(lambda: numba.config.NUMBA_NUM_THREADS).values()) == {1}
+    with batch._numba_threads(n):
+        inside = numba.get_num_threads()
+    return inside, numba.get_num_threads()
+
+
+@pytest.mark.slow
+def test_cluster_tasks_run_one_numba_thread(tmp_path, client):
+    """Each file's task sets its own thread count (its worker's Numba has read the environment
+    before ``env=`` applied), and the cluster leaves this process's environment alone."""
+
+    assert os.environ.get("NUMBA_NUM_THREADS") == ENVIRONMENT_NUMBA_THREADS
+    inside, after = client.submit(_threads_in_task, 1, pure=False).result()
+    assert inside == 1
+    assert after >= 1
+    rows = batch.compute_files(write_meshes(tmp_path / "in", count=1), tmp_path / "o", client)
+    assert {r["status"] for r in rows} == {"ok"}  # Numba compiles and runs in the workers
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "2"])
+def test_threads_must_be_a_positive_integer(tmp_path, bad):
+    with pytest.raises(ValueError, match="threads must be a positive integer"):
+        batch.compute_files([], tmp_path / "out", threads=bad)
+
+
+def test_threads_apply_to_each_file_and_are_restored(tmp_path, monkeypatch):
+    import numba
+
+    seen = []
+    real = meshcurv.compute_curvatures
+
+    def spy(*args, **kwargs):
+        if "adjacency" in kwargs:  # a file's call (the option check calls it on a tetrahedron)
+            seen.append(numba.get_num_threads())
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(meshcurv, "compute_curvatures", spy)
+    inputs = write_meshes(tmp_path / "in", count=1, n_major=8, n_minor=6)
+    before = numba.get_num_threads()
+    rows = batch.compute_files(inputs, tmp_path / "out", format="npz", threads=1)
+    assert {r["status"] for r in rows} == {"ok"} and numba.get_num_threads() == before
+    batch.compute_files(inputs, tmp_path / "out2", format="npz")
+    one = before if numba.config.DISABLE_JIT else 1
+    assert seen == [one] * len(inputs) + [before] * len(inputs)
 
 
 @pytest.mark.slow
@@ -495,10 +537,6 @@ def test_local_cluster_asks_for_single_threaded_quiet_workers(monkeypatch):
         seen.update(settings)
         seen["profile"] = dask.config.get("distributed.worker.profile.enabled")
         seen["trim"] = dask.config.get("distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_")
-        seen["spawn_env"] = {
-            k: dask.config.get(f"distributed.nanny.pre-spawn-environ.{k}")
-            for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS")
-        }
         return "cluster"
 
     monkeypatch.setattr(distributed, "LocalCluster", fake_cluster)
@@ -509,11 +547,10 @@ def test_local_cluster_asks_for_single_threaded_quiet_workers(monkeypatch):
         "threads_per_worker": 1,
         "processes": True,
         "dashboard_address": ":0",
-        "env": {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
+        "env": {"OMP_NUM_THREADS": "1"},
         "memory_limit": "1GB",
         "profile": False,
         "trim": None,
-        "spawn_env": {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
     }
 
 
