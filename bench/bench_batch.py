@@ -20,7 +20,8 @@ Scheduler overhead per file: with the Python API on an already running LocalClus
 spent reading, computing and writing (task submission, result transfer, summary).
 
 Run ``python bench/bench_batch.py`` (the full configuration: 200 files of ~20k vertices; use
-``--files``/``--vertices`` for a smaller one). Prints a table and writes JSON.
+``--files``/``--vertices`` for a smaller one; ``--api-only`` for the running-cluster part alone).
+Prints a table and writes JSON.
 """
 
 from __future__ import annotations
@@ -102,6 +103,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=1, help="runs per configuration (median)")
     parser.add_argument("--input-format", default="ply", choices=("ply", "npz"))
     parser.add_argument("--format", default="ply", help="output format (--format of the CLI)")
+    parser.add_argument("--api-only", action="store_true", help="only the running-cluster part")
     parser.add_argument("--out", default=str(REPO / "bench" / "results" / "batch.json"))
     args = parser.parse_args()
     worker_counts = [int(w) for w in args.workers.split(",") if w]
@@ -119,9 +121,11 @@ def main() -> None:
         configs = [("serial", fmt, env), ("serial_1_thread", fmt, one_thread)]
         configs.append(("workers_0", [*fmt, "--workers", "0"], env))  # summary, no Dask
         configs += [(f"workers_{w}", [*fmt, "--workers", str(w)], env) for w in worker_counts]
+        if args.api_only:
+            configs = []
         run_cli(inputs[:2], folder / "warm", fmt, env)  # fill Numba's cache
         times: dict[str, list[float]] = {name: [] for name, _, _ in configs}
-        for r in range(args.repeats):
+        for r in range(args.repeats if configs else 0):
             for name, extra, e in configs:  # interleaved, so load changes hit every config
                 seconds = run_cli(inputs, folder / f"{name}_{r}", extra, e)
                 times[name].append(seconds)
