@@ -219,6 +219,36 @@ def threads_for(n_vertices: int):
             _calling_thread.serial = previous
 
 
+@contextlib.contextmanager
+def limit_threads(n: int | None):
+    """Run the block on at most ``n`` of Numba's threads (the calling thread only).
+
+    ``None`` leaves the count as it is. For work that is already spread over processes, such
+    as one file or one chunk per Dask worker: the count is set here, in the task, because a
+    worker process has imported Numba, and read ``NUMBA_NUM_THREADS``, before Dask applies a
+    worker's ``env=``.
+    """
+    if n is None or _JIT_DISABLED:
+        yield
+        return
+    previous = numba.get_num_threads()
+    numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
+
+
+def check_thread_count(threads) -> None:
+    """``threads`` must be ``None`` or a positive integer (a ValueError naming it otherwise)."""
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
+    ):
+        raise ValueError(
+            f"threads must be a positive integer (Numba threads per task); got {threads!r}"
+        )
+
+
 class ParallelKernel:  # pragma: no cover - made only with compiled kernels (parallel_kernel)
     """A per-element kernel compiled twice: with ``parallel=True`` and serially, each on demand.
 

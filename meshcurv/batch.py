@@ -21,7 +21,6 @@ cluster of N processes) or ``--scheduler ADDRESS`` (an existing cluster) runs it
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import math
 import os
@@ -161,27 +160,10 @@ def _with_radius(options: dict, relative_radius: float | None, V, F) -> dict:
     return {**options, "radius": relative_radius * h}
 
 
-@contextlib.contextmanager
-def _numba_threads(n: int | None):
-    """Run the block on at most ``n`` Numba threads (this thread only; ``None``: unchanged)."""
-    from ._jit import _JIT_DISABLED
-
-    if n is None or _JIT_DISABLED:
-        yield
-        return
-    import numba
-
-    previous = numba.get_num_threads()
-    numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
-    try:
-        yield
-    finally:
-        numba.set_num_threads(previous)
-
-
 def process_file(task: dict) -> dict:
     """Read, compute, write one file; return its summary row (never raises for a bad file)."""
     import meshcurv
+    from meshcurv._jit import limit_threads
     from meshcurv._validate import check_mesh
     from meshcurv.adjacency import adjacency_from_checked_faces
     from meshcurv.io import curvature_fields
@@ -190,7 +172,7 @@ def process_file(task: dict) -> dict:
     t0 = time.perf_counter()
     row = _empty_row(task["path"], task["output"], "ok")
     try:
-        with warnings.catch_warnings(), _numba_threads(task.get("threads")):
+        with warnings.catch_warnings(), limit_threads(task.get("threads")):
             warnings.simplefilter("ignore")  # conversion and orientation notes: see the flags
             V, F = meshcurv.read_mesh(
                 task["path"], weld=task.get("weld") or 0.0, weld_stl=task.get("weld_stl", True)
@@ -412,6 +394,7 @@ def compute_files(
     >>> [r["status"] for r in rows]  # doctest: +SKIP
     ['ok', 'failed: not a triangle mesh: ...']
     """
+    from ._jit import check_thread_count
     from .io import OUTPUT_FORMATS
 
     if "." + str(format).lstrip(".") not in OUTPUT_FORMATS:
@@ -427,12 +410,7 @@ def compute_files(
         _check_options({**options, "radius": relative_radius}, quantities)
     else:
         _check_options(options, quantities)
-    if threads is not None and (
-        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
-    ):
-        raise ValueError(
-            f"threads must be a positive integer (Numba threads per file); got {threads!r}"
-        )
+    check_thread_count(threads)
     inputs = [Path(p) for p in paths]
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():

@@ -51,6 +51,8 @@ from typing import Any
 
 import numpy as np
 
+from ._jit import check_thread_count
+
 __all__ = [
     "CurvatureStore",
     "Support",
@@ -487,6 +489,8 @@ def _compute_chunk(spec: dict) -> dict:
     """Compute one chunk; write its own rows to the scratch folder; return small metadata."""
     import meshcurv
 
+    from ._jit import limit_threads
+
     t0 = time.perf_counter()
     V = _Rows(spec["vertices"], "vertices")
     F = _Rows(spec["faces"], "faces")
@@ -514,7 +518,7 @@ def _compute_chunk(spec: dict) -> dict:
     V_local = V.take(sub_ids)
     local_own = np.searchsorted(sub_ids, own)
     adj = meshcurv.build_adjacency(F_local, sub_ids.shape[0])
-    with warnings.catch_warnings(record=True) as caught:
+    with warnings.catch_warnings(record=True) as caught, limit_threads(spec.get("threads")):
         warnings.simplefilter("always")
         c = meshcurv.compute_curvatures(V_local, None, adjacency=adj, **spec["options"])
     # one-ring edge lengths of the own vertices: their stars are complete, so these are exactly
@@ -816,6 +820,7 @@ def compute_curvatures(
     scratch_dir: str | os.PathLike | None = None,
     progress: bool = False,
     stats: dict | None = None,
+    threads: int | None = None,
     **options: Any,
 ):
     """Per-vertex curvature of a mesh, computed chunk by chunk (on Dask workers with ``client``).
@@ -848,6 +853,9 @@ def compute_curvatures(
     stats : dict, optional
         Filled with statistics of the run: chunks, halo and submesh sizes, the peak resident
         memory of the processes that computed chunks (MB), seconds per chunk.
+    threads : int, optional
+        Numba threads per chunk (at most ``NUMBA_NUM_THREADS``). Default: 1 on a ``client``
+        (its workers compute one chunk per worker thread), Numba's thread count in this process.
     **options
         Keyword arguments of :func:`meshcurv.compute_curvatures` (``principal``,
         ``normal_weighting``, ``estimator``, ``rings``, ``radius``, ``smooth_iterations``, ...).
@@ -880,6 +888,7 @@ def compute_curvatures(
     F = _Rows(faces, "faces")
     _check_inputs(V, F)
     _validate_options(options)
+    check_thread_count(threads)
     n = len(V)
     # a default neighbourhood that grows with the mesh is sized on the whole mesh; a ball needs
     # its mean edge length (first pass below)
@@ -923,6 +932,7 @@ def compute_curvatures(
                 "index": i,
                 "support": support,
                 "options": options,
+                "threads": threads if threads is not None else (1 if client is not None else None),
             }
             for i in range(min(n_chunks, n))
         ]

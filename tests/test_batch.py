@@ -210,7 +210,9 @@ ENVIRONMENT_NUMBA_THREADS = os.environ.get("NUMBA_NUM_THREADS")  # before any cl
 def _threads_in_task(n):
     import numba
 
-    with batch._numba_threads(n):
+    from meshcurv._jit import limit_threads
+
+    with limit_threads(n):
         inside = numba.get_num_threads()
     return inside, numba.get_num_threads()
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import inspect
 import warnings
 
@@ -589,3 +590,34 @@ def test_chunks_on_a_client_read_copies_of_in_memory_inputs(tmp_path, small, inp
         tmp_path / "V.npy", F, n_chunks=2, client=inprocess_client, principal=False
     )
     assert_same(meshcurv.compute_curvatures(V, F, principal=False), by_path)
+
+
+def test_threads_per_chunk_give_the_same_values(monkeypatch):
+    """``threads=1`` (the default on a client) is applied around each chunk's call."""
+    import numba
+
+    t = torus(24, 12, jitter=0.2, seed=3)
+    seen = []
+    real = meshcurv.compute_curvatures
+
+    @functools.wraps(real)  # the chunks read the defaults from the signature
+    def spy(*args, **kwargs):
+        if "adjacency" in kwargs:  # a chunk's call (the option check calls it on a tetrahedron)
+            seen.append(numba.get_num_threads())
+        return real(*args, **kwargs)
+
+    default = chunked.compute_curvatures(t.vertices, t.faces, n_chunks=3)
+    monkeypatch.setattr(meshcurv, "compute_curvatures", spy)
+    one = chunked.compute_curvatures(t.vertices, t.faces, n_chunks=3, threads=1)
+    assert seen == [numba.get_num_threads() if numba.config.DISABLE_JIT else 1] * 3
+    for f in dataclasses.fields(default):
+        a, b = getattr(default, f.name), getattr(one, f.name)
+        if isinstance(a, np.ndarray):
+            np.testing.assert_array_equal(a, b, err_msg=f.name)
+
+
+@pytest.mark.parametrize("bad", [0, -2, 2.0, False])
+def test_threads_must_be_a_positive_integer(bad):
+    t = torus(8, 6)
+    with pytest.raises(ValueError, match=r"threads must be a positive integer.*got"):
+        chunked.compute_curvatures(t.vertices, t.faces, n_chunks=2, threads=bad)
