@@ -472,8 +472,9 @@ def local_cluster(n_workers: int, **kwargs: Any):
     """A :class:`distributed.LocalCluster` of ``n_workers`` single-threaded processes.
 
     Each file's task runs on one Numba thread (``threads=1`` of :func:`compute_files`, its
-    default with a client), so N workers use N cores; the dashboard (if bokeh is installed)
-    gets a free port, not 8787.
+    default with a client), so N workers use N cores; ``meshcurv compute --workers N`` gives
+    each file ``NUMBA_NUM_THREADS // N`` threads instead (at least 1: one worker on two cores
+    uses both). The dashboard (if bokeh is installed) gets a free port, not 8787.
 
     The thread count is set by the task, not by ``NUMBA_NUM_THREADS`` in ``env=``: a worker
     process imports meshcurv, and with it Numba, while it starts, before Dask applies ``env=``,
@@ -505,6 +506,17 @@ def local_cluster(n_workers: int, **kwargs: Any):
     }
     with dask.config.set(quiet):
         return distributed.LocalCluster(**settings)
+
+
+def _local_threads(n_workers: int) -> int:
+    """Numba threads per file for ``n_workers`` local workers: the cores shared out, at least 1.
+
+    ``NUMBA_NUM_THREADS // n_workers`` (every core by default): one worker on two cores runs each
+    file on both, as the serial command does, two workers one each.
+    """
+    import numba
+
+    return max(1, int(numba.config.NUMBA_NUM_THREADS) // max(1, int(n_workers)))
 
 
 def _cli_options(args) -> dict:
@@ -542,11 +554,13 @@ def run_cli(args, reporter) -> int:
     quantities = [n for v in args.quantities or () for n in v.replace(",", " ").split()] or None
     t0 = time.perf_counter()
     client = cluster = None
+    threads = None
     if scheduler is not None:
         client = _require_distributed().Client(scheduler, timeout="10s")
     elif workers > 0:
         cluster = local_cluster(workers)
         client = _require_distributed().Client(cluster)
+        threads = _local_threads(workers)
     try:
         rows = compute_files(
             args.inputs,
@@ -559,6 +573,7 @@ def run_cli(args, reporter) -> int:
             weld=args.weld or 0.0,
             orient=args.orient,
             progress=not args.no_progress,
+            threads=threads,
             **_cli_options(args),
         )
     finally:

@@ -611,10 +611,18 @@ def test_cli_on_a_scheduler_address_and_on_a_local_cluster(
 
     distributed = batch._require_distributed()
     real_client = distributed.Client
+    real_compute = batch.compute_files
+    threads = []
+
+    def compute_files(*args, **kwargs):
+        threads.append(kwargs.get("threads"))
+        return real_compute(*args, **kwargs)
+
     monkeypatch.setattr(batch, "local_cluster", Cluster)
+    monkeypatch.setattr(batch, "compute_files", compute_files)
     monkeypatch.setattr(distributed, "Client", lambda c: _Borrowed(real_client, c))
     assert main([*argv, "-o", str(tmp_path / "b"), "--workers", "2"]) == 0
-    assert made == [2]
+    assert made == [2] and threads == [batch._local_threads(2)]
     assert "2 files: 2 computed" in capsys.readouterr().out
     assert inprocess_client.status == "running"  # only the borrowed client was closed
     for name in ("torus0.npz", "saddle.npz"):
@@ -634,3 +642,12 @@ class _Borrowed:
 
     def close(self):
         self.client.close()
+
+
+def test_local_workers_share_out_the_cores():
+    import numba
+
+    n = numba.config.NUMBA_NUM_THREADS
+    assert batch._local_threads(1) == n
+    assert batch._local_threads(2) == max(1, n // 2)
+    assert batch._local_threads(10 * n) == 1
