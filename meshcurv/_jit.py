@@ -239,14 +239,20 @@ def limit_threads(n: int | None):
         numba.set_num_threads(previous)
 
 
-def check_thread_count(threads) -> None:
-    """``threads`` must be ``None`` or a positive integer (a ValueError naming it otherwise)."""
-    if threads is not None and (
-        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
-    ):
+def threads_per_task(threads, on_client: bool) -> int | None:
+    """The ``threads=`` of a batch or chunked run, checked: what :func:`limit_threads` gets.
+
+    ``None`` means 1 on a Dask client (its workers already share out the cores, one task per
+    worker thread) and Numba's own count otherwise; anything but a positive integer is a
+    ValueError naming ``threads``.
+    """
+    if threads is None:
+        return 1 if on_client else None
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise ValueError(
             f"threads must be a positive integer (Numba threads per task); got {threads!r}"
         )
+    return threads
 
 
 class ParallelKernel:  # pragma: no cover - made only with compiled kernels (parallel_kernel)

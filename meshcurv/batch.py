@@ -394,7 +394,7 @@ def compute_files(
     >>> [r["status"] for r in rows]  # doctest: +SKIP
     ['ok', 'failed: not a triangle mesh: ...']
     """
-    from ._jit import check_thread_count
+    from ._jit import threads_per_task
     from .io import OUTPUT_FORMATS
 
     if "." + str(format).lstrip(".") not in OUTPUT_FORMATS:
@@ -410,7 +410,7 @@ def compute_files(
         _check_options({**options, "radius": relative_radius}, quantities)
     else:
         _check_options(options, quantities)
-    check_thread_count(threads)
+    threads = threads_per_task(threads, client is not None)
     inputs = [Path(p) for p in paths]
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
@@ -437,7 +437,7 @@ def compute_files(
                 "weld": weld,
                 "orient": orient,
                 "relative_radius": relative_radius,
-                "threads": threads if threads is not None else (1 if client is not None else None),
+                "threads": threads,
             }
         )
     try:

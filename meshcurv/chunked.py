@@ -51,7 +51,7 @@ from typing import Any
 
 import numpy as np
 
-from ._jit import check_thread_count
+from ._jit import threads_per_task
 
 __all__ = [
     "CurvatureStore",
@@ -888,7 +888,7 @@ def compute_curvatures(
     F = _Rows(faces, "faces")
     _check_inputs(V, F)
     _validate_options(options)
-    check_thread_count(threads)
+    threads = threads_per_task(threads, client is not None)
     n = len(V)
     # a default neighbourhood that grows with the mesh is sized on the whole mesh; a ball needs
     # its mean edge length (first pass below)
@@ -932,7 +932,7 @@ def compute_curvatures(
                 "index": i,
                 "support": support,
                 "options": options,
-                "threads": threads if threads is not None else (1 if client is not None else None),
+                "threads": threads,
             }
             for i in range(min(n_chunks, n))
         ]

@@ -410,10 +410,10 @@ def _write_ply(tmp: Path, V: np.ndarray, F: np.ndarray, columns: Mapping[str, np
 
     One ``vertex`` record per vertex (x, y, z, then the columns), then one ``face`` record per
     triangle (a uint8 count 3 and three int32 indices). The records are packed into one
-    structured array per element and written in one call each.
+    structured array per element and written in one call each. ``columns`` are already in PLY
+    types (:func:`_ply_column`).
     """
-    cols = {"x": V[:, 0], "y": V[:, 1], "z": V[:, 2]}
-    cols.update((k, _ply_column(k, v)) for k, v in columns.items())
+    cols = {"x": V[:, 0], "y": V[:, 1], "z": V[:, 2], **columns}
     vertex = np.dtype([(k, v.dtype.newbyteorder("<")) for k, v in cols.items()])
     records = np.empty(V.shape[0], vertex)
     for k, v in cols.items():
@@ -577,7 +577,10 @@ def write_fields(
     if fmt == "npz":
         clash = {"vertices", "faces"} & set(selected)
     elif fmt in ("csv", "ply"):
-        clash = {"x", "y", "z", "vertex"} & set(_columns(selected))
+        columns = _columns(selected)
+        clash = {"x", "y", "z", "vertex"} & set(columns)
+        if fmt == "ply":  # PLY's types, checked before any file is made
+            columns = {k: _ply_column(k, v) for k, v in columns.items()}
     else:
         clash = set()
     if clash:
@@ -592,11 +595,11 @@ def write_fields(
             with open(tmp, "wb") as fh:  # a file object: np.savez would append ".npz" to a name
                 np.savez(fh, vertices=V, faces=F, **selected)
         elif fmt == "csv":
-            _write_csv(tmp, V, _columns(selected))
+            _write_csv(tmp, V, columns)
         elif fmt == "vtp":
             _write_vtp(tmp, V, F, selected)
         elif fmt == "ply":
-            _write_ply(tmp, V, F, _columns(selected))
+            _write_ply(tmp, V, F, columns)
         else:
             point_data = {
                 k: (v.astype(np.uint8) if v.dtype == bool else v) for k, v in selected.items()
