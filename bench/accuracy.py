@@ -33,7 +33,7 @@ from common import machine_info, write_json  # noqa: E402
 
 import meshcurv  # noqa: E402
 from meshcurv.estimators import ESTIMATORS, default_neighbourhood  # noqa: E402
-from meshcurv.meshes import ellipsoid, height_field, icosphere, torus  # noqa: E402
+from meshcurv.reference.meshes import ellipsoid, height_field, icosphere, torus  # noqa: E402
 
 try:
     import igl

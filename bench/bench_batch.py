@@ -41,7 +41,7 @@ from common import REPO, machine_info, write_json
 
 def make_inputs(folder: Path, files: int, vertices: int, fmt: str) -> list[Path]:
     from meshcurv import write_fields
-    from meshcurv.meshes import torus
+    from meshcurv.reference.meshes import torus
 
     n_minor = max(3, int(round((vertices / 2) ** 0.5)))
     n_major = max(3, int(round(vertices / n_minor)))
@@ -72,7 +72,7 @@ def scheduler_overhead(inputs: list[Path], folder: Path, workers: int, fmt: str)
     import distributed
 
     import meshcurv
-    from meshcurv import batch
+    from meshcurv.scale import batch
 
     cluster = batch.local_cluster(workers)
     client = distributed.Client(cluster)

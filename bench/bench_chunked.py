@@ -1,4 +1,4 @@
-"""Peak memory per worker of ``meshcurv.chunked`` against one whole-mesh call, on a large mesh.
+"""Peak memory per worker of ``meshcurv.scale.chunked`` against one whole-mesh call, large mesh.
 
 A jittered torus of ``--vertices`` vertices (default 4,000,000; ``2000 x 2000``) is written to
 ``.npy`` files by a child process. Then, in the same run:
@@ -8,7 +8,7 @@ A jittered torus of ``--vertices`` vertices (default 4,000,000; ``2000 x 2000``)
     peak resident memory (``VmHWM``) and the time of the call are recorded, and ``k1`` and
     ``flags`` are saved for the comparison below;
 ``chunked``
-    :func:`meshcurv.chunked.compute_curvatures` on a LocalCluster of ``--workers``
+    :func:`meshcurv.scale.chunked.compute_curvatures` on a LocalCluster of ``--workers``
     single-threaded processes, each with a Dask memory limit of ``--memory-limit`` MB
     (default: half the in-memory peak, at least 450 MB, about what an idle worker needs; the
     nanny kills a worker that exceeds 95 % of it, and the run then fails), ``--chunks``
@@ -37,7 +37,7 @@ from common import REPO, machine_info, write_json
 
 MAKE = r"""
 import sys, numpy as np
-from meshcurv.meshes import torus
+from meshcurv.reference.meshes import torus
 n = int(sys.argv[1])
 t = torus(n_major=n, n_minor=n, jitter=0.2, seed=0)
 np.save(sys.argv[2], t.vertices)
@@ -87,8 +87,8 @@ def main() -> None:
     import distributed
 
     import meshcurv
-    import meshcurv.chunked
-    from meshcurv import batch
+    import meshcurv.scale.chunked
+    from meshcurv.scale import batch
 
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(REPO), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
@@ -124,7 +124,7 @@ def main() -> None:
             baseline = client.run(worker_peak_mb)
             stats: dict = {}
             t0 = time.perf_counter()
-            store = meshcurv.chunked.compute_curvatures(
+            store = meshcurv.scale.chunked.compute_curvatures(
                 str(V_path),
                 str(F_path),
                 n_chunks=args.chunks,

@@ -33,11 +33,11 @@ import numpy as np
 from common import geodesic_sphere, machine_info, time_calls, write_json
 
 from meshcurv import compute_curvatures
-from meshcurv.features import ridges
-from meshcurv.flow import implicit_step
-from meshcurv.geodesic import HeatGeodesics, geodesic_ball
-from meshcurv.multiscale import multiscale
-from meshcurv.segment import by_shape_class
+from meshcurv.applications.features import ridges
+from meshcurv.applications.flow import implicit_step
+from meshcurv.applications.geodesic import HeatGeodesics, geodesic_ball
+from meshcurv.applications.multiscale import multiscale
+from meshcurv.applications.segment import by_shape_class
 
 FREQUENCY = {"1k": 10, "10k": 32, "100k": 100, "1M": 316}
 

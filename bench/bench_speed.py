@@ -26,7 +26,8 @@ Stages (what a row of the table times):
     and orientation checks are part of the adjacency).
 ``curvature pass (fused)``
     what ``compute_curvatures`` runs instead of the four stages from ``face geometry`` to ``H``
-    and ``flags``: one pass over the vertices (:func:`meshcurv.pipeline.curvature_pass_kernel`).
+    and ``flags``: one pass over the vertices
+    (:func:`meshcurv.stages.pipeline.curvature_pass_kernel`).
 ``end to end``
     ``compute_curvatures(V, F)`` with the default estimator; ``estimator="lsq"`` the same with
     the one-ring least-squares fit named explicitly; ``K + H only`` is ``principal=False``;
@@ -45,8 +46,8 @@ import numba
 from common import describe_case, machine_info, make_case, ms, repeats_for, time_calls, write_json
 
 import meshcurv
-from meshcurv.adjacency import adjacency_from_checked_faces
-from meshcurv.pipeline import MeshPipeline
+from meshcurv.mesh.adjacency import adjacency_from_checked_faces
+from meshcurv.stages.pipeline import MeshPipeline
 
 PER_VERTEX_STAGES = ("normals + areas", "K", "H", "principal")
 

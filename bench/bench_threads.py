@@ -27,7 +27,7 @@ CHILD = r"""
 import json, sys, time
 import numba, numpy as np
 import meshcurv
-from meshcurv.meshes import torus
+from meshcurv.reference.meshes import torus
 
 grids = json.loads(sys.argv[1])
 budget = float(sys.argv[2])

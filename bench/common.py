@@ -22,8 +22,8 @@ REPO = Path(__file__).resolve().parent.parent
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from meshcurv import meshes  # noqa: E402
-from meshcurv.meshes import ExampleMesh  # noqa: E402
+from meshcurv.reference import meshes  # noqa: E402
+from meshcurv.reference.meshes import ExampleMesh  # noqa: E402
 
 # --- meshes -------------------------------------------------------------------------------------
 
@@ -39,7 +39,7 @@ SIZES = {
 def geodesic_sphere(frequency: int, radius: float = 1.0) -> ExampleMesh:
     """Icosahedron with every face split into ``frequency**2`` triangles, projected on a sphere.
 
-    ``meshcurv.meshes.icosphere`` halves edges, so it only has ``10 * 4**s + 2`` vertices
+    ``meshcurv.reference.meshes.icosphere`` halves edges, so it only has ``10 * 4**s + 2`` vertices
     (164k, 655k, 2.6M); this class-I geodesic sphere has ``10 f**2 + 2`` vertices, so the bench
     gets 10,242 (f = 32, the same count as ``icosphere(5)``), 100,002 (f = 100) and 998,562
     (f = 316). The points of face ``(A, B, C)`` are ``A + (i (B - A) + j (C - A)) / f``; points

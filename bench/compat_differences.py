@@ -1,4 +1,4 @@
-"""Measure how the C++ reference (meshcurv.compat) differs from meshcurv's default pipeline.
+"""Measure how the C++ reference (meshcurv.reference.btm) differs from meshcurv's default pipeline.
 
 Prints the two Markdown tables of the README section "Differences from the C++ reference":
 one row per difference with its measured effect, and the accuracy of both against the analytic
@@ -17,8 +17,8 @@ import time
 import numpy as np
 
 import meshcurv
-from meshcurv import meshes
-from meshcurv.compat import btm_curvatures, btm_orient_faces
+from meshcurv.reference import meshes
+from meshcurv.reference.btm import btm_curvatures, btm_orient_faces
 
 
 def rms(x) -> float:
@@ -81,7 +81,7 @@ def measure(mesh: meshes.ExampleMesh) -> dict[str, str]:
     cell["fit"] = f"{k_diff:.0e}"
     cell["fallback"] = (
         f"{np.count_nonzero(ref.fit_fallback)} / "
-        f"{np.count_nonzero(default.flags & meshcurv.flags.FIT_FALLBACK)}"
+        f"{np.count_nonzero(default.flags & meshcurv.mesh.flags.FIT_FALLBACK)}"
     )
     gap = np.abs(k1_ref - k2_ref) > 1e-6 * np.abs(k1_ref).max()
     swapped = gap & (np.abs(np.einsum("ij,ij->i", dir1_ref, uniform.dir1)) < 0.5)

@@ -25,8 +25,8 @@ import numpy as np
 import meshcurv
 from meshcurv import principal_curvatures
 from meshcurv.estimators import ESTIMATORS
-from meshcurv.geometry import mean_edge_length_kernel
-from meshcurv.meshes import ellipsoid, height_field, icosphere, torus
+from meshcurv.reference.meshes import ellipsoid, height_field, icosphere, torus
+from meshcurv.stages.geometry import mean_edge_length_kernel
 
 
 def exact(mesh, unsigned):

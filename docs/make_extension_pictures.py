@@ -3,7 +3,7 @@
 Run from the repository root: ``python docs/make_extension_pictures.py``. Fields are drawn with
 ``meshcurv.render.render_field`` (what ``meshcurv render`` calls); the flow picture is made with
 the command line itself; the feature-line picture adds the lines with
-``meshcurv.features.draw_feature_lines``.
+``meshcurv.applications.features.draw_feature_lines``.
 """
 
 import subprocess
@@ -14,12 +14,12 @@ from pathlib import Path
 import numpy as np
 
 import meshcurv
-from meshcurv import meshes
-from meshcurv.features import draw_feature_lines, ridges, valleys
-from meshcurv.geodesic import HeatGeodesics
-from meshcurv.multiscale import multiscale
+from meshcurv.applications.features import draw_feature_lines, ridges, valleys
+from meshcurv.applications.geodesic import HeatGeodesics
+from meshcurv.applications.multiscale import multiscale
+from meshcurv.applications.segment import by_shape_class
+from meshcurv.reference import meshes
 from meshcurv.render import _camera, render_field
-from meshcurv.segment import by_shape_class
 
 OUT = Path(__file__).resolve().parent / "_static"
 SIZE = (900, 580)

@@ -5,8 +5,7 @@
 >>> c.gaussian, c.mean, c.k1, c.k2, c.dir1, c.dir2  # doctest: +SKIP
 """
 
-from . import compat, flags, shape
-from .adjacency import MeshAdjacency, build_adjacency
+from . import _aliases
 from .api import (
     Curvatures,
     FaceGeometry,
@@ -23,16 +22,27 @@ from .api import (
     vertex_normals,
     warmup,
 )
-from .compat import BtmCurvatures, btm_curvatures, btm_orient_faces
 from .estimators import ESTIMATORS, estimate_principal
-from .flags import describe_flags, explain_flags
 from .io import MeshConversionWarning, mesh_arrays, read_mesh, write_fields
-from .orientation import MeshOrientationWarning, Orientation, orient_faces
-from .pipeline import MeshPipeline
-from .reorder import Reordering, reorder
+from .mesh import flags
+from .mesh.adjacency import MeshAdjacency, build_adjacency
+from .mesh.flags import describe_flags, explain_flags
+from .mesh.orientation import MeshOrientationWarning, Orientation, orient_faces
+from .mesh.reorder import Reordering, reorder
+from .reference.btm import BtmCurvatures, btm_curvatures, btm_orient_faces
 from .report import MeshReport, inspect_mesh
+from .stages import shape
+from .stages.pipeline import MeshPipeline
 
 __version__ = "0.1.0"
+
+_aliases.install()
+
+
+def __getattr__(name: str):
+    """``meshcurv.compat``, ``meshcurv.meshes``, ... (:mod:`meshcurv._aliases`)."""
+    return _aliases.resolve(name)
+
 
 __all__ = [
     "BtmCurvatures",

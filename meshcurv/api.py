@@ -15,16 +15,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from . import estimators as _estimators
-from . import flags as _flags
-from . import shape as _shape
 from ._jit import threads_for
 from ._validate import check_faces, check_vertices
-from .adjacency import MeshAdjacency, adjacency_from_checked_faces
-from .geometry import face_geometry_kernel
-from .orientation import orient_faces, warn_about_orientation
-from .pipeline import MeshPipeline
+from .mesh import flags as _flags
+from .mesh.adjacency import MeshAdjacency, adjacency_from_checked_faces
+from .mesh.orientation import orient_faces, warn_about_orientation
+from .mesh.topology import face_status_kernel
 from .results import Curvatures, FaceGeometry
-from .topology import face_status_kernel
+from .stages import shape as _shape
+from .stages.geometry import face_geometry_kernel
+from .stages.pipeline import MeshPipeline
 
 if TYPE_CHECKING:
     import scipy.sparse
@@ -71,7 +71,7 @@ def compute_curvatures(
         tangent frames of the fit).
     fit_normal_weighting : {"max", "angle", "area", "uniform"}, default "max"
         The normal field whose differences the ``"lsq"`` fit uses (Max's weights are exact on
-        spheres; see :mod:`meshcurv.principal`); the other estimators do not use it.
+        spheres; see :mod:`meshcurv.stages.principal`); the other estimators do not use it.
     adjacency : MeshAdjacency, optional
         Connectivity from :func:`meshcurv.build_adjacency`, reused instead of rebuilt.
     flat_tolerance : float, default 0.01
@@ -94,7 +94,7 @@ def compute_curvatures(
         Steps of one-ring smoothing of the curvature tensors (:mod:`meshcurv.estimators.smoothing`).
     neighbourhood : {"euclidean", "geodesic"}, default "euclidean"
         How ``radius`` is measured; ``"geodesic"``: the geodesic ball
-        (:func:`meshcurv.geodesic.geodesic_ball`), for the estimators ``"lsq"``,
+        (:func:`meshcurv.applications.geodesic.geodesic_ball`), for the estimators ``"lsq"``,
         ``"normal_cycle"``, ``"edge_tensor"`` and ``"normal_covariance"``.
     jet_degree : {2, 3, 4}, optional
         Degree of the ``"jet"`` estimator's height polynomial (default: 4 up to three rings or
@@ -123,12 +123,12 @@ def compute_curvatures(
     curvature; they are flagged ``BOUNDARY``. Degenerate faces contribute no area, normal or
     cotangent weight (only their limit angles), faces with a repeated index and duplicate faces
     are ignored; vertices that end up without area or normal get NaN values and flags (see
-    :mod:`meshcurv.flags`). A vertex whose ``flags`` are 0 has only finite values.
+    :mod:`meshcurv.mesh.flags`). A vertex whose ``flags`` are 0 has only finite values.
 
     Examples
     --------
     >>> import meshcurv
-    >>> from meshcurv.meshes import icosphere
+    >>> from meshcurv.reference.meshes import icosphere
     >>> sphere = icosphere(3, radius=2.0)
     >>> c = meshcurv.compute_curvatures(sphere.vertices, sphere.faces)
     >>> round(float(c.mean.mean()), 2), round(float(c.gaussian.mean()), 2)
@@ -208,7 +208,7 @@ def _compute_curvatures(
 
 @_threads_by_size
 def face_geometry(vertices, faces) -> FaceGeometry:
-    """Unit normals, areas, corner angles and cotangents of every face (:mod:`meshcurv.geometry`).
+    """Unit normals, areas, corner angles and cotangents of every face (stage: geometry).
 
     Examples
     --------
@@ -352,7 +352,7 @@ def principal_curvatures(
 
     Examples
     --------
-    >>> from meshcurv.meshes import icosphere
+    >>> from meshcurv.reference.meshes import icosphere
     >>> s = icosphere(3, radius=2.0)
     >>> k1, k2, d1, d2 = principal_curvatures(s.vertices, s.faces)
     >>> round(float(k1.mean()), 3), round(float(k2.mean()), 3)

@@ -1,7 +1,7 @@
 r"""What is wrong with a mesh, in numbers: :func:`inspect_mesh` and its :class:`MeshReport`.
 
 The report counts every defect that changes how meshcurv treats a vertex (see
-:mod:`meshcurv.flags`) and the topology that explains them:
+:mod:`meshcurv.mesh.flags`) and the topology that explains them:
 
 .. math::
 
@@ -48,17 +48,17 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from . import flags as _flags
 from ._validate import check_mesh
-from .adjacency import adjacency_from_checked_faces
-from .geometry import TINY_EDGE_LENGTH_SQ, face_geometry_kernel, mean_edge_length_kernel
-from .orientation import (
+from .mesh import flags as _flags
+from .mesh.adjacency import adjacency_from_checked_faces
+from .mesh.orientation import (
     VOLUME_RTOL,
     component_boxes,
     component_volume_kernel,
     enclosed_components,
     orient_adjacency,
 )
+from .stages.geometry import TINY_EDGE_LENGTH_SQ, face_geometry_kernel, mean_edge_length_kernel
 
 #: Components listed one by one in ``str(report)`` (the rest are summarised).
 MAX_COMPONENTS_SHOWN = 8
@@ -356,7 +356,7 @@ class MeshReport:
     def flag_lines(self, curvatures) -> list[str]:
         """How many vertices carry each flag, and at how many the values are usable.
 
-        "Usable" is :func:`meshcurv.flags.usable`: no flag but the informational
+        "Usable" is :func:`meshcurv.mesh.flags.usable`: no flag but the informational
         ``DEGENERATE_FACE_NEARBY`` and ``DUPLICATE_FACE``.
         """
         flags = np.asarray(curvatures.flags)
@@ -365,7 +365,7 @@ class MeshReport:
         text = ", ".join(f"{k} {v}" for k, v in counted.items()) or "none"
         lines = [
             f"vertex flags    {text}",
-            f"  values usable at {ok} of {flags.shape[0]} vertices (meshcurv.flags.usable: no "
+            f"  values usable at {ok} of {flags.shape[0]} vertices (meshcurv.mesh.flags.usable: no "
             "flag but DEGENERATE_FACE_NEARBY, DUPLICATE_FACE)",
         ]
         if not self.consistently_oriented:
@@ -549,7 +549,7 @@ def component_topology(V: np.ndarray, F: np.ndarray, adj) -> tuple[int, np.ndarr
     Examples
     --------
     >>> from meshcurv import build_adjacency
-    >>> from meshcurv.meshes import torus
+    >>> from meshcurv.reference.meshes import torus
     >>> t = torus(12, 8)
     >>> k, genus, loops = component_topology(t.vertices, t.faces, build_adjacency(t.faces, 96))
     >>> k, genus.tolist(), loops
@@ -575,7 +575,7 @@ def inspect_mesh(vertices, faces) -> MeshReport:
 
     Examples
     --------
-    >>> from meshcurv.meshes import torus
+    >>> from meshcurv.reference.meshes import torus
     >>> report = inspect_mesh(torus(12, 8).vertices, torus(12, 8).faces)
     >>> report.euler_characteristic, report.genus, report.closed, report.problems
     (0, 1, True, ())

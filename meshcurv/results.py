@@ -12,15 +12,15 @@ from functools import cached_property
 
 import numpy as np
 
-from . import flags as _flags
-from . import shape as _shape
+from .mesh import flags as _flags
+from .stages import shape as _shape
 
 __all__ = ["Curvatures", "FaceGeometry"]
 
 
 @dataclass(frozen=True, eq=False)
 class FaceGeometry:
-    """Per-face quantities (see :mod:`meshcurv.geometry`).
+    """Per-face quantities (see :mod:`meshcurv.stages.geometry`).
 
     Attributes
     ----------
@@ -66,7 +66,7 @@ class Curvatures:
     is_boundary : (n,) bool
         The vertex lies on an edge with exactly one face.
     flags : (n,) uint16
-        Bit field of :mod:`meshcurv.flags`; 0 means every value of the vertex is finite and
+        Bit field of :mod:`meshcurv.mesh.flags`; 0 means every value of the vertex is finite and
         computed by the plain formulas.
     k1, k2 : (n,) float64 or None
         Principal curvatures, ``k1 >= k2`` (None when ``principal=False``).
@@ -103,7 +103,7 @@ class Curvatures:
 
     @property
     def usable(self) -> np.ndarray:
-        """``(n,)`` bool: the vertices whose values to trust, :func:`meshcurv.flags.usable`.
+        """``(n,)`` bool: the vertices whose values to trust, :func:`meshcurv.mesh.flags.usable`.
 
         No flag set but the informational ``DEGENERATE_FACE_NEARBY`` and ``DUPLICATE_FACE``.
         """
@@ -131,7 +131,7 @@ class Curvatures:
 
     @cached_property
     def shape_index(self) -> np.ndarray:
-        """Koenderink's shape index in ``[-1, 1]`` (see :mod:`meshcurv.shape`)."""
+        """Koenderink's shape index in ``[-1, 1]`` (see :mod:`meshcurv.stages.shape`)."""
         return _shape.shape_index(*self._principal())
 
     @cached_property
@@ -162,7 +162,7 @@ class Curvatures:
 
     @cached_property
     def shape_class(self) -> np.ndarray:
-        """``(n,)`` int8 class codes of :mod:`meshcurv.shape` (PLANAR, PARABOLIC, ELLIPTIC, ...).
+        """``(n,)`` int8 codes of :mod:`~meshcurv.stages.shape` (PLANAR, PARABOLIC, ELLIPTIC, ...).
 
         A curvature counts as zero when ``|k| <= flat_curvature`` (``flat_tolerance /
         mean_edge_length``; 0 when the mesh has no length scale).

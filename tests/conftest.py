@@ -7,10 +7,15 @@ Python kernels, for coverage) deselects them with ``-m "not slow"``.
 from __future__ import annotations
 
 import os
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
+
+# the shared helpers (naive.py, messy_cases.py, render_meshes.py) import from any test folder
+sys.path.insert(0, str(Path(__file__).parent))
 
 JIT_DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0") == "1"
 
@@ -54,7 +59,7 @@ def convergence_meshes(family: str, level: int):
     and 8), ``"jittered"`` (vertices moved 30% of the spacing) tori of 16 x 8 x 4^level
     vertices, or ``"icosphere"`` (subdivision ``2 + level``).
     """
-    from meshcurv.meshes import icosphere, torus
+    from meshcurv.reference.meshes import icosphere, torus
 
     a = 8 * 2**level
     if family == "regular":
@@ -91,9 +96,9 @@ def curvature_error(mesh, k1, k2, unsigned: bool = False) -> float:
 def inprocess_client():
     """A Dask cluster of one worker thread in this process (starts in milliseconds).
 
-    Runs the client code paths of ``meshcurv.batch`` and ``meshcurv.chunked`` without starting
-    worker processes; the process-cluster tests are marked ``slow``. Closed at the end of each
-    module: its event loop keeps running in a thread, which slows down every later test.
+    Runs the client code paths of ``meshcurv.scale.batch`` and ``meshcurv.scale.chunked`` without
+    starting worker processes; the process-cluster tests are marked ``slow``. Closed at the end of
+    each module: its event loop keeps running in a thread, which slows down every later test.
     """
     distributed = pytest.importorskip("distributed")
     import logging

@@ -76,7 +76,7 @@ def open_sheet(n=24, height=None):
 def y_up_figure():
     """A "figure" standing on a flat base along +y (as most OBJ models): a capped cylinder
     (flat disc at y = 0) with a sphere-ish head above it. Vertices: cylinder + head."""
-    from meshcurv import meshes
+    from meshcurv.reference import meshes
 
     V, F = meshes.icosphere_arrays(3, radius=0.5)
     V = V.copy()

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import meshcurv
-from meshcurv import meshes
+from meshcurv.reference import meshes
 
 MESHES = {
     "ellipsoid_obtuse": meshes.ellipsoid(2),

@@ -9,7 +9,7 @@ import pytest
 from conftest import angle_error_degrees, relative_rms
 
 import meshcurv
-from meshcurv import meshes
+from meshcurv.reference import meshes
 
 
 def _errors(mesh, mask=None):
@@ -108,4 +108,4 @@ def test_cylinder_is_parabolic():
     assert relative_rms(c.mean, cyl.mean, inner) <= 2e-3
     assert relative_rms(c.k1, cyl.k1, inner) <= 2e-3
     np.testing.assert_allclose(c.k2[inner], 0.0, atol=1e-9)
-    assert np.all(c.shape_class[inner] == meshcurv.shape.PARABOLIC)
+    assert np.all(c.shape_class[inner] == meshcurv.stages.shape.PARABOLIC)

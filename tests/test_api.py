@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import meshcurv
-from meshcurv import meshes
+from meshcurv.reference import meshes
 
 MESH = meshes.torus(10, 6)
 
@@ -98,11 +98,11 @@ def test_stage_functions_agree_with_compute_curvatures():
 
 def test_flags_text():
     assert meshcurv.describe_flags(0) == "OK"
-    assert meshcurv.describe_flags(meshcurv.flags.BOUNDARY | meshcurv.flags.ISOLATED) == (
+    assert meshcurv.describe_flags(meshcurv.mesh.flags.BOUNDARY | meshcurv.mesh.flags.ISOLATED) == (
         "ISOLATED|BOUNDARY"
     )
     assert "UNKNOWN" in meshcurv.describe_flags(1 << 15)
-    counts = meshcurv.flags.count_flags(np.array([2, 2, 0], dtype=np.uint16))
+    counts = meshcurv.mesh.flags.count_flags(np.array([2, 2, 0], dtype=np.uint16))
     assert counts["BOUNDARY"] == 2 and counts["ISOLATED"] == 0
 
 

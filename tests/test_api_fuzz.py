@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import meshcurv
-from meshcurv import flags as fl
+from meshcurv.mesh import flags as fl
 
 EXAMPLES = 40 if JIT_DISABLED else 200
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import meshcurv
-from meshcurv import meshes
+from meshcurv.reference import meshes
 
 # 1e-6 and 1e6, a power of two (exact scaling), and the ends of the accepted range
 # (validation: extent >= 1e-130, |coordinate| <= 1e60)

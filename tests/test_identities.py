@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import meshcurv
-from meshcurv import meshes
+from meshcurv.reference import meshes
 
 
 @pytest.mark.parametrize(
@@ -46,7 +46,7 @@ def test_laplacian_of_a_plane_is_zero():
     np.testing.assert_allclose(c.gaussian[inner], 0.0, atol=1e-12)
     np.testing.assert_allclose(c.k1[inner], 0.0, atol=1e-12)
     np.testing.assert_allclose(c.k2[inner], 0.0, atol=1e-12)
-    assert np.all(c.shape_class[inner] == meshcurv.shape.PLANAR)
+    assert np.all(c.shape_class[inner] == meshcurv.stages.shape.PLANAR)
     L = meshcurv.cotangent_laplacian(V, field.faces)
     np.testing.assert_allclose((L @ V)[inner], 0.0, atol=1e-13)
 

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import meshcurv
-from meshcurv import meshes
+from meshcurv.reference import meshes
 
 BASES = {
     "torus": meshes.torus(14, 8, jitter=0.25),

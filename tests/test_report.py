@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import meshcurv
-from meshcurv import flags as fl
-from meshcurv import meshes
+from meshcurv.mesh import flags as fl
+from meshcurv.reference import meshes
 
 SPHERE = meshes.icosphere(2)
 

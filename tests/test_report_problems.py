@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import meshcurv
-from meshcurv import flags as fl
-from meshcurv import meshes
+from meshcurv.mesh import flags as fl
+from meshcurv.reference import meshes
 from meshcurv.report import NEAR_COINCIDENT_RTOL
 
 SPHERE = meshes.icosphere(2)

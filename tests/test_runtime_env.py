@@ -36,7 +36,7 @@ def _run(code: str, tmp_path: Path, timeout: float = 300, **env) -> subprocess.C
 
 SMALL_CALL = """
 import meshcurv
-from meshcurv.meshes import icosphere
+from meshcurv.reference.meshes import icosphere
 s = icosphere(1)
 g = meshcurv.face_geometry(s.vertices, s.faces)
 print(round(float(g.areas.sum()), 6))
@@ -45,7 +45,7 @@ print(round(float(g.areas.sum()), 6))
 
 def _small_call_area() -> float:
     import meshcurv
-    from meshcurv.meshes import icosphere
+    from meshcurv.reference.meshes import icosphere
 
     s = icosphere(1)
     return round(float(meshcurv.face_geometry(s.vertices, s.faces).areas.sum()), 6)
@@ -116,7 +116,7 @@ import threading
 import numba
 import numpy as np
 import meshcurv
-from meshcurv.meshes import torus
+from meshcurv.reference.meshes import torus
 
 mesh = torus(220, 100)  # above the serial threshold: the parallel kernels run
 expected = meshcurv.compute_curvatures(mesh.vertices, mesh.faces)
@@ -161,8 +161,8 @@ def test_default_layer_never_picks_workqueue_silently_unsafe():
 def test_small_meshes_run_the_serial_compilation(monkeypatch):
     import meshcurv
     from meshcurv import _jit
-    from meshcurv.meshes import icosphere, torus
-    from meshcurv.pipeline import curvature_pass_kernel
+    from meshcurv.reference.meshes import icosphere, torus
+    from meshcurv.stages.pipeline import curvature_pass_kernel
 
     seen = []
     original = _jit.threads_for

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 import meshcurv
-from meshcurv import meshes
 from meshcurv._validate import MAX_ABS_COORDINATE, check_faces
-from meshcurv.geometry import face_geometry_kernel
-from meshcurv.topology import fans_and_orientation_kernel
+from meshcurv.mesh.topology import fans_and_orientation_kernel
+from meshcurv.reference import meshes
+from meshcurv.stages.geometry import face_geometry_kernel
 
 MESH = meshes.icosphere(1)
 TRI_V = np.eye(3)
@@ -115,7 +115,7 @@ def test_bad_input_raises_naming_argument_problem_and_fix(case, entry):
 
 def test_all_vertices_at_one_point_is_not_too_small_but_flagged():
     c = meshcurv.compute_curvatures(np.zeros((3, 3)), TRI_F)
-    assert (c.flags & meshcurv.flags.ZERO_AREA).all() and np.isnan(c.gaussian).all()
+    assert (c.flags & meshcurv.mesh.flags.ZERO_AREA).all() and np.isnan(c.gaussian).all()
 
 
 def test_faces_without_vertices_are_rejected():

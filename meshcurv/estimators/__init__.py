@@ -1,7 +1,7 @@
 r"""Choose how principal curvatures are estimated: one name per family of curvature tensors.
 
 Every estimator produces, at each vertex ``v``, a symmetric 2x2 *curvature tensor* in the
-tangent frame ``(t1, t2)`` of the vertex normal (:func:`meshcurv.normals.tangent_frame`); its
+tangent frame ``(t1, t2)`` of the vertex normal (:func:`meshcurv.stages.normals.tangent_frame`); its
 eigenvalues are ``k1 >= k2`` and its eigenvectors, mapped to 3D as ``cos(phi) t1 + sin(phi) t2``,
 the directions ``dir1`` and ``dir2 = n x dir1``. Optionally the tensors are smoothed over the
 one-ring first (:mod:`meshcurv.estimators.smoothing`).
@@ -17,7 +17,7 @@ one-ring first (:mod:`meshcurv.estimators.smoothing`).
 ``"lsq"``                  least-squares fit of ``dn = S dp`` to the neighbours' normals: the
                            method of the C++ module (btm-framework
                            ``include/mesh/curvature.h``), the teaching path
-                           (:mod:`meshcurv.principal`)
+                           (:mod:`meshcurv.stages.principal`)
 ``"normal_cycle"``         ``sum beta(e) |e ∩ B| e e^T / |B|``, eigenvalues swapped
                            (Cohen-Steiner and Morvan 2003; :mod:`meshcurv.estimators.edge_tensors`)
 ``"edge_tensor"``          ``sum |e ∩ B| sym(dn_e ⊗ d_e) / |B|``: normal jump across the edge
@@ -69,9 +69,9 @@ import numba
 import numpy as np
 
 from .._jit import empty_bools, empty_floats, empty_vectors, parallel_kernel, prange
-from ..geometry import mean_edge_length_kernel
-from ..normals import tangent_frame
-from ..principal import principal_curvature_kernel, symmetric_eigen_2x2
+from ..stages.geometry import mean_edge_length_kernel
+from ..stages.normals import tangent_frame
+from ..stages.principal import principal_curvature_kernel, symmetric_eigen_2x2
 from .edge_tensors import (
     edge_bending_kernel,
     edge_tensor_patch_kernel,
@@ -394,7 +394,7 @@ def _vertex_neighbourhood(mesh, rings, radius, neighbourhood="euclidean"):
     """Closed k-ring or ball CSR ``(indptr, indices, inner_end)`` of every vertex."""
     adj = mesh.adj
     if radius is not None and neighbourhood == "geodesic":
-        from ..geodesic import geodesic_ball_neighbourhood
+        from ..applications.geodesic import geodesic_ball_neighbourhood
 
         indptr, indices, _ = geodesic_ball_neighbourhood(
             mesh.V, mesh.F, adj.vf_indptr, adj.vf_indices, radius
@@ -513,7 +513,7 @@ def principal_with_estimator(
     estimator, rings, radius, smooth_iterations = check_estimator_options(
         estimator, rings, radius, smooth_iterations
     )
-    from ..geodesic import check_neighbourhood
+    from ..applications.geodesic import check_neighbourhood
 
     check_neighbourhood(neighbourhood, radius)  # "geodesic" needs an explicit radius
     if rings is None and radius is None:  # a default that grows with the mesh
@@ -545,7 +545,7 @@ def estimate_principal(vertices, faces, **options):
     Examples
     --------
     >>> import warnings
-    >>> from meshcurv.meshes import icosphere
+    >>> from meshcurv.reference.meshes import icosphere
     >>> s = icosphere(3, radius=2.0)
     >>> with warnings.catch_warnings():
     ...     warnings.simplefilter("ignore", DeprecationWarning)

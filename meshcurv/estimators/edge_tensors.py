@@ -103,7 +103,7 @@ import math
 import numpy as np
 
 from .._jit import kernel, parallel_kernel, prange
-from ..normals import tangent_frame
+from ..stages.normals import tangent_frame
 from .neighbourhoods import gather_edge_patch
 
 
@@ -315,8 +315,8 @@ def normal_cycle_tensor_kernel(
     """Normal-cycle curvature tensor of every vertex, eigenvalues swapped to the shape operator.
 
     Computes ``T_v = (1/|B|) sum_e beta(e) |e ∩ B| (P e)(P e)^T`` in the tangent frame of
-    :func:`meshcurv.normals.tangent_frame` and returns ``S_v = tr(T_v) I - T_v`` (see the module
-    docstring for why the swap is needed).
+    :func:`meshcurv.stages.normals.tangent_frame` and returns ``S_v = tr(T_v) I - T_v`` (see the
+    module docstring for why the swap is needed).
 
     Parameters
     ----------

@@ -85,7 +85,7 @@ import math
 import numpy as np
 
 from .._jit import kernel, parallel_kernel, prange
-from ..normals import tangent_frame
+from ..stages.normals import tangent_frame
 from .neighbourhoods import gather_face_patch
 
 #: Smallest normalised spread ``det M / (tr M)^2`` of the face centroids for which the estimate is

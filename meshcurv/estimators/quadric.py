@@ -90,7 +90,7 @@ import math
 import numpy as np
 
 from .._jit import empty_vectors, kernel, parallel_kernel, prange, reduction_kernel
-from ..normals import tangent_frame
+from ..stages.normals import tangent_frame
 
 #: Smallest pivot, relative to its diagonal entry of the scaled normal equations, for which a
 #: polynomial fit is trusted.

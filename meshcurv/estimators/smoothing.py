@@ -1,8 +1,8 @@
 r"""Smoothing of per-vertex curvature tensors over the one-ring, with parallel transport.
 
 Each vertex ``v`` stores its curvature tensor as ``(s11, s12, s22)`` in its own tangent frame
-``(t1, t2)`` (:func:`meshcurv.normals.tangent_frame` of the vertex normal ``n_v``). Tensors of
-different vertices live in different tangent planes, so before averaging, the tensor ``S_j`` of
+``(t1, t2)`` (:func:`meshcurv.stages.normals.tangent_frame` of the vertex normal ``n_v``). Tensors
+of different vertices live in different tangent planes, so before averaging, the tensor ``S_j`` of
 a neighbour is carried to ``v`` by the smallest rotation ``R`` that takes ``n_j`` to ``n_v``
 (Rodrigues' formula). Its components in the frame of ``v`` are
 
@@ -37,7 +37,7 @@ import math
 import numpy as np
 
 from .._jit import parallel_kernel, prange
-from ..normals import tangent_frame
+from ..stages.normals import tangent_frame
 
 
 @parallel_kernel

@@ -31,8 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from .. import flags as _flags
-from ..shape import SHAPE_CLASS_NAMES
+from ..mesh import flags as _flags
+from ..stages.shape import SHAPE_CLASS_NAMES
 
 __all__ = [
     "DIRECTION_FIELDS",
@@ -54,8 +54,8 @@ UNDEFINED_RGB = np.array([0.62, 0.62, 0.62])
 EXCLUDED_RGB = np.array([0.22, 0.22, 0.24])
 
 #: Flags after which a vertex's curvature is not an estimate of the surface's curvature: every
-#: bit but the informational ones (:data:`meshcurv.flags.UNUSABLE_FLAGS`, the complement of
-#: :func:`meshcurv.flags.usable`).
+#: bit but the informational ones (:data:`meshcurv.mesh.flags.UNUSABLE_FLAGS`, the complement of
+#: :func:`meshcurv.mesh.flags.usable`).
 EXCLUDED_FLAGS = _flags.UNUSABLE_FLAGS
 
 #: Fields drawn with a diverging colour map centred on zero.

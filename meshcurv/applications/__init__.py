@@ -1,0 +1,4 @@
+"""What is built on curvature.
+
+Geodesic distance, curvature flow, multi-scale curvature, ridge and valley lines, segmentation.
+"""
