@@ -154,7 +154,7 @@ def main():
         "* `edge_tensor_literal` is the curvature-theory article's formula as written "
         "(Δn ⊗ t_e): it does not estimate curvature and is listed for teaching.",
         "* *saddle 4-8*: alternating diagonals, vertices of valence 4 and 8.",
-        "* Time: best of seven calls of `estimate_principal` (adjacency, normals and the "
+        "* Time: best of seven calls of `principal_curvatures` (adjacency, normals and the "
         "estimator; compilation excluded) on a shared machine, so only the order of magnitude "
         "is meaningful; "
         f"{platform.processor() or platform.machine()}, {numba.get_num_threads()} threads, "

@@ -22,7 +22,7 @@ from .api import (
     vertex_normals,
     warmup,
 )
-from .estimators import ESTIMATORS, estimate_principal
+from .estimators import ESTIMATORS
 from .io import MeshConversionWarning, mesh_arrays, read_mesh, write_fields
 from .mesh import flags
 from .mesh.adjacency import MeshAdjacency, build_adjacency
@@ -66,7 +66,6 @@ __all__ = [
     "compute_curvatures",
     "cotangent_laplacian",
     "describe_flags",
-    "estimate_principal",
     "explain_flags",
     "face_geometry",
     "flags",

@@ -20,15 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Largest accepted ``|coordinate|``. The kernels square lengths and signed volumes cube them,
-#: so much larger coordinates would overflow float64; rescale such meshes (curvatures transform
-#: as ``K s^2``, ``H s``, ``k s`` under ``V -> V / s``).
-MAX_ABS_COORDINATE = 1e60
-#: Smallest accepted extent (largest of the coordinate ranges) of a mesh whose vertices are not
-#: all at one point: squared edge lengths of smaller meshes underflow float64 (below ~1e-300) and
-#: lose their digits. Only a mesh that is tiny as a whole is affected: a small feature of a
-#: normal-sized mesh cannot be smaller than the rounding of its coordinates anyway.
-MIN_EXTENT = 1e-130
+from .config import MAX_ABS_COORDINATE, MIN_EXTENT
 
 
 def _as_array(value, name: str) -> np.ndarray:

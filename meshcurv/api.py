@@ -9,7 +9,6 @@ the connectivity across many position sets of the same mesh.
 from __future__ import annotations
 
 import functools
-import warnings
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -17,13 +16,13 @@ import numpy as np
 from . import estimators as _estimators
 from ._jit import threads_for
 from ._validate import check_faces, check_vertices
+from .config import DEFAULT_FLAT_TOLERANCE
 from .mesh import flags as _flags
 from .mesh.adjacency import MeshAdjacency, adjacency_from_checked_faces
 from .mesh.orientation import orient_faces, warn_about_orientation
 from .mesh.topology import face_status_kernel
 from .results import Curvatures, FaceGeometry
-from .stages import shape as _shape
-from .stages.geometry import face_geometry_kernel
+from .stages.geometry import face_geometry_kernel, mean_edge_length_kernel
 from .stages.pipeline import MeshPipeline
 
 if TYPE_CHECKING:
@@ -38,7 +37,7 @@ def compute_curvatures(
     normal_weighting: str = "angle",
     fit_normal_weighting: str = "max",
     adjacency: MeshAdjacency | None = None,
-    flat_tolerance: float = _shape.DEFAULT_FLAT_TOLERANCE,
+    flat_tolerance: float = DEFAULT_FLAT_TOLERANCE,
     estimator: str = "jet",
     rings: int | None = None,
     radius: float | None = None,
@@ -228,14 +227,11 @@ def vertex_normals(
     *,
     normal_weighting: str = "angle",
     adjacency: MeshAdjacency | None = None,
-    weighting: str | None = None,
 ) -> np.ndarray:
     """Unit vertex normals, ``(n, 3)``, weighted by angle, area, uniformly or by Max's weights.
 
     NaN rows where the normal is undefined (isolated vertex, only degenerate faces).
-    ``weighting=`` is the deprecated name of ``normal_weighting=``.
     """
-    normal_weighting = _renamed(weighting, normal_weighting, "weighting", "normal_weighting")
     return MeshPipeline(vertices, faces, adjacency, normal_weighting, fused=False).normals
 
 
@@ -270,13 +266,8 @@ def mean_curvature(
     *,
     normal_weighting: str = "angle",
     adjacency: MeshAdjacency | None = None,
-    weighting: str | None = None,
 ) -> np.ndarray:
-    """Mean curvature ``H = <-Delta p / (2 A), n>``, ``(n,)`` (:mod:`.mean`).
-
-    ``weighting=`` is the deprecated name of ``normal_weighting=``.
-    """
-    normal_weighting = _renamed(weighting, normal_weighting, "weighting", "normal_weighting")
+    """Mean curvature ``H = <-Delta p / (2 A), n>``, ``(n,)`` (:mod:`.mean`)."""
     return MeshPipeline(vertices, faces, adjacency, normal_weighting, fused=False).mean[1]
 
 
@@ -324,6 +315,24 @@ def check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     return V, check_faces(faces, V.shape[0])
 
 
+def mean_edge_length(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> float:
+    """Mean length of the mesh's edges, each counted once; 0 for a mesh without edges.
+
+    The length scale of the mesh: ``Curvatures.mean_edge_length``, the unit of the CLI's
+    ``--radius 2h`` and of the default ``normal_covariance`` ball. Faces that the adjacency
+    ignores (a repeated vertex index, a duplicate) add no edge.
+
+    Examples
+    --------
+    >>> mean_edge_length([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])  # doctest: +ELLIPSIS
+    1.138...
+    """
+    V, F = check_mesh(vertices, faces)
+    if adjacency is None:
+        adjacency = adjacency_from_checked_faces(F, V.shape[0])
+    return float(mean_edge_length_kernel(V, adjacency.vv_indptr, adjacency.vv_indices))
+
+
 @_threads_by_size
 def principal_curvatures(
     vertices,
@@ -338,16 +347,13 @@ def principal_curvatures(
     normal_weighting: str = "angle",
     fit_normal_weighting: str = "max",
     adjacency: MeshAdjacency | None = None,
-    weighting: str | None = None,
-    fit_weighting: str | None = None,
     _frame_angle: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Principal curvatures and directions ``(k1, k2, dir1, dir2)`` of the chosen estimator.
 
     The same values as the ``k1, k2, dir1, dir2`` of :func:`compute_curvatures` with the same
     options (see it for their meaning), without the other stages' outputs.
-    ``weighting=`` and ``fit_weighting=`` are the deprecated names of ``normal_weighting=`` and
-    ``fit_normal_weighting=``. ``_frame_angle`` (with ``estimator="lsq"`` only) rotates the
+    ``_frame_angle`` (with ``estimator="lsq"`` only) rotates the
     tangent frame of the fit, a test hook: results do not depend on it beyond rounding.
 
     Examples
@@ -358,10 +364,6 @@ def principal_curvatures(
     >>> round(float(k1.mean()), 3), round(float(k2.mean()), 3)
     (0.5, 0.5)
     """
-    normal_weighting = _renamed(weighting, normal_weighting, "weighting", "normal_weighting")
-    fit_normal_weighting = _renamed(
-        fit_weighting, fit_normal_weighting, "fit_weighting", "fit_normal_weighting"
-    )
     mesh = MeshPipeline(
         vertices, faces, adjacency, normal_weighting, fit_normal_weighting, fused=False
     )
@@ -374,18 +376,6 @@ def principal_curvatures(
         mesh, estimator, rings, radius, smooth_iterations, neighbourhood, jet_degree
     )
     return k1, k2, dir1, dir2
-
-
-def _renamed(old_value, new_value, old: str, new: str):
-    """``new_value``, or ``old_value`` (with a DeprecationWarning) when the old keyword is used."""
-    if old_value is None:
-        return new_value
-    warnings.warn(
-        f"{old}= is deprecated, use {new}= (the name compute_curvatures uses)",
-        DeprecationWarning,
-        stacklevel=3,
-    )
-    return old_value
 
 
 def warmup() -> None:

@@ -49,6 +49,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from ._validate import check_mesh
+from .config import NEAR_COINCIDENT_RTOL, TINY_EDGE_LENGTH_SQ
 from .mesh import flags as _flags
 from .mesh.adjacency import adjacency_from_checked_faces
 from .mesh.orientation import (
@@ -58,13 +59,10 @@ from .mesh.orientation import (
     enclosed_components,
     orient_adjacency,
 )
-from .stages.geometry import TINY_EDGE_LENGTH_SQ, face_geometry_kernel, mean_edge_length_kernel
+from .stages.geometry import face_geometry_kernel, mean_edge_length_kernel
 
 #: Components listed one by one in ``str(report)`` (the rest are summarised).
 MAX_COMPONENTS_SHOWN = 8
-#: Two vertices at different positions closer than this fraction of the bounding-box diagonal
-#: are *near-coincident* (a weld with a tolerance would merge them).
-NEAR_COINCIDENT_RTOL = 1e-10
 
 
 def _count(k: int, word: str, plural: str | None = None) -> str:
@@ -94,7 +92,7 @@ class MeshReport:
         Those of the duplicates wound the other way round (a double-sided sheet).
     n_zero_length_edges : int
         Edges whose two vertices have the same position (closer than 1e-140, see
-        ``geometry.TINY_EDGE_LENGTH``).
+        ``config.TINY_EDGE_LENGTH``).
     n_coincident_vertices : int
         Vertices whose position is shared by another vertex (unwelded seams, zero-length edges).
     n_near_coincident_vertices : int

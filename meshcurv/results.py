@@ -12,35 +12,12 @@ from functools import cached_property
 
 import numpy as np
 
+from .config import DEFAULT_FLAT_TOLERANCE
 from .mesh import flags as _flags
 from .stages import shape as _shape
+from .stages.geometry import FaceGeometry
 
 __all__ = ["Curvatures", "FaceGeometry"]
-
-
-@dataclass(frozen=True, eq=False)
-class FaceGeometry:
-    """Per-face quantities (see :mod:`meshcurv.stages.geometry`).
-
-    Attributes
-    ----------
-    normals : (m, 3) float64
-        Unit face normals (0 for degenerate faces).
-    areas : (m,) float64
-        Face areas (0 for degenerate faces).
-    angles : (m, 3) float64
-        Corner angles in radians; ``angles[f, c]`` is at vertex ``faces[f, c]``.
-    cots : (m, 3) float64
-        Corner cotangents (0 for degenerate faces).
-    degenerate : (m,) bool
-        Zero area relative to the longest edge (``geometry.DEGENERATE_FACE_RTOL``).
-    """
-
-    normals: np.ndarray
-    areas: np.ndarray
-    angles: np.ndarray
-    cots: np.ndarray
-    degenerate: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,7 +71,7 @@ class Curvatures:
     dir1: np.ndarray | None = None
     dir2: np.ndarray | None = None
     mean_edge_length: float = field(default=float("nan"))
-    flat_tolerance: float = _shape.DEFAULT_FLAT_TOLERANCE
+    flat_tolerance: float = DEFAULT_FLAT_TOLERANCE
 
     @property
     def n_vertices(self) -> int:

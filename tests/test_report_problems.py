@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import meshcurv
+from meshcurv.config import NEAR_COINCIDENT_RTOL
 from meshcurv.mesh import flags as fl
 from meshcurv.reference import meshes
-from meshcurv.report import NEAR_COINCIDENT_RTOL
 
 SPHERE = meshes.icosphere(2)
 V0, F0 = SPHERE.vertices, SPHERE.faces

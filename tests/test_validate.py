@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import meshcurv
-from meshcurv._validate import MAX_ABS_COORDINATE, check_faces
+from meshcurv._validate import check_faces
+from meshcurv.config import MAX_ABS_COORDINATE
 from meshcurv.mesh.topology import fans_and_orientation_kernel
 from meshcurv.reference import meshes
 from meshcurv.stages.geometry import face_geometry_kernel

@@ -60,7 +60,6 @@ M. Novotni, R. Klein, "Computing geodesic distances on triangular meshes", WSCG 
 
 from __future__ import annotations
 
-import heapq
 import math
 import numbers
 
@@ -70,22 +69,18 @@ import scipy.sparse.csgraph
 
 from .._jit import kernel
 from .._validate import check_mesh
-from ..api import cotangent_laplacian, face_geometry, mixed_area
+from ..api import cotangent_laplacian, face_geometry, mean_edge_length, mixed_area
+from ..estimators.neighbourhoods import geodesic_ball_neighbourhood
 from ..mesh.adjacency import MeshAdjacency, build_adjacency
 from ..mesh.ordering import SPDFactor, nested_dissection_order
 
 __all__ = [
-    "NEIGHBOURHOODS",
     "HeatGeodesics",
-    "check_neighbourhood",
     "distance",
     "edge_distance",
     "geodesic_ball",
     "geodesic_ball_neighbourhood",
 ]
-
-#: Values of the estimators' ``neighbourhood=`` option (how ``radius=`` is measured).
-NEIGHBOURHOODS = ("euclidean", "geodesic")
 
 _BOUNDARY_CONDITIONS = ("neumann", "average")
 
@@ -96,20 +91,6 @@ def _suborder(order: np.ndarray, keep: np.ndarray, n: int) -> np.ndarray:
     position[keep] = np.arange(keep.size)
     sub = position[order]
     return sub[sub >= 0]
-
-
-def check_neighbourhood(neighbourhood, radius) -> str:
-    """Validate ``neighbourhood=`` of the estimators; return it.
-
-    ``"geodesic"`` only makes sense with ``radius=`` (a k-ring is the same either way).
-    """
-    if neighbourhood not in NEIGHBOURHOODS:
-        raise ValueError(f"neighbourhood must be one of {NEIGHBOURHOODS}; got {neighbourhood!r}")
-    if neighbourhood == "geodesic" and radius is None:
-        raise ValueError(
-            'neighbourhood="geodesic" measures radius= along the surface; give radius= too'
-        )
-    return neighbourhood
 
 
 # --- heat method kernels ---------------------------------------------------------------------
@@ -211,7 +192,7 @@ class HeatGeodesics:
         g = face_geometry(V, F)
         self._normals, self._areas, self._cots = g.normals, g.areas, g.cots
         adjacency = build_adjacency(F, n)
-        self.mean_edge_length = _mean_edge_length(V, adjacency)
+        self.mean_edge_length = mean_edge_length(V, F, adjacency=adjacency)
         self.time = float(time_factor) * self.mean_edge_length**2
         L = cotangent_laplacian(V, F)
         area = mixed_area(V, F)
@@ -328,13 +309,6 @@ def _edge_graph(
     return g.maximum(g.T)
 
 
-def _mean_edge_length(V: np.ndarray, adjacency: MeshAdjacency) -> float:
-    e = adjacency.edges
-    if e.shape[0] == 0:
-        return 0.0
-    return float(np.linalg.norm(V[e[:, 1]] - V[e[:, 0]], axis=1).mean())
-
-
 def edge_distance(vertices, faces, sources, *, max_distance: float = np.inf) -> np.ndarray:
     """Shortest-path distance along mesh edges to the nearest source (Dijkstra, exact on edges).
 
@@ -369,115 +343,6 @@ def edge_distance(vertices, faces, sources, *, max_distance: float = np.inf) -> 
     return scipy.sparse.csgraph.dijkstra(
         graph, directed=False, indices=s, min_only=True, limit=float(max_distance)
     )
-
-
-# --- geodesic balls --------------------------------------------------------------------------
-
-
-@kernel
-def unfolded_distance(ax, ay, az, da, bx, by, bz, db, cx, cy, cz):
-    """Distance at ``C`` from the virtual source of ``A`` (``d_A``) and ``B`` (``d_B``).
-
-    The triangle is laid flat with ``A = (0, 0)``, ``B = (c, 0)``, ``C`` above the axis; the
-    source sits below at distances ``d_A``, ``d_B``. Returns ``inf`` when no such source exists
-    or the straight path from it to ``C`` misses the segment ``A B``.
-    """
-    ux, uy, uz = bx - ax, by - ay, bz - az
-    c = math.sqrt(ux * ux + uy * uy + uz * uz)
-    if not c > 0.0:
-        return np.inf
-    ux, uy, uz = ux / c, uy / c, uz / c
-    wx, wy, wz = cx - ax, cy - ay, cz - az
-    px = wx * ux + wy * uy + wz * uz  # C in the plane of the triangle
-    qx, qy, qz = wx - px * ux, wy - px * uy, wz - px * uz
-    py = math.sqrt(qx * qx + qy * qy + qz * qz)
-    sx = (da * da - db * db + c * c) / (2.0 * c)
-    h2 = da * da - sx * sx
-    if h2 < 0.0 or not py > 0.0:
-        return np.inf
-    sy = -math.sqrt(h2)
-    x0 = sx + (px - sx) * (-sy) / (py - sy)  # where the path crosses the line A B
-    if x0 < 0.0 or x0 > c:
-        return np.inf
-    return math.sqrt((px - sx) ** 2 + (py - sy) ** 2)
-
-
-@kernel
-def geodesic_ball_neighbourhood(V, F, vf_indptr, vf_indices, radius):
-    """Vertices within geodesic distance ``radius`` of each vertex (local Dijkstra per vertex).
-
-    A vertex is reached along an edge (``d_u + |p_u - p_w|``) or across a face whose two other
-    corners are settled (:func:`unfolded_distance`); the search stops at ``radius``.
-
-    Parameters
-    ----------
-    V : (n, 3) float64
-    F : (m, 3) int64
-    vf_indptr, vf_indices : CSR vertex -> faces.
-    radius : float
-
-    Returns
-    -------
-    nb_indptr : (n + 1,) int64
-    nb_indices : (nnz,) int64
-        For each vertex: itself first, then the others in order of distance -- the format of
-        :func:`meshcurv.neighbourhoods.ball_neighbourhood`.
-    nb_distance : (nnz,) float64
-        The distance of each member.
-    """
-    n = V.shape[0]
-    stamp = np.zeros(n, np.int64)  # stamp[w] == v + 1: w has a tentative distance for v
-    done = np.zeros(n, np.int64)  # done[w] == v + 1: w is settled for v
-    dist = np.zeros(n)
-    cap = 64 + 8 * n
-    out = np.empty(cap, np.int64)
-    out_d = np.empty(cap)
-    nb_indptr = np.zeros(n + 1, np.int64)
-    size = 0
-    for v in range(n):
-        heap = [(0.0, v)]
-        stamp[v] = v + 1
-        dist[v] = 0.0
-        while len(heap) > 0:
-            d, u = heapq.heappop(heap)
-            if done[u] == v + 1 or d > dist[u]:
-                continue
-            if d > radius:
-                break
-            done[u] = v + 1
-            if size == out.shape[0]:
-                grown = np.empty(2 * size, np.int64)
-                grown[:size] = out
-                out = grown
-                grown_d = np.empty(2 * size)
-                grown_d[:size] = out_d
-                out_d = grown_d
-            out[size] = u
-            out_d[size] = d
-            size += 1
-            for p in range(vf_indptr[u], vf_indptr[u + 1]):
-                f = vf_indices[p]
-                for c in range(3):
-                    w = F[f, c]
-                    if w == u or done[w] == v + 1:
-                        continue
-                    o = F[f, 0] + F[f, 1] + F[f, 2] - u - w
-                    dx = V[w, 0] - V[u, 0]
-                    dy = V[w, 1] - V[u, 1]
-                    dz = V[w, 2] - V[u, 2]
-                    cand = d + math.sqrt(dx * dx + dy * dy + dz * dz)
-                    if o != u and o != w and done[o] == v + 1:
-                        t = unfolded_distance(
-                            V[u, 0], V[u, 1], V[u, 2], d, V[o, 0], V[o, 1], V[o, 2], dist[o],
-                            V[w, 0], V[w, 1], V[w, 2],
-                        )  # fmt: skip
-                        cand = min(cand, t)
-                    if stamp[w] != v + 1 or cand < dist[w]:
-                        stamp[w] = v + 1
-                        dist[w] = cand
-                        heapq.heappush(heap, (cand, w))
-        nb_indptr[v + 1] = size
-    return nb_indptr, out[:size].copy(), out_d[:size].copy()
 
 
 def geodesic_ball(vertices, faces, radius: float, *, adjacency: MeshAdjacency | None = None):

@@ -235,19 +235,6 @@ def _read(path: Path, reporter: _Reporter, weld_stl: bool = True):
     return V, F
 
 
-def _mean_edge_length(V: np.ndarray, F: np.ndarray) -> float:
-    """Mean length of the distinct edges of ``F`` (each edge counted once)."""
-    n = np.int64(V.shape[0])
-    a = F[:, [0, 1, 2]].ravel().astype(np.int64)
-    b = F[:, [1, 2, 0]].ravel().astype(np.int64)
-    keys = np.unique(np.minimum(a, b) * n + np.maximum(a, b))
-    i, j = keys // n, keys % n
-    i, j = i[i != j], j[i != j]
-    if i.size == 0:
-        return 0.0
-    return float(np.mean(np.linalg.norm(V[i] - V[j], axis=1)))
-
-
 def _estimator_options(V, F, args) -> dict:
     """Keywords of :func:`meshcurv.compute_curvatures` from the estimator options."""
     options: dict = {}
@@ -259,7 +246,9 @@ def _estimator_options(V, F, args) -> dict:
     if radius is not None:
         value, in_edge_lengths = radius
         if in_edge_lengths:
-            h = _mean_edge_length(V, F)
+            from ..api import mean_edge_length
+
+            h = mean_edge_length(V, F)
             if not (math.isfinite(h) and h > 0):
                 raise ValueError(
                     f"--radius {value:g}h: the mean edge length h of this mesh is {h:g}; "

@@ -85,12 +85,9 @@ import math
 import numpy as np
 
 from .._jit import kernel, parallel_kernel, prange
+from ..config import COVARIANCE_MIN_SPREAD
 from ..stages.normals import tangent_frame
 from .neighbourhoods import gather_face_patch
-
-#: Smallest normalised spread ``det M / (tr M)^2`` of the face centroids for which the estimate is
-#: trusted (the isotropic maximum is 0.25).
-COVARIANCE_MIN_SPREAD = 1e-8
 
 
 @kernel

@@ -90,20 +90,8 @@ import math
 import numpy as np
 
 from .._jit import empty_vectors, kernel, parallel_kernel, prange, reduction_kernel
+from ..config import JET_MIN_NEIGHBOURS, QUADRIC_MIN_PIVOT
 from ..stages.normals import tangent_frame
-
-#: Smallest pivot, relative to its diagonal entry of the scaled normal equations, for which a
-#: polynomial fit is trusted.
-QUADRIC_MIN_PIVOT = 1e-10
-
-#: Fewest neighbours (the vertex itself not counted) for a jet of degree 3 and 4 (index = degree);
-#: with fewer the degree is lowered. About 1.4 samples per coefficient (9 and 14 coefficients):
-#: a full 2-ring (18 neighbours on a regular grid) supports degree 3, a full 3-ring (36) degree 4.
-JET_MIN_NEIGHBOURS = (0, 0, 5, 12, 20)
-
-#: A neighbour whose vertex normal is more than this angle away from ``n_v`` is not part of the
-#: patch of ``v`` (the fit never reaches across a crease sharper than this).
-CREASE_ANGLE_DEGREES = 60.0
 
 
 @kernel

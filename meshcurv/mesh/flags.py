@@ -57,7 +57,7 @@ INCONSISTENT_ORIENTATION = 1 << 7
 #: is ignored by every stage; the values are those of the mesh with the duplicate removed.
 DUPLICATE_FACE = 1 << 8
 #: The vertex has a neighbour at the same position: an edge of length 0, or shorter than
-#: ``geometry.TINY_EDGE_LENGTH`` (1e-140), below which squared lengths underflow float64. The faces
+#: ``config.TINY_EDGE_LENGTH`` (1e-140), below which squared lengths underflow float64. The faces
 #: on that edge are degenerate; how the angle pi of each such face is shared between the two
 #: coincident corners is arbitrary (half each), so K of the pair is right but not of each vertex.
 ZERO_LENGTH_EDGE = 1 << 9

@@ -44,11 +44,8 @@ import numpy as np
 
 from .._jit import kernel
 from .._validate import check_mesh
+from ..config import VOLUME_RTOL
 from .adjacency import MeshAdjacency, adjacency_from_checked_faces
-
-#: A closed component counts as "volume zero, undecided" when its signed volume is at most this
-#: fraction of the sum of the absolute tetrahedron volumes (scale-free).
-VOLUME_RTOL = 1e-9
 
 
 class MeshOrientationWarning(RuntimeWarning):

@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import kernel, parallel_kernel, prange
-from ..stages.geometry import TINY_EDGE_LENGTH_SQ, touches_degenerate_face
+from ..config import TINY_EDGE_LENGTH_SQ
 from . import flags as _flags
 
 
@@ -220,10 +220,22 @@ def fans_and_orientation_kernel(
 
 
 @parallel_kernel
+def touches_degenerate_face(degenerate, vf_indptr, vf_indices):
+    """Flag each vertex that has at least one degenerate incident face."""
+    n = vf_indptr.shape[0] - 1
+    out = np.zeros(n, np.bool_)
+    for v in prange(n):
+        for p in range(vf_indptr[v], vf_indptr[v + 1]):
+            if degenerate[vf_indices[p]]:
+                out[v] = True
+    return out
+
+
+@parallel_kernel
 def coincident_neighbour_kernel(V, vv_indptr, vv_indices):
     """Flag each vertex that has a one-ring neighbour at the same position.
 
-    The same to float64 precision: closer than ``geometry.TINY_EDGE_LENGTH`` (1e-140), below which
+    The same to float64 precision: closer than ``config.TINY_EDGE_LENGTH`` (1e-140), below which
     squared lengths underflow; exactly equal positions are the usual case.
     """
     n = vv_indptr.shape[0] - 1

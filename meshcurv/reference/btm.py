@@ -51,7 +51,6 @@ behaviour is read from the reference's source; no stored output has such a face.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -747,20 +746,6 @@ def _checked(vertices, faces) -> tuple[np.ndarray, np.ndarray, MeshAdjacency]:
     return V, F, adjacency_from_checked_faces(F, V.shape[0], ignore_unusable=False)
 
 
-def _vertices_first(vertices, faces):
-    """``(vertices, faces)``, swapped (with a DeprecationWarning) if given in the old order."""
-    first, second = np.asarray(vertices), np.asarray(faces)
-    if first.dtype.kind in "iu" and second.dtype.kind == "f":
-        warnings.warn(
-            "btm_orient_faces takes (vertices, faces) like every other meshcurv function; "
-            "the (faces, vertices) order is deprecated and will be removed",
-            DeprecationWarning,
-            stacklevel=3,
-        )
-        return faces, vertices
-    return vertices, faces
-
-
 def btm_orient_faces(vertices, faces, *, return_flipped: bool = False):
     """Orient the faces exactly as the C++ reference does before computing curvature (item 9).
 
@@ -791,11 +776,7 @@ def btm_orient_faces(vertices, faces, *, return_flipped: bool = False):
     >>> btm_orient_faces([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
     ...                  [[0, 1, 2], [0, 2, 3], [0, 1, 3], [1, 2, 3]]).tolist()
     [[0, 2, 1], [0, 3, 2], [0, 1, 3], [1, 2, 3]]
-
-    The argument order was ``(faces, vertices)`` before; a call with integer faces first and
-    floating-point vertices second still works for one release and warns.
     """
-    vertices, faces = _vertices_first(vertices, faces)
     V, F, adj = _checked(vertices, faces)
     edge_faces = btm_edge_table_kernel(F, adj.vv_indptr, adj.vv_indices)[0]
     oriented, flipped = btm_orient_kernel(V, F, edge_faces, adj.vv_indptr, adj.vv_indices)

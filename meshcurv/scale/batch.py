@@ -149,9 +149,9 @@ def _with_radius(options: dict, relative_radius: float | None, V, F) -> dict:
     """``options`` with ``radius`` = ``relative_radius`` times this mesh's mean edge length."""
     if relative_radius is None:
         return options
-    from ..cli.main import _mean_edge_length
+    from ..api import mean_edge_length
 
-    h = _mean_edge_length(V, F)
+    h = mean_edge_length(V, F)
     if not (math.isfinite(h) and h > 0):
         raise ValueError(
             f"relative_radius {relative_radius:g}: the mean edge length h of this mesh is {h:g}; "

@@ -132,7 +132,8 @@ def _check_known_options(options: Mapping[str, Any]) -> None:
         raise ValueError(
             f"meshcurv.scale.chunked does not know how far option(s) {', '.join(unknown)} "
             "look around a vertex, so it cannot size the halo of a chunk; compute this mesh in "
-            "one piece with meshcurv.compute_curvatures, or extend meshcurv.scale.chunked.halo_support"
+            "one piece with meshcurv.compute_curvatures, or extend "
+            "meshcurv.scale.chunked.halo_support"
         )
 
 
@@ -791,7 +792,7 @@ def _run(client, func, items: list, progress: bool, desc: str) -> list:
     return results
 
 
-def _mean_edge_length(metas: list[dict]) -> float:
+def _combined_mean_edge_length(metas: list[dict]) -> float:
     """The whole mesh's mean edge length from the chunks' sums over their own edges."""
     edge_count = sum(m["edge_count"] for m in metas)
     edge_sum = math.fsum(m["edge_sum"] for m in metas)
@@ -941,7 +942,7 @@ def compute_curvatures(
             # length: a first pass without the principal stage gives the global value, which is
             # then pinned
             pre = [{**s, "options": {**options, "principal": False}} for s in specs]
-            pre_mel = _mean_edge_length(_run(client, _compute_chunk, pre, False, "chunks"))
+            pre_mel = _combined_mean_edge_length(_run(client, _compute_chunk, pre, False, "chunks"))
             if ball_default:
                 options = pin_default_neighbourhood(options, n, pre_mel)
                 support = halo_support(options)
@@ -952,7 +953,7 @@ def compute_curvatures(
                 options = {**options, "jet_degree": degree}
             specs = [{**s, "support": support, "options": options} for s in specs]
         metas = _run(client, _compute_chunk, specs, progress, "chunks")
-        mel = _mean_edge_length(metas)
+        mel = _combined_mean_edge_length(metas)
         scalars = metas[0]["scalars"]
         seen = set()
         for meta in metas:

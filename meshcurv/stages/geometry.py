@@ -40,23 +40,12 @@ adjacency ignores them (:mod:`meshcurv.mesh.topology`).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from .._jit import empty_bools, empty_floats, empty_vectors, kernel, parallel_kernel, prange
-
-#: A face is degenerate when twice its area is at most this fraction of its longest edge squared
-#: (for a sliver this is about the sine of its smallest angle).
-DEGENERATE_FACE_RTOL = 1e-12
-#: A face whose longest edge is shorter than this (absolute) length is degenerate as well, and its
-#: corners count as coincident (angles pi/3). Below it the products of coordinate differences
-#: (squared lengths, cross products) near the smallest normal float64 (~2e-308) lose their digits
-#: to underflow, so area, angles and cotangents cannot be computed; above it every non-degenerate
-#: face has twice its area above 1e-292, so no mixed area is subnormal and no K = defect / A
-#: overflows. Only a tiny feature near the origin of a normal-sized mesh can be this small
-#: (:data:`meshcurv._validate.MIN_EXTENT` rejects tiny meshes as a whole).
-TINY_EDGE_LENGTH = 1e-140
-TINY_EDGE_LENGTH_SQ = TINY_EDGE_LENGTH * TINY_EDGE_LENGTH
+from ..config import DEGENERATE_FACE_RTOL, TINY_EDGE_LENGTH_SQ
 
 
 @kernel
@@ -238,13 +227,26 @@ def mean_edge_length_kernel(V, vv_indptr, vv_indices):
     return mean_of_edge_lengths(per_vertex, vv_indptr[n])
 
 
-@parallel_kernel
-def touches_degenerate_face(degenerate, vf_indptr, vf_indices):
-    """Flag each vertex that has at least one degenerate incident face."""
-    n = vf_indptr.shape[0] - 1
-    out = np.zeros(n, np.bool_)
-    for v in prange(n):
-        for p in range(vf_indptr[v], vf_indptr[v + 1]):
-            if degenerate[vf_indices[p]]:
-                out[v] = True
-    return out
+@dataclass(frozen=True, eq=False)
+class FaceGeometry:
+    """Per-face quantities (see :mod:`meshcurv.stages.geometry`).
+
+    Attributes
+    ----------
+    normals : (m, 3) float64
+        Unit face normals (0 for degenerate faces).
+    areas : (m,) float64
+        Face areas (0 for degenerate faces).
+    angles : (m, 3) float64
+        Corner angles in radians; ``angles[f, c]`` is at vertex ``faces[f, c]``.
+    cots : (m, 3) float64
+        Corner cotangents (0 for degenerate faces).
+    degenerate : (m,) bool
+        Zero area relative to the longest edge (``geometry.DEGENERATE_FACE_RTOL``).
+    """
+
+    normals: np.ndarray
+    areas: np.ndarray
+    angles: np.ndarray
+    cots: np.ndarray
+    degenerate: np.ndarray

@@ -33,12 +33,9 @@ import math
 import numpy as np
 
 from .._jit import empty_vectors, kernel, parallel_kernel, prange
+from ..config import NORMAL_CANCEL_RTOL
 from ..mesh.adjacency import other_vertices
 from .geometry import norm3
-
-#: The vertex normal is undefined when the length of the weighted sum of face normals is at most
-#: this fraction of the sum of the weights (all weights are positive and scale with the mesh).
-NORMAL_CANCEL_RTOL = 1e-12
 
 #: Codes for the ``weighting`` argument of :func:`vertex_normals_kernel`.
 WEIGHTINGS = {"angle": 0, "area": 1, "uniform": 2, "max": 3}

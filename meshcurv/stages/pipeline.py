@@ -26,10 +26,10 @@ from .._validate import check_faces, check_vertices
 from ..mesh import flags as _flags
 from ..mesh.adjacency import MeshAdjacency, adjacency_from_checked_faces, corners_after
 from ..mesh.topology import vertex_flags
-from ..results import FaceGeometry
 from .areas import mixed_area_kernel, mixed_area_part
 from .gaussian import angle_sum_kernel, gaussian_at, gaussian_curvature_kernel
 from .geometry import (
+    FaceGeometry,
     corner_angle,
     edge_length_sum_at,
     face_frame,
@@ -195,9 +195,9 @@ class MeshPipeline:
         Triangles; may be None when ``adjacency`` is given.
     adjacency : MeshAdjacency or None
         Connectivity to reuse (must have been built from ``faces``).
-    weighting : str, default "angle"
+    normal_weighting : str, default "angle"
         Weights of the vertex normals (``normal_weighting`` of :func:`compute_curvatures`).
-    fit_weighting : str, default "max"
+    fit_normal_weighting : str, default "max"
         Weights of the normal field the fit differentiates.
     fused : bool, default True
         Compute the per-vertex stages (``normals``, ``fit_normals``, ``mixed_area``,
@@ -206,8 +206,9 @@ class MeshPipeline:
         ``geometry``. The numbers are the same either way.
     fit_in_pass : bool, default True
         With ``fused``, compute ``fit_normals`` in the pass too. False leaves them out of it
-        (about a tenth of the pass when ``fit_weighting`` differs from ``weighting``) for a
-        caller that will not need them; they are then computed by their own kernel if asked for.
+        (about a tenth of the pass when ``fit_normal_weighting`` differs from
+        ``normal_weighting``) for a caller that will not need them; they are then computed by
+        their own kernel if asked for.
 
     Examples
     --------
@@ -223,8 +224,8 @@ class MeshPipeline:
         vertices,
         faces,
         adjacency: MeshAdjacency | None = None,
-        weighting: str = "angle",
-        fit_weighting: str = "max",
+        normal_weighting: str = "angle",
+        fit_normal_weighting: str = "max",
         fused: bool = True,
         fit_in_pass: bool = True,
     ):
@@ -257,13 +258,13 @@ class MeshPipeline:
             self.adj = adjacency
             self.F = adjacency.faces
         for name, value in (
-            ("normal_weighting", weighting),
-            ("fit_normal_weighting", fit_weighting),
+            ("normal_weighting", normal_weighting),
+            ("fit_normal_weighting", fit_normal_weighting),
         ):
             if value not in WEIGHTINGS:
                 raise ValueError(f"{name} must be one of {sorted(WEIGHTINGS)}; got {value!r}")
-        self.weighting = weighting
-        self.fit_weighting = fit_weighting
+        self.normal_weighting = normal_weighting
+        self.fit_normal_weighting = fit_normal_weighting
 
     @cached_property
     def curvature_pass(self) -> tuple:
@@ -272,8 +273,8 @@ class MeshPipeline:
         return curvature_pass_kernel(
             self.V, self.F, adj.vf_indptr, adj.vf_indices, adj.vf_corner, adj.vv_indptr,
             adj.vv_indices, adj.is_boundary, adj.on_nonmanifold_edge, adj.is_isolated,
-            adj.fan_count, adj.on_inconsistent_edge, WEIGHTINGS[self.weighting],
-            WEIGHTINGS[self.fit_weighting if self.fit_in_pass else self.weighting],
+            adj.fan_count, adj.on_inconsistent_edge, WEIGHTINGS[self.normal_weighting],
+            WEIGHTINGS[self.fit_normal_weighting if self.fit_in_pass else self.normal_weighting],
         )  # fmt: skip
 
     @cached_property
@@ -285,7 +286,7 @@ class MeshPipeline:
         adj = self.adj
         return adj.vf_indptr, adj.vf_indices, adj.vf_corner
 
-    def _normals(self, weighting: str) -> np.ndarray:
+    def _normals(self, normal_weighting: str) -> np.ndarray:
         g = self.geometry
         return vertex_normals_kernel(
             self.V,
@@ -295,24 +296,24 @@ class MeshPipeline:
             g.angles,
             g.degenerate,
             *self._vf(),
-            WEIGHTINGS[weighting],
+            WEIGHTINGS[normal_weighting],
         )
 
     @cached_property
     def normals(self) -> np.ndarray:
-        """Unit vertex normals with the ``weighting`` weights (:mod:`meshcurv.stages.normals`)."""
+        """Unit vertex normals, ``normal_weighting`` weights (:mod:`~meshcurv.stages.normals`)."""
         if self.fused:
             return self.curvature_pass[0]
-        return self._normals(self.weighting)
+        return self._normals(self.normal_weighting)
 
     @cached_property
     def fit_normals(self) -> np.ndarray:
-        """The normal field whose differences the principal fit uses (``fit_weighting``)."""
+        """The normal field whose differences the principal fit uses (``fit_normal_weighting``)."""
         if self.fused and self.fit_in_pass:
             return self.curvature_pass[1]
-        if self.fit_weighting == self.weighting:
+        if self.fit_normal_weighting == self.normal_weighting:
             return self.normals
-        return self._normals(self.fit_weighting)
+        return self._normals(self.fit_normal_weighting)
 
     @cached_property
     def mixed_area(self) -> np.ndarray:

@@ -90,11 +90,8 @@ import math
 import numpy as np
 
 from .._jit import empty_bools, empty_floats, empty_vectors, kernel, parallel_kernel, prange
+from ..config import FIT_MIN_SPREAD
 from .normals import tangent_frame
-
-#: Smallest normalised spread ``(S_uu S_vv - S_uv^2) / (S_uu + S_vv)^2`` of the neighbour offsets
-#: in the tangent plane for which the fit is trusted (the isotropic maximum is 0.25).
-FIT_MIN_SPREAD = 1e-8
 
 
 @kernel

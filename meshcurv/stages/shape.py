@@ -49,10 +49,6 @@ SHAPE_CLASS_NAMES = {
     UNKNOWN: "unknown",
 }
 
-#: Default ``flat_tolerance``: a principal curvature counts as zero when its radius of curvature
-#: exceeds 100 mean edge lengths, i.e. ``|k| * mean_edge_length <= 0.01``.
-DEFAULT_FLAT_TOLERANCE = 1e-2
-
 
 def shape_index(k1: np.ndarray, k2: np.ndarray) -> np.ndarray:
     """Koenderink's shape index ``(2/pi) atan2(k1 + k2, k1 - k2)``, in ``[-1, 1]``."""

@@ -481,7 +481,7 @@ def _written(path) -> dict:
 
 
 def test_estimator_options_equal_the_library(npz, tmp_path, torus, capsys):
-    from meshcurv.cli.main import _mean_edge_length
+    from meshcurv.api import mean_edge_length as _mean_edge_length
 
     V, F = torus.vertices, torus.faces
     default = tmp_path / "default.npz"
@@ -752,7 +752,7 @@ def test_orient_on_a_non_orientable_strip_warns_in_one_line(tmp_path, capsys):
 
 
 def test_relative_radius_on_a_mesh_without_edge_length(tmp_path, capsys):
-    from meshcurv.cli.main import _mean_edge_length
+    from meshcurv.api import mean_edge_length as _mean_edge_length
 
     assert _mean_edge_length(np.zeros((3, 3)), np.array([[0, 0, 0]])) == 0.0  # no edges
     assert _mean_edge_length(np.eye(3), np.array([[0, 1, 2]])) == pytest.approx(math.sqrt(2))

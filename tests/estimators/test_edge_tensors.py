@@ -15,9 +15,8 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import meshcurv
+from meshcurv.config import RING_SCALE_DIVISOR, SCALED_MIN_RINGS
 from meshcurv.estimators import (
-    RING_SCALE_DIVISOR,
-    SCALED_MIN_RINGS,
     SCALED_RING_ESTIMATORS,
     default_neighbourhood,
     support_rings,

@@ -15,15 +15,14 @@ from scipy.spatial.transform import Rotation
 
 import meshcurv
 from meshcurv import principal_curvatures
+from meshcurv.config import CREASE_ANGLE_DEGREES, JET_HIGH_DEGREE_MAX_RINGS, JET_MIN_NEIGHBOURS
 from meshcurv.estimators import (
     DEFAULT_ESTIMATOR,
     DEFAULT_RINGS,
     ESTIMATORS,
-    JET_HIGH_DEGREE_MAX_RINGS,
     jet_degree,
     support_rings,
 )
-from meshcurv.estimators.quadric import CREASE_ANGLE_DEGREES, JET_MIN_NEIGHBOURS
 from meshcurv.reference.meshes import ellipsoid, height_field, icosphere, torus
 
 

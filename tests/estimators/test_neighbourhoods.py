@@ -11,17 +11,14 @@ from hypothesis import strategies as st
 
 import meshcurv
 from meshcurv import principal_curvatures
-from meshcurv.estimators import (
-    ESTIMATORS,
-    curvature_tensors,
-    tensor_principal_kernel,
-)
+from meshcurv.estimators import ESTIMATORS, curvature_tensors
 from meshcurv.estimators.neighbourhoods import (
     ball_neighbourhood,
     edge_neighbourhood,
     ring_neighbourhood,
     segment_fraction_in_ball,
 )
+from meshcurv.estimators.tensor import tensor_principal_kernel
 from meshcurv.mesh import flags
 from meshcurv.reference import meshes
 from meshcurv.reference.meshes import icosphere, torus

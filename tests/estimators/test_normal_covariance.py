@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import meshcurv
-from meshcurv.estimators import RADIUS_SCALE, curvature_tensors, default_neighbourhood
+from meshcurv.config import RADIUS_SCALE
+from meshcurv.estimators import curvature_tensors, default_neighbourhood
 from meshcurv.estimators.neighbourhoods import (
     ball_neighbourhood,
     face_neighbourhood,

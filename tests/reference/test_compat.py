@@ -401,12 +401,11 @@ def test_bad_input_raises():
         btm_orient_faces(V, [[0, 1, 3]])
 
 
-def test_orient_faces_old_argument_order_warns_and_still_works():
+def test_orient_faces_refuses_faces_first():
     V = SPHERE.vertices
     F = SPHERE.faces[:, [0, 2, 1]]
-    with pytest.warns(DeprecationWarning, match=r"\(vertices, faces\)"):
-        old = btm_orient_faces(F, V)
-    np.testing.assert_array_equal(old, btm_orient_faces(V, F))
+    with pytest.raises(TypeError, match="faces"):
+        btm_orient_faces(F, V)
 
 
 @pytest.mark.skipif(

@@ -123,7 +123,7 @@ def test_default_neighbourhood_that_grows_with_the_mesh(estimator):
     t = torus(120, 60, jitter=0.3, seed=3)
     assert meshcurv.estimators.default_neighbourhood(estimator, t.n_vertices, 1.0) in (
         (3, None),
-        (None, meshcurv.estimators.RADIUS_SCALE * t.n_vertices**0.25),
+        (None, meshcurv.config.RADIUS_SCALE * t.n_vertices**0.25),
     )
     assert_same(*whole_and_chunked(t.vertices, t.faces, n_chunks=3, estimator=estimator))
 

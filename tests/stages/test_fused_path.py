@@ -177,7 +177,7 @@ def test_reorder_changes_values_only_by_rounding(name):
 
 
 def test_morton_order_follows_space():
-    from meshcurv.reorder import morton_codes
+    from meshcurv.mesh.reorder import morton_codes
 
     points = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 1], [0.5, 0.5, 0.5]])
     codes = morton_codes(points)
@@ -191,8 +191,10 @@ def test_morton_order_follows_space():
 @pytest.mark.parametrize("fit_weighting", ["max", "area"])
 def test_a_pass_without_the_fit_normals_gives_the_same_stages(name, fit_weighting):
     V, F = CASES[name]
-    full = MeshPipeline(V, F, weighting="angle", fit_weighting=fit_weighting)
-    lean = MeshPipeline(V, F, weighting="angle", fit_weighting=fit_weighting, fit_in_pass=False)
+    full = MeshPipeline(V, F, normal_weighting="angle", fit_normal_weighting=fit_weighting)
+    lean = MeshPipeline(
+        V, F, normal_weighting="angle", fit_normal_weighting=fit_weighting, fit_in_pass=False
+    )
     for stage in ("normals", "mixed_area", "angle_sum"):
         _assert_identical(getattr(lean, stage), getattr(full, stage), (name, stage))
     _assert_identical(lean.gaussian[1], full.gaussian[1], (name, "K"))

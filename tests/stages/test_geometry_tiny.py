@@ -9,9 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import meshcurv
+from meshcurv.config import TINY_EDGE_LENGTH
 from meshcurv.mesh import flags as fl
 from meshcurv.reference import meshes
-from meshcurv.stages.geometry import TINY_EDGE_LENGTH
 
 TET_V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
 TET_F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])

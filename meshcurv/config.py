@@ -1,0 +1,99 @@
+"""Every tolerance and threshold of meshcurv, in one place, each beside what it decides.
+
+The modules that use a value import it from here under the same name (so
+``meshcurv.stages.geometry.DEGENERATE_FACE_RTOL`` is this module's value). Changing one changes
+results: the tests pin each default. The C++ module's own constants, which
+:mod:`meshcurv.reference.btm` reproduces, stay there (``BTM_*``).
+"""
+
+# --- Input validation (:mod:`meshcurv._validate`) -------------------------------------------------
+#: Largest accepted ``|coordinate|``. The kernels square lengths and signed volumes cube them,
+#: so much larger coordinates would overflow float64; rescale such meshes (curvatures transform
+#: as ``K s^2``, ``H s``, ``k s`` under ``V -> V / s``).
+MAX_ABS_COORDINATE = 1e60
+
+#: Smallest accepted extent (largest of the coordinate ranges) of a mesh whose vertices are not
+#: all at one point: squared edge lengths of smaller meshes underflow float64 (below ~1e-300) and
+#: lose their digits. Only a mesh that is tiny as a whole is affected: a small feature of a
+#: normal-sized mesh cannot be smaller than the rounding of its coordinates anyway.
+MIN_EXTENT = 1e-130
+
+# --- Face geometry (:mod:`meshcurv.stages.geometry`) ----------------------------------------------
+#: A face is degenerate when twice its area is at most this fraction of its longest edge squared
+#: (for a sliver this is about the sine of its smallest angle).
+DEGENERATE_FACE_RTOL = 1e-12
+
+#: A face whose longest edge is shorter than this (absolute) length is degenerate as well, and its
+#: corners count as coincident (angles pi/3). Below it the products of coordinate differences
+#: (squared lengths, cross products) near the smallest normal float64 (~2e-308) lose their digits
+#: to underflow, so area, angles and cotangents cannot be computed; above it every non-degenerate
+#: face has twice its area above 1e-292, so no mixed area is subnormal and no K = defect / A
+#: overflows. Only a tiny feature near the origin of a normal-sized mesh can be this small
+#: (:data:`meshcurv._validate.MIN_EXTENT` rejects tiny meshes as a whole).
+TINY_EDGE_LENGTH = 1e-140
+
+TINY_EDGE_LENGTH_SQ = TINY_EDGE_LENGTH * TINY_EDGE_LENGTH
+
+# --- Vertex normals (:mod:`meshcurv.stages.normals`) ----------------------------------------------
+#: The vertex normal is undefined when the length of the weighted sum of face normals is at most
+#: this fraction of the sum of the weights (all weights are positive and scale with the mesh).
+NORMAL_CANCEL_RTOL = 1e-12
+
+# --- The one-ring least-squares fit (:mod:`meshcurv.stages.principal`) ----------------------------
+#: Smallest normalised spread ``(S_uu S_vv - S_uv^2) / (S_uu + S_vv)^2`` of the neighbour offsets
+#: in the tangent plane for which the fit is trusted (the isotropic maximum is 0.25).
+FIT_MIN_SPREAD = 1e-8
+
+# --- Shape classes (:mod:`meshcurv.stages.shape`) -------------------------------------------------
+#: Default ``flat_tolerance``: a principal curvature counts as zero when its radius of curvature
+#: exceeds 100 mean edge lengths, i.e. ``|k| * mean_edge_length <= 0.01``.
+DEFAULT_FLAT_TOLERANCE = 1e-2
+
+# --- Orientation (:mod:`meshcurv.mesh.orientation`) -----------------------------------------------
+#: A closed component counts as "volume zero, undecided" when its signed volume is at most this
+#: fraction of the sum of the absolute tetrahedron volumes (scale-free).
+VOLUME_RTOL = 1e-9
+
+# --- Mesh report (:mod:`meshcurv.report`) ---------------------------------------------------------
+#: Two vertices at different positions closer than this fraction of the bounding-box diagonal
+#: are *near-coincident* (a weld with a tolerance would merge them).
+NEAR_COINCIDENT_RTOL = 1e-10
+
+# --- Polynomial fits: jet and quadric (:mod:`meshcurv.estimators.quadric`) ------------------------
+#: Smallest pivot, relative to its diagonal entry of the scaled normal equations, for which a
+#: polynomial fit is trusted.
+QUADRIC_MIN_PIVOT = 1e-10
+
+#: Fewest neighbours (the vertex itself not counted) for a jet of degree 3 and 4 (index = degree);
+#: with fewer the degree is lowered. About 1.4 samples per coefficient (9 and 14 coefficients):
+#: a full 2-ring (18 neighbours on a regular grid) supports degree 3, a full 3-ring (36) degree 4.
+JET_MIN_NEIGHBOURS = (0, 0, 5, 12, 20)
+
+#: A neighbour whose vertex normal is more than this angle away from ``n_v`` is not part of the
+#: patch of ``v`` (the fit never reaches across a crease sharper than this).
+CREASE_ANGLE_DEGREES = 60.0
+
+# --- Normal covariance (:mod:`meshcurv.estimators.normal_covariance`) -----------------------------
+#: Smallest normalised spread ``det M / (tr M)^2`` of the face centroids for which the estimate is
+#: trusted (the isotropic maximum is 0.25).
+COVARIANCE_MIN_SPREAD = 1e-8
+
+# --- Neighbourhoods of the estimators (:mod:`meshcurv.estimators`) --------------------------------
+#: ``k = ceil(n ** 0.25 / RING_SCALE_DIVISOR)``: 2 rings up to 6.5k vertices, 4 at 100k, 8 at 1M.
+RING_SCALE_DIVISOR = 4.5
+
+#: Fewest rings of a default that grows with the mesh (see :func:`default_neighbourhood`).
+SCALED_MIN_RINGS = 2
+
+#: ``radius = RADIUS_SCALE * h * n ** 0.25``: 1.5 h at 1k vertices, 4.4 h at 100k.
+RADIUS_SCALE = 0.25
+
+#: Largest accepted ``rings`` (Numba's int64 holds it; a ring that wide covers any mesh).
+MAX_RINGS = 2**31 - 1
+
+#: Largest accepted ``smooth_iterations`` (each step is one pass over the mesh; far more than
+#: that are diffusion to a constant tensor).
+MAX_SMOOTH_ITERATIONS = 10_000
+
+#: Largest ring count (or radius in mean edge lengths) for which the jet uses degree 4.
+JET_HIGH_DEGREE_MAX_RINGS = 3
