@@ -3,12 +3,19 @@
 >>> import meshcurv
 >>> c = meshcurv.compute_curvatures(V, F)          # doctest: +SKIP
 >>> c.gaussian, c.mean, c.k1, c.k2, c.dir1, c.dir2  # doctest: +SKIP
+
+The top level holds what a user calls; everything else is in the layers below it, read in this
+order: :mod:`meshcurv.mesh` (connectivity), :mod:`meshcurv.stages` (the pipeline, one module per
+stage), :mod:`meshcurv.estimators` (principal curvatures), :mod:`meshcurv.api`,
+:mod:`meshcurv.reference`, :mod:`meshcurv.applications`, :mod:`meshcurv.render`,
+:mod:`meshcurv.scale` and :mod:`meshcurv.cli`; :mod:`meshcurv.config` has every threshold.
+``meshcurv.flags``, ``meshcurv.shape``, ``meshcurv.compat``, ``meshcurv.meshes``,
+``meshcurv.geodesic`` ... name the modules of the first examples (:mod:`meshcurv._aliases`).
 """
 
 from . import _aliases
 from .api import (
     Curvatures,
-    FaceGeometry,
     angle_defect,
     angle_sum,
     check_mesh,
@@ -17,20 +24,20 @@ from .api import (
     face_geometry,
     gaussian_curvature,
     mean_curvature,
+    mean_edge_length,
     mixed_area,
     principal_curvatures,
     vertex_normals,
     warmup,
 )
 from .estimators import ESTIMATORS
-from .io import MeshConversionWarning, mesh_arrays, read_mesh, write_fields
+from .io import MeshConversionWarning, read_mesh, write_fields
 from .mesh import flags
-from .mesh.adjacency import MeshAdjacency, build_adjacency
+from .mesh.adjacency import build_adjacency
 from .mesh.flags import describe_flags, explain_flags
-from .mesh.orientation import MeshOrientationWarning, Orientation, orient_faces
-from .mesh.reorder import Reordering, reorder
-from .reference.btm import BtmCurvatures, btm_curvatures, btm_orient_faces
-from .report import MeshReport, inspect_mesh
+from .mesh.orientation import MeshOrientationWarning, orient_faces
+from .mesh.reorder import reorder
+from .report import inspect_mesh
 from .stages import shape
 from .stages.pipeline import MeshPipeline
 
@@ -45,24 +52,15 @@ def __getattr__(name: str):
 
 
 __all__ = [
-    "BtmCurvatures",
     "ESTIMATORS",
     "Curvatures",
-    "FaceGeometry",
-    "MeshAdjacency",
-    "MeshPipeline",
     "MeshConversionWarning",
     "MeshOrientationWarning",
-    "MeshReport",
-    "Orientation",
-    "Reordering",
+    "MeshPipeline",
     "angle_defect",
     "angle_sum",
-    "btm_curvatures",
-    "btm_orient_faces",
     "build_adjacency",
     "check_mesh",
-    "compat",
     "compute_curvatures",
     "cotangent_laplacian",
     "describe_flags",
@@ -72,7 +70,7 @@ __all__ = [
     "gaussian_curvature",
     "inspect_mesh",
     "mean_curvature",
-    "mesh_arrays",
+    "mean_edge_length",
     "mixed_area",
     "orient_faces",
     "principal_curvatures",

@@ -59,7 +59,7 @@ VOLUME_RTOL = 1e-9
 #: are *near-coincident* (a weld with a tolerance would merge them).
 NEAR_COINCIDENT_RTOL = 1e-10
 
-# --- Polynomial fits: jet and quadric (:mod:`meshcurv.estimators.quadric`) ------------------------
+# --- Polynomial fits: jet and quadric (:mod:`meshcurv.estimators.jet`) ------------------------
 #: Smallest pivot, relative to its diagonal entry of the scaled normal equations, for which a
 #: polynomial fit is trusted.
 QUADRIC_MIN_PIVOT = 1e-10

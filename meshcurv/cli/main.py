@@ -430,7 +430,7 @@ def _jsonable(value):
 
 
 def _report_dict(report) -> dict:
-    """Every field and property of a :class:`meshcurv.MeshReport`."""
+    """Every field and property of a :class:`meshcurv.report.MeshReport`."""
     out = {f.name: getattr(report, f.name) for f in dataclasses.fields(report)}
     for name in dir(type(report)):
         if not name.startswith("_") and isinstance(getattr(type(report), name), property):

@@ -11,9 +11,9 @@ one-ring first (:mod:`meshcurv.estimators.smoothing`).
 =========================  =================================================================
 ``"jet"`` (default)        curvature of a least-squares polynomial height function of degree
                            up to 4 over the 3-ring (Cazals and Pouget 2005;
-                           :mod:`meshcurv.estimators.quadric`)
+                           :mod:`meshcurv.estimators.jet`)
 ``"quadric"``              the same with degree 2 over the 2-ring: libigl's
-                           ``principal_curvature`` (:mod:`meshcurv.estimators.quadric`)
+                           ``principal_curvature`` (:mod:`meshcurv.estimators.jet`)
 ``"lsq"``                  least-squares fit of ``dn = S dp`` to the neighbours' normals: the
                            method of the C++ module (btm-framework
                            ``include/mesh/curvature.h``), the teaching path
@@ -75,6 +75,7 @@ from .edge_tensors import (
     normal_cycle_tensor_kernel,
     normal_jump_tensor_kernel,
 )
+from .jet import height_fit_tensor_kernel
 from .neighbourhoods import (
     ball_neighbourhood,
     edge_neighbourhood,
@@ -98,7 +99,6 @@ from .options import (
     jet_degree,
     support_rings,
 )
-from .quadric import height_fit_tensor_kernel
 from .smoothing import smooth_tensors
 from .tensor import principal_to_tensor_kernel, tensor_principal_kernel
 

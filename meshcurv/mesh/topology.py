@@ -1,7 +1,7 @@
 """Combinatorial defects of a triangle mesh: unusable faces, bow-tie vertices, flipped faces.
 
 These kernels only look at the face indices (the last one also at positions) and are built into
-:class:`meshcurv.MeshAdjacency`, so they are computed once per connectivity.
+:class:`meshcurv.mesh.adjacency.MeshAdjacency`, so they are computed once per connectivity.
 
 Unusable faces
 --------------

@@ -142,9 +142,103 @@ def symmetric_eigen_2x2_vector(s11, s12, s22):
     return half_trace + radius, half_trace - radius, cos_phi, sin_phi
 
 
+@kernel
+def rotated_frame(nx, ny, nz, cos_f, sin_f):
+    """The tangent frame of ``n`` (:func:`tangent_frame`) turned by the angle ``f`` about ``n``."""
+    a1x, a1y, a1z, a2x, a2y, a2z = tangent_frame(nx, ny, nz)
+    t1x = cos_f * a1x + sin_f * a2x
+    t1y = cos_f * a1y + sin_f * a2y
+    t1z = cos_f * a1z + sin_f * a2z
+    t2x = -sin_f * a1x + cos_f * a2x
+    t2y = -sin_f * a1y + cos_f * a2y
+    t2z = -sin_f * a1z + cos_f * a2z
+    return t1x, t1y, t1z, t2x, t2y, t2z
+
+
+@kernel
+def normal_difference_sums(i, V, fit_normals, vv_indptr, vv_indices, t1x, t1y, t1z, t2x, t2y, t2z):
+    """Sums of the normal equations of ``dn = S dp`` over the one-ring of ``i``.
+
+    Each neighbour ``j`` with a finite normal gives ``(u, v) = (dp . t1, dp . t2)`` and
+    ``(b1, b2) = (dn . t1, dn . t2)``; returns ``S_uu, S_uv, S_vv`` (the moments of ``u, v``),
+    ``r1 = sum u b1``, ``r2 = sum (v b1 + u b2)``, ``r3 = sum v b2`` and the number of usable
+    neighbours.
+    """
+    mx, my, mz = fit_normals[i, 0], fit_normals[i, 1], fit_normals[i, 2]
+    s_uu = 0.0
+    s_uv = 0.0
+    s_vv = 0.0
+    r1 = 0.0
+    r2 = 0.0
+    r3 = 0.0
+    usable = 0
+    for p in range(vv_indptr[i], vv_indptr[i + 1]):
+        j = vv_indices[p]
+        dnx = fit_normals[j, 0] - mx
+        dny = fit_normals[j, 1] - my
+        dnz = fit_normals[j, 2] - mz
+        if not math.isfinite(dnx + dny + dnz):
+            continue
+        dpx = V[j, 0] - V[i, 0]
+        dpy = V[j, 1] - V[i, 1]
+        dpz = V[j, 2] - V[i, 2]
+        u = dpx * t1x + dpy * t1y + dpz * t1z
+        v = dpx * t2x + dpy * t2y + dpz * t2z
+        b1 = dnx * t1x + dny * t1y + dnz * t1z
+        b2 = dnx * t2x + dny * t2y + dnz * t2z
+        s_uu += u * u
+        s_uv += u * v
+        s_vv += v * v
+        r1 += u * b1
+        r2 += v * b1 + u * b2
+        r3 += v * b2
+        usable += 1
+    return s_uu, s_uv, s_vv, r1, r2, r3, usable
+
+
+@kernel
+def solve_shape_operator(s_uu, s_uv, s_vv, r1, r2, r3, usable):
+    """``(ok, s11, s12, s22)``: the symmetric ``S`` of least squares, or ``ok = False``.
+
+    The normal equations ``M x = r`` with ``M = [[S_uu, S_uv, 0], [S_uv, S_uu + S_vv, S_uv],
+    [0, S_uv, S_vv]]`` are divided by ``S_uu + S_vv`` first (same solution, dimensionless sums,
+    so the determinant is the spread, ~1, and never under- or overflows whatever the mesh's
+    scale) and solved as ``x = adj(M) r / det(M)``. Not ok with fewer than 2 usable neighbours
+    or a spread below :data:`FIT_MIN_SPREAD` (the neighbours nearly on a line).
+    """
+    scale = s_uu + s_vv
+    if scale > 0.0:
+        s_uu /= scale
+        s_uv /= scale
+        s_vv /= scale
+        r1 /= scale
+        r2 /= scale
+        r3 /= scale
+    spread = s_uu * s_vv - s_uv * s_uv
+    if usable < 2 or not scale > 0.0 or not spread > FIT_MIN_SPREAD:
+        return False, 0.0, 0.0, 0.0
+    trace = s_uu + s_vv  # 1 up to rounding
+    det = trace * spread
+    c00 = trace * s_vv - s_uv * s_uv
+    c01 = -s_uv * s_vv
+    c02 = s_uv * s_uv
+    c11 = s_uu * s_vv
+    c12 = -s_uu * s_uv
+    c22 = trace * s_uu - s_uv * s_uv
+    s11 = (c00 * r1 + c01 * r2 + c02 * r3) / det
+    s12 = (c01 * r1 + c11 * r2 + c12 * r3) / det
+    s22 = (c02 * r1 + c12 * r2 + c22 * r3) / det
+    return True, s11, s12, s22
+
+
 @parallel_kernel
 def principal_curvature_kernel(V, normals, fit_normals, vv_indptr, vv_indices, frame_angle):
     """Normal-difference least-squares fit of the shape operator at every vertex.
+
+    Per vertex, as the C++ module's loop: the tangent frame (:func:`rotated_frame`), the sums of
+    the normal equations over the one-ring (:func:`normal_difference_sums`), their solution
+    (:func:`solve_shape_operator`) and its eigen-decomposition
+    (:func:`symmetric_eigen_2x2_vector`), the directions mapped to 3D with ``dir2 = n x dir1``.
 
     Parameters
     ----------
@@ -178,84 +272,23 @@ def principal_curvature_kernel(V, normals, fit_normals, vv_indptr, vv_indices, f
         nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
         mx, my, mz = fit_normals[i, 0], fit_normals[i, 1], fit_normals[i, 2]
         if not (math.isfinite(nx + ny + nz) and math.isfinite(mx + my + mz)):
-            k1[i] = np.nan
-            k2[i] = np.nan
+            k1[i] = k2[i] = np.nan
             dir1[i, :] = np.nan
             dir2[i, :] = np.nan
             fallback[i] = True
             continue
-        a1x, a1y, a1z, a2x, a2y, a2z = tangent_frame(nx, ny, nz)
-        t1x = cos_f * a1x + sin_f * a2x
-        t1y = cos_f * a1y + sin_f * a2y
-        t1z = cos_f * a1z + sin_f * a2z
-        t2x = -sin_f * a1x + cos_f * a2x
-        t2y = -sin_f * a1y + cos_f * a2y
-        t2z = -sin_f * a1z + cos_f * a2z
-
-        s_uu = 0.0
-        s_uv = 0.0
-        s_vv = 0.0
-        r1 = 0.0
-        r2 = 0.0
-        r3 = 0.0
-        usable = 0
-        for p in range(vv_indptr[i], vv_indptr[i + 1]):
-            j = vv_indices[p]
-            dnx = fit_normals[j, 0] - mx
-            dny = fit_normals[j, 1] - my
-            dnz = fit_normals[j, 2] - mz
-            if not math.isfinite(dnx + dny + dnz):
-                continue
-            dpx = V[j, 0] - V[i, 0]
-            dpy = V[j, 1] - V[i, 1]
-            dpz = V[j, 2] - V[i, 2]
-            u = dpx * t1x + dpy * t1y + dpz * t1z
-            v = dpx * t2x + dpy * t2y + dpz * t2z
-            b1 = dnx * t1x + dny * t1y + dnz * t1z
-            b2 = dnx * t2x + dny * t2y + dnz * t2z
-            s_uu += u * u
-            s_uv += u * v
-            s_vv += v * v
-            r1 += u * b1
-            r2 += v * b1 + u * b2
-            r3 += v * b2
-            usable += 1
-
-        # divide the normal equations by S_uu + S_vv: same solution, but dimensionless sums, so
-        # det below is the spread (~1) and never under- or overflows, whatever the mesh scale
-        scale = s_uu + s_vv
-        if scale > 0.0:
-            s_uu /= scale
-            s_uv /= scale
-            s_vv /= scale
-            r1 /= scale
-            r2 /= scale
-            r3 /= scale
-        spread = s_uu * s_vv - s_uv * s_uv
-        if usable < 2 or not scale > 0.0 or not spread > FIT_MIN_SPREAD:
-            k1[i] = np.nan
-            k2[i] = np.nan
+        t1x, t1y, t1z, t2x, t2y, t2z = rotated_frame(nx, ny, nz, cos_f, sin_f)
+        sums = normal_difference_sums(
+            i, V, fit_normals, vv_indptr, vv_indices, t1x, t1y, t1z, t2x, t2y, t2z
+        )
+        ok, s11, s12, s22 = solve_shape_operator(*sums)
+        if not ok:
+            k1[i] = k2[i] = np.nan
             dir1[i, 0], dir1[i, 1], dir1[i, 2] = t1x, t1y, t1z
             dir2[i, 0], dir2[i, 1], dir2[i, 2] = t2x, t2y, t2z
             fallback[i] = True
             continue
-
-        # x = adj(M) r / det(M), M = [[s_uu, s_uv, 0], [s_uv, s_uu + s_vv, s_uv], [0, s_uv, s_vv]]
-        trace = s_uu + s_vv  # 1 up to rounding
-        det = trace * spread
-        c00 = trace * s_vv - s_uv * s_uv
-        c01 = -s_uv * s_vv
-        c02 = s_uv * s_uv
-        c11 = s_uu * s_vv
-        c12 = -s_uu * s_uv
-        c22 = trace * s_uu - s_uv * s_uv
-        s11 = (c00 * r1 + c01 * r2 + c02 * r3) / det
-        s12 = (c01 * r1 + c11 * r2 + c12 * r3) / det
-        s22 = (c02 * r1 + c12 * r2 + c22 * r3) / det
-
-        kmax, kmin, cos_phi, sin_phi = symmetric_eigen_2x2_vector(s11, s12, s22)
-        k1[i] = kmax
-        k2[i] = kmin
+        k1[i], k2[i], cos_phi, sin_phi = symmetric_eigen_2x2_vector(s11, s12, s22)
         fallback[i] = False
         d1x = cos_phi * t1x + sin_phi * t2x
         d1y = cos_phi * t1y + sin_phi * t2y

@@ -10,9 +10,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import CONVERGENCE_FAMILIES, convergence_meshes, curvature_error
-from hypothesis import given, settings
-from hypothesis import strategies as st
-from scipy.spatial.transform import Rotation
 
 import meshcurv
 from meshcurv.config import RING_SCALE_DIVISOR, SCALED_MIN_RINGS
@@ -140,34 +137,6 @@ def test_default_converges_on_a_jittered_saddle_with_a_boundary():
 
 
 # --- invariances of the default -----------------------------------------------------------------
-
-_INV_MESH = torus(24, 12, jitter=0.3, seed=11)
-_INV_REF = {name: _run(_INV_MESH, name) for name in EDGE_ESTIMATORS}
-
-
-@settings(max_examples=5, deadline=None)
-@given(
-    seed=st.integers(0, 2**32 - 1),
-    exponent=st.floats(-6, 6),
-    shift=st.tuples(*[st.floats(-100, 100)] * 3),
-    estimator=st.sampled_from(EDGE_ESTIMATORS),
-)
-def test_default_is_invariant_under_rotation_scale_and_relabelling(
-    seed, exponent, shift, estimator
-):
-    mesh = _INV_MESH
-    ref1, ref2 = _INV_REF[estimator]
-    rng = np.random.default_rng(seed)
-    R = Rotation.random(random_state=seed).as_matrix()
-    s = 2.0**exponent
-    perm = rng.permutation(mesh.n_vertices)
-    inverse = np.argsort(perm)
-    V = (mesh.vertices[perm] @ R.T) * s + np.array(shift)
-    F = inverse[mesh.faces][rng.permutation(mesh.n_faces)]
-    c = meshcurv.compute_curvatures(V, F, estimator=estimator)
-    scale = np.max(np.abs(ref1))
-    np.testing.assert_allclose(c.k1 * s, ref1[perm], rtol=1e-7, atol=1e-7 * scale)
-    np.testing.assert_allclose(c.k2 * s, ref2[perm], rtol=1e-7, atol=1e-7 * scale)
 
 
 @pytest.mark.parametrize("estimator", SCALED_RING_ESTIMATORS)

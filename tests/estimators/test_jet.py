@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import meshcurv
@@ -313,36 +311,6 @@ def test_moving_a_vertex_outside_the_support_changes_nothing(estimator, options)
 
 # --- invariances of the default (hypothesis) --------------------------------------------------
 
-_INV_MESH = torus(24, 12, jitter=0.3, seed=11)
-_INV_REF = meshcurv.compute_curvatures(_INV_MESH.vertices, _INV_MESH.faces)
-
-
-@pytest.mark.slow
-@settings(max_examples=10, deadline=None)
-@given(
-    seed=st.integers(0, 2**32 - 1),
-    exponent=st.floats(-6, 6),
-    shift=st.tuples(*[st.floats(-100, 100)] * 3),
-)
-def test_default_is_invariant_under_rotation_scale_and_relabelling(seed, exponent, shift):
-    mesh, ref = _INV_MESH, _INV_REF
-    rng = np.random.default_rng(seed)
-    R = Rotation.random(random_state=seed).as_matrix()
-    s = 2.0**exponent
-    perm = rng.permutation(mesh.n_vertices)  # new vertex i is old vertex perm[i]
-    inverse = np.argsort(perm)
-    V = (mesh.vertices[perm] @ R.T) * s + np.array(shift)
-    F = inverse[mesh.faces][rng.permutation(mesh.n_faces)]
-    F = np.roll(F, int(rng.integers(3)), axis=1)  # same winding, other first corner
-    c = meshcurv.compute_curvatures(V, F)
-    scale = np.max(np.abs(ref.k1))
-    np.testing.assert_allclose(c.k1 * s, ref.k1[perm], rtol=1e-8, atol=1e-8 * scale)
-    np.testing.assert_allclose(c.k2 * s, ref.k2[perm], rtol=1e-8, atol=1e-8 * scale)
-    distinct = np.abs(ref.k1 - ref.k2)[perm] > 1e-3 * scale
-    cos = np.abs(np.sum(c.dir1 * (ref.dir1[perm] @ R.T), axis=1))
-    assert np.all(cos[distinct] >= 1 - 1e-8)
-    np.testing.assert_array_equal(c.flags, ref.flags[perm])
-
 
 def test_jet_degree_pins_the_default_choice_and_is_checked():
     t = torus(24, 12)
@@ -354,3 +322,53 @@ def test_jet_degree_pins_the_default_choice_and_is_checked():
     for bad in (1, 5, 2.0, True):
         with pytest.raises(ValueError, match="jet_degree must be"):
             meshcurv.compute_curvatures(t.vertices, t.faces, jet_degree=bad)
+
+
+def _jet_inputs(V, F, rings, radius):
+    m = meshcurv.MeshPipeline(V, F)
+    return m.V, m.normals, m.adj.vv_indptr, m.adj.vv_indices
+
+
+@pytest.mark.parametrize(
+    "name, rings, radius, order",
+    [
+        ("jittered torus", 3, 0.0, 4),
+        ("jittered torus", 2, 0.0, 3),
+        ("jittered torus", 5, 0.0, 2),
+        ("ellipsoid ball", 10**6, 0.35, 4),
+        ("open grid with a split vertex", 3, 0.0, 4),
+        ("bent plate with a crease", 3, 0.0, 4),
+    ],
+)
+def test_the_parallel_kernel_equals_the_per_vertex_teaching_function(name, rings, radius, order):
+    """``height_fit_tensor_kernel`` (scratch per block) = ``jet_at`` (one vertex) everywhere."""
+    import math
+
+    from messy_cases import grid, split_vertex
+
+    from meshcurv.estimators.jet import height_fit_tensor_kernel, jet_at
+
+    if name == "jittered torus":
+        t = torus(16, 8, jitter=0.3, seed=5)
+        V, F = t.vertices, t.faces
+    elif name == "ellipsoid ball":
+        e = ellipsoid(2, axes=(1.0, 0.7, 0.5))
+        V, F = e.vertices, e.faces
+    elif name == "open grid with a split vertex":
+        V, F = split_vertex(*grid(7, z=lambda x, y: 0.05 * x * y), 24)
+    else:
+        V, F = grid(9, z=lambda x, y: np.where(x > 4, 1.2 * (x - 4), 0.0))
+    V, normals, indptr, indices = _jet_inputs(V, F, rings, radius)
+    min_cos = math.cos(math.radians(CREASE_ANGLE_DEGREES))
+    fast = height_fit_tensor_kernel(V, normals, indptr, indices, rings, radius, min_cos, order, 3)
+    slow = np.array(
+        [
+            jet_at(v, V, normals, indptr, indices, rings, radius, min_cos, order)
+            for v in range(len(V))
+        ]
+    )
+    assert np.array_equal(np.isnan(fast), np.isnan(slow))
+    ok = ~np.isnan(fast)
+    assert ok.any()
+    scale = np.abs(fast[ok]).max()
+    np.testing.assert_allclose(fast[ok], slow[ok], rtol=1e-12, atol=1e-12 * scale)

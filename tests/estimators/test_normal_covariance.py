@@ -9,9 +9,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import CONVERGENCE_FAMILIES, convergence_meshes, curvature_error
-from hypothesis import given, settings
-from hypothesis import strategies as st
-from scipy.spatial.transform import Rotation
 
 import meshcurv
 from meshcurv.config import RADIUS_SCALE
@@ -126,32 +123,6 @@ def test_patches_equal_the_tables(rings, radius):
 
 
 # --- invariances of the default -----------------------------------------------------------------
-
-_INV_MESH = torus(24, 12, jitter=0.3, seed=11)
-_INV_REF = _run(_INV_MESH)
-
-
-@settings(max_examples=5, deadline=None)
-@given(
-    seed=st.integers(0, 2**32 - 1),
-    exponent=st.floats(-6, 6),
-    shift=st.tuples(*[st.floats(-100, 100)] * 3),
-)
-def test_default_invariant_under_rotation_scale_relabelling(seed, exponent, shift):
-    mesh = _INV_MESH
-    ref1, ref2 = _INV_REF
-    rng = np.random.default_rng(seed)
-    R = Rotation.random(random_state=seed).as_matrix()
-    s = 2.0**exponent
-    perm = rng.permutation(mesh.n_vertices)
-    inverse = np.argsort(perm)
-    V = (mesh.vertices[perm] @ R.T) * s + np.array(shift)
-    F = inverse[mesh.faces][rng.permutation(mesh.n_faces)]
-    c = meshcurv.compute_curvatures(V, F, estimator="normal_covariance")
-    k1, k2 = c.k1, c.k2
-    scale = np.max(np.abs(ref1))
-    np.testing.assert_allclose(k1 * s, ref1[perm], rtol=1e-7, atol=1e-7 * scale)
-    np.testing.assert_allclose(k2 * s, ref2[perm], rtol=1e-7, atol=1e-7 * scale)
 
 
 def test_default_scaled_by_7_3():

@@ -1,4 +1,4 @@
-"""Kernels of the polynomial height fits (``meshcurv.estimators.quadric``): moments, solve, degree.
+"""Kernels of the polynomial height fits (``meshcurv.estimators.jet``): moments, solve, degree.
 
 The estimator-level tests (accuracy, creases, convergence, invariances) are in
 ``tests/test_jet.py``; these check the small kernels against plain NumPy.
@@ -11,13 +11,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from meshcurv.estimators.quadric import (
-    QUADRIC_MIN_PIVOT,
+from meshcurv.config import QUADRIC_MIN_PIVOT
+from meshcurv.estimators._moments import quadratic_moments, quartic_moments
+from meshcurv.estimators.jet import (
     basis_exponents,
     fit_height_polynomial,
     height_moments,
-    quadratic_moments,
-    quartic_moments,
     solve_augmented,
 )
 

@@ -29,11 +29,13 @@ test, the vertex gets the next lower degree. The higher degree costs robustness 
 noise in the positions is amplified more by 14 coefficients than by 5 (``docs/estimators.md``).
 
 The normal equations are read off the moments ``sum x^i y^j`` and ``sum z x^i y^j`` of the
-samples (:func:`height_moments`; :func:`quartic_moments` and :func:`quadratic_moments` are the
-same sums written out for degrees 4 and 2, the costliest step of the fits: independent running
-sums instead of one chain of additions per moment, which the compiler may reorder to add several
-samples at once, :func:`meshcurv._jit.reduction_kernel`) and solved by Cholesky
-factorisation (:func:`solve_augmented`).
+samples (:func:`height_moments`; :mod:`meshcurv.estimators._moments` has the same sums written
+out for degrees 4 and 2, the costliest step of the fits) and solved by Cholesky factorisation
+(:func:`solve_augmented`).
+
+:func:`jet_at` is the whole method at one vertex, in four steps, as a student would write it;
+:func:`height_fit_tensor_kernel` runs the same steps over every vertex, in parallel blocks that
+allocate their scratch arrays once (the tests check both give the same numbers).
 
 Curvature of the fitted surface at the origin, from its fundamental forms (do Carmo, 3-3):
 
@@ -66,7 +68,8 @@ point of the other side -- vertices *on* the crease lie on both sides and are ke
 * a vertex *on* a crease sharper than the crease angle has a normal between the two sides and
   keeps both: its estimate measures the crease itself, ``|k|`` of the order of the dihedral
   angle over the edge length (it grows under refinement, like the curvature of a rounded edge
-  whose radius shrinks). Detect such vertices with :func:`crease_vertices`;
+  whose radius shrinks). They are the vertices with a dihedral angle above the crease angle
+  at one of their edges;
 * at a boundary vertex the patch is one-sided and the fit extrapolates; the estimate is that
   of the fitted polynomial (the vertex is flagged ``BOUNDARY``).
 
@@ -89,9 +92,10 @@ import math
 
 import numpy as np
 
-from .._jit import empty_vectors, kernel, parallel_kernel, prange, reduction_kernel
+from .._jit import empty_vectors, kernel, parallel_kernel, prange
 from ..config import JET_MIN_NEIGHBOURS, QUADRIC_MIN_PIVOT
 from ..stages.normals import tangent_frame
+from ._moments import quadratic_moments, quartic_moments
 
 
 @kernel
@@ -232,211 +236,6 @@ def height_moments(order, xs, ys, zs, count, mom, rhs, w, wx):
             wx[q] *= xs[q]
 
 
-@reduction_kernel
-def quartic_moments(xs, ys, zs, count, mom, rhs):
-    """:func:`height_moments` for ``order = 4``, written out: the same sums, about 1.5x faster.
-
-    Each of the 45 moments ``sum x^i y^j`` (``i + j <= 8``) and the 15 ``sum z x^i y^j``
-    (``i + j <= 4``) is a running sum in a local variable, updated once per sample, so the
-    default jet's moments take one pass over the samples with no inner loops (it is the
-    costliest step of the default estimator). ``tests/test_quadric.py`` checks it against
-    :func:`height_moments`.
-    """
-    m00 = m01 = m02 = m03 = m04 = m05 = m06 = m07 = m08 = m10 = m11 = m12 = m13 = m14 = m15 = 0.0
-    m16 = m17 = m20 = m21 = m22 = m23 = m24 = m25 = m26 = m30 = m31 = m32 = m33 = m34 = m35 = 0.0
-    m40 = m41 = m42 = m43 = m44 = m50 = m51 = m52 = m53 = m60 = m61 = m62 = m70 = m71 = m80 = 0.0
-    r00 = r01 = r02 = r03 = r04 = r10 = r11 = r12 = r13 = r20 = r21 = r22 = r30 = r31 = r40 = 0.0
-    for q in range(count):
-        x1, y1, z = xs[q], ys[q], zs[q]
-        x2, y2 = x1 * x1, y1 * y1
-        x3, y3 = x2 * x1, y2 * y1
-        x4, y4 = x3 * x1, y3 * y1
-        x5, y5 = x4 * x1, y4 * y1
-        x6, y6 = x5 * x1, y5 * y1
-        x7, y7 = x6 * x1, y6 * y1
-        x8, y8 = x7 * x1, y7 * y1
-        m01 += y1
-        m02 += y2
-        m03 += y3
-        m04 += y4
-        m05 += y5
-        m06 += y6
-        m07 += y7
-        m08 += y8
-        m10 += x1
-        m11 += x1 * y1
-        m12 += x1 * y2
-        m13 += x1 * y3
-        m14 += x1 * y4
-        m15 += x1 * y5
-        m16 += x1 * y6
-        m17 += x1 * y7
-        m20 += x2
-        m21 += x2 * y1
-        m22 += x2 * y2
-        m23 += x2 * y3
-        m24 += x2 * y4
-        m25 += x2 * y5
-        m26 += x2 * y6
-        m30 += x3
-        m31 += x3 * y1
-        m32 += x3 * y2
-        m33 += x3 * y3
-        m34 += x3 * y4
-        m35 += x3 * y5
-        m40 += x4
-        m41 += x4 * y1
-        m42 += x4 * y2
-        m43 += x4 * y3
-        m44 += x4 * y4
-        m50 += x5
-        m51 += x5 * y1
-        m52 += x5 * y2
-        m53 += x5 * y3
-        m60 += x6
-        m61 += x6 * y1
-        m62 += x6 * y2
-        m70 += x7
-        m71 += x7 * y1
-        m80 += x8
-        zx1, zx2, zx3, zx4 = z * x1, z * x2, z * x3, z * x4
-        r00 += z
-        r01 += z * y1
-        r02 += z * y2
-        r03 += z * y3
-        r04 += z * y4
-        r10 += zx1
-        r11 += zx1 * y1
-        r12 += zx1 * y2
-        r13 += zx1 * y3
-        r20 += zx2
-        r21 += zx2 * y1
-        r22 += zx2 * y2
-        r30 += zx3
-        r31 += zx3 * y1
-        r40 += zx4
-    m00 = float(count)
-    mom[0, 0] = m00
-    mom[0, 1] = m01
-    mom[0, 2] = m02
-    mom[0, 3] = m03
-    mom[0, 4] = m04
-    mom[0, 5] = m05
-    mom[0, 6] = m06
-    mom[0, 7] = m07
-    mom[0, 8] = m08
-    mom[1, 0] = m10
-    mom[1, 1] = m11
-    mom[1, 2] = m12
-    mom[1, 3] = m13
-    mom[1, 4] = m14
-    mom[1, 5] = m15
-    mom[1, 6] = m16
-    mom[1, 7] = m17
-    mom[2, 0] = m20
-    mom[2, 1] = m21
-    mom[2, 2] = m22
-    mom[2, 3] = m23
-    mom[2, 4] = m24
-    mom[2, 5] = m25
-    mom[2, 6] = m26
-    mom[3, 0] = m30
-    mom[3, 1] = m31
-    mom[3, 2] = m32
-    mom[3, 3] = m33
-    mom[3, 4] = m34
-    mom[3, 5] = m35
-    mom[4, 0] = m40
-    mom[4, 1] = m41
-    mom[4, 2] = m42
-    mom[4, 3] = m43
-    mom[4, 4] = m44
-    mom[5, 0] = m50
-    mom[5, 1] = m51
-    mom[5, 2] = m52
-    mom[5, 3] = m53
-    mom[6, 0] = m60
-    mom[6, 1] = m61
-    mom[6, 2] = m62
-    mom[7, 0] = m70
-    mom[7, 1] = m71
-    mom[8, 0] = m80
-    rhs[0, 0] = r00
-    rhs[0, 1] = r01
-    rhs[0, 2] = r02
-    rhs[0, 3] = r03
-    rhs[0, 4] = r04
-    rhs[1, 0] = r10
-    rhs[1, 1] = r11
-    rhs[1, 2] = r12
-    rhs[1, 3] = r13
-    rhs[2, 0] = r20
-    rhs[2, 1] = r21
-    rhs[2, 2] = r22
-    rhs[3, 0] = r30
-    rhs[3, 1] = r31
-    rhs[4, 0] = r40
-
-
-@reduction_kernel
-def quadratic_moments(xs, ys, zs, count, mom, rhs):
-    """:func:`height_moments` for ``order = 2``, written out like :func:`quartic_moments`.
-
-    The 15 moments ``sum x^i y^j`` (``i + j <= 4``) and the 6 ``sum z x^i y^j`` (``i + j <= 2``)
-    of the quadric and of the jets over large neighbourhoods, as independent running sums.
-    """
-    m00 = m01 = m02 = m03 = m04 = m10 = m11 = m12 = m13 = m20 = m21 = m22 = m30 = m31 = m40 = 0.0
-    r00 = r01 = r02 = r10 = r11 = r20 = 0.0
-    for q in range(count):
-        x1, y1, z = xs[q], ys[q], zs[q]
-        x2, y2 = x1 * x1, y1 * y1
-        x3, y3 = x2 * x1, y2 * y1
-        x4, y4 = x3 * x1, y3 * y1
-        m01 += y1
-        m02 += y2
-        m03 += y3
-        m04 += y4
-        m10 += x1
-        m11 += x1 * y1
-        m12 += x1 * y2
-        m13 += x1 * y3
-        m20 += x2
-        m21 += x2 * y1
-        m22 += x2 * y2
-        m30 += x3
-        m31 += x3 * y1
-        m40 += x4
-        zx1, zx2 = z * x1, z * x2
-        r00 += z
-        r01 += z * y1
-        r02 += z * y2
-        r10 += zx1
-        r11 += zx1 * y1
-        r20 += zx2
-    m00 = float(count)
-    mom[0, 0] = m00
-    mom[0, 1] = m01
-    mom[0, 2] = m02
-    mom[0, 3] = m03
-    mom[0, 4] = m04
-    mom[1, 0] = m10
-    mom[1, 1] = m11
-    mom[1, 2] = m12
-    mom[1, 3] = m13
-    mom[2, 0] = m20
-    mom[2, 1] = m21
-    mom[2, 2] = m22
-    mom[3, 0] = m30
-    mom[3, 1] = m31
-    mom[4, 0] = m40
-    rhs[0, 0] = r00
-    rhs[0, 1] = r01
-    rhs[0, 2] = r02
-    rhs[1, 0] = r10
-    rhs[1, 1] = r11
-    rhs[2, 0] = r20
-
-
 @kernel
 def fit_height_polynomial(order, mom, rhs, ex, ey, A):
     """Least-squares coefficients of the height polynomial of degree ``order`` (2, 3 or 4).
@@ -512,79 +311,155 @@ def graph_shape_operator(qa, qb, qc, qd, qe):
 
 
 @kernel
+def patch_coordinates(v, V, normals, patch, count, xs, ys, zs):
+    """Coordinates of the patch's neighbours in the frame of ``v``, divided by their RMS distance.
+
+    ``(x_q, y_q, z_q) = ((p_j - p_v) . t1, (p_j - p_v) . t2, (p_j - p_v) . n) / rho`` for the
+    neighbours ``j = patch[1:count]``, with ``rho`` the root mean square of ``|p_j - p_v|``:
+    the fit then sees coordinates of order one whatever the scale of the mesh. Returns ``rho``;
+    0 when every neighbour sits on ``p_v`` (nothing to fit).
+    """
+    nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+    px, py, pz = V[v, 0], V[v, 1], V[v, 2]
+    neighbours = count - 1
+    sq = 0.0
+    for q in range(1, count):
+        j = patch[q]
+        dx = V[j, 0] - px
+        dy = V[j, 1] - py
+        dz = V[j, 2] - pz
+        xs[q - 1] = dx
+        ys[q - 1] = dy
+        zs[q - 1] = dz
+        sq += dx * dx + dy * dy + dz * dz
+    if not sq > 0.0:
+        return 0.0
+    rho = math.sqrt(sq / neighbours)
+    t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
+    for q in range(neighbours):
+        dx = xs[q] / rho
+        dy = ys[q] / rho
+        dz = zs[q] / rho
+        xs[q] = dx * t1x + dy * t1y + dz * t1z
+        ys[q] = dx * t2x + dy * t2y + dz * t2z
+        zs[q] = dx * nx + dy * ny + dz * nz
+    return rho
+
+
+@kernel
+def fit_jet(order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A):
+    """Least-squares jet of the highest degree up to ``order`` that the samples determine.
+
+    The degree starts at ``order`` and is lowered while the patch has fewer than
+    :data:`JET_MIN_NEIGHBOURS` neighbours for it, then while the normal equations are singular
+    (:func:`fit_height_polynomial`), down to 2. Returns the number of coefficients ``m`` of the
+    fit that succeeded (they are in ``A[:m, m]``: ``d, e, a, b, c, ...`` for ``x, y, x^2, xy,
+    y^2, ...``), or 0 when even the quadric is undetermined.
+    """
+    deg = order
+    while deg > 2 and neighbours < JET_MIN_NEIGHBOURS[deg]:
+        deg -= 1
+    if deg == 4:
+        quartic_moments(xs, ys, zs, neighbours, mom, rhs)
+    elif deg == 2:
+        quadratic_moments(xs, ys, zs, neighbours, mom, rhs)
+    else:
+        height_moments(deg, xs, ys, zs, neighbours, mom, rhs, w, wx)
+    m = 0
+    while m == 0 and deg >= 2:
+        m = fit_height_polynomial(deg, mom, rhs, ex, ey, A)
+        deg -= 1
+    return m
+
+
+@kernel
+def jet_at(v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order):
+    """Curvature tensor ``(s11, s12, s22)`` of the jet at one vertex ``v`` (NaN if it fails).
+
+    The whole method for one vertex, step by step (the module docstring has the formulas):
+
+    1. the patch: ``v`` and the vertices within ``rings`` edges (and the ball of ``radius``)
+       whose normal is within the crease angle of ``n_v`` (:func:`gather_patch`);
+    2. their coordinates ``(x, y, z)`` in the frame ``(t1, t2, n_v)`` around ``p_v``, divided
+       by their RMS distance ``rho`` (:func:`patch_coordinates`);
+    3. the least-squares height polynomial ``z = d x + e y + a x^2 + b xy + c y^2 + ...`` of
+       degree up to ``order`` (:func:`fit_jet`);
+    4. its shape operator at the origin, from the fundamental forms of the graph, back in the
+       frame of ``n_v`` (:func:`graph_shape_operator`; ``a, b, c`` scale as ``1 / rho``).
+
+    This is the teaching form: it allocates its own scratch arrays (an ``n``-long visit stamp
+    among them), so a loop over all vertices is quadratic. :func:`height_fit_tensor_kernel`
+    runs the same steps over every vertex with scratch arrays allocated once per thread, and
+    the tests check that both give the same numbers.
+    """
+    n = V.shape[0]
+    nan = np.nan
+    if not (
+        math.isfinite(normals[v, 0]) and math.isfinite(normals[v, 1])
+        and math.isfinite(normals[v, 2])
+    ):  # fmt: skip
+        return nan, nan, nan
+    stamp = np.zeros(n, np.int64)
+    patch = np.empty(n, np.int64)
+    count = gather_patch(v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, stamp, patch)
+    neighbours = count - 1
+    if neighbours < JET_MIN_NEIGHBOURS[2]:
+        return nan, nan, nan
+    xs, ys, zs = np.empty(neighbours), np.empty(neighbours), np.empty(neighbours)
+    rho = patch_coordinates(v, V, normals, patch, count, xs, ys, zs)
+    if rho == 0.0:
+        return nan, nan, nan
+    mom, rhs, A = np.zeros((9, 9)), np.zeros((5, 5)), np.zeros((14, 15))
+    ex, ey = np.zeros(14, np.int64), np.zeros(14, np.int64)
+    w, wx = np.empty(neighbours), np.empty(neighbours)
+    m = fit_jet(order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A)
+    if m == 0:
+        return nan, nan, nan
+    return graph_shape_operator(A[2, m] / rho, A[3, m] / rho, A[4, m] / rho, A[0, m], A[1, m])
+
+
+@kernel
 def height_fit_block(
     V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, start, stop, tensor
 ):
-    """Fit the vertices ``start <= v < stop`` (one thread's share; see the kernel below)."""
+    """:func:`jet_at` for the vertices ``start <= v < stop``, with scratch allocated once.
+
+    One thread's share of :func:`height_fit_tensor_kernel`: the stamp array is not cleared
+    between vertices (it marks with ``v + 1``), the sample arrays grow when a patch is larger
+    than they are.
+    """
     n = normals.shape[0]
     stamp = np.zeros(n, np.int64)
     patch = np.empty(n, np.int64)
-    xs = np.empty(64)
-    ys = np.empty(64)
-    zs = np.empty(64)
-    w = np.empty(64)
-    wx = np.empty(64)
-    mom = np.zeros((9, 9))
-    rhs = np.zeros((5, 5))
-    ex = np.zeros(14, np.int64)
-    ey = np.zeros(14, np.int64)
-    A = np.zeros((14, 15))
+    xs, ys, zs, w, wx = np.empty(64), np.empty(64), np.empty(64), np.empty(64), np.empty(64)
+    mom, rhs, A = np.zeros((9, 9)), np.zeros((5, 5)), np.zeros((14, 15))
+    ex, ey = np.zeros(14, np.int64), np.zeros(14, np.int64)
     for v in range(start, stop):
         tensor[v, 0] = tensor[v, 1] = tensor[v, 2] = np.nan  # unless the fit below succeeds
-        nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
-        if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
+        if not (
+            math.isfinite(normals[v, 0]) and math.isfinite(normals[v, 1])
+            and math.isfinite(normals[v, 2])
+        ):  # fmt: skip
             continue
         count = gather_patch(
             v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, stamp, patch
         )
         neighbours = count - 1
-        if neighbours < 5:
+        if neighbours < JET_MIN_NEIGHBOURS[2]:
             continue
         if neighbours > xs.shape[0]:  # rare: a big patch (large radius or many rings)
-            xs = np.empty(2 * neighbours)
-            ys = np.empty(2 * neighbours)
-            zs = np.empty(2 * neighbours)
-            w = np.empty(2 * neighbours)
-            wx = np.empty(2 * neighbours)
-        px, py, pz = V[v, 0], V[v, 1], V[v, 2]
-        sq = 0.0
-        for q in range(1, count):
-            j = patch[q]
-            dx = V[j, 0] - px
-            dy = V[j, 1] - py
-            dz = V[j, 2] - pz
-            xs[q - 1] = dx
-            ys[q - 1] = dy
-            zs[q - 1] = dz
-            sq += dx * dx + dy * dy + dz * dz
-        if not sq > 0.0:
+            xs, ys, zs = (
+                np.empty(2 * neighbours),
+                np.empty(2 * neighbours),
+                np.empty(2 * neighbours),
+            )
+            w, wx = np.empty(2 * neighbours), np.empty(2 * neighbours)
+        rho = patch_coordinates(v, V, normals, patch, count, xs, ys, zs)
+        if rho == 0.0:
             continue
-        rho = math.sqrt(sq / neighbours)
-        t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
-        for q in range(neighbours):  # frame coordinates, divided by rho
-            dx = xs[q] / rho
-            dy = ys[q] / rho
-            dz = zs[q] / rho
-            xs[q] = dx * t1x + dy * t1y + dz * t1z
-            ys[q] = dx * t2x + dy * t2y + dz * t2z
-            zs[q] = dx * nx + dy * ny + dz * nz
-        # the highest degree the patch supports, lowered while the system is singular
-        deg = order
-        while deg > 2 and neighbours < JET_MIN_NEIGHBOURS[deg]:
-            deg -= 1
-        if deg == 4:
-            quartic_moments(xs, ys, zs, neighbours, mom, rhs)
-        elif deg == 2:
-            quadratic_moments(xs, ys, zs, neighbours, mom, rhs)
-        else:
-            height_moments(deg, xs, ys, zs, neighbours, mom, rhs, w, wx)
-        m = 0
-        while m == 0 and deg >= 2:
-            m = fit_height_polynomial(deg, mom, rhs, ex, ey, A)
-            deg -= 1
+        m = fit_jet(order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A)
         if m == 0:
             continue
-        # coefficients x, y, x^2, xy, y^2 (scaled: z/rho = a (x/rho)^2 + ... -> a / rho)
         s11, s12, s22 = graph_shape_operator(
             A[2, m] / rho, A[3, m] / rho, A[4, m] / rho, A[0, m], A[1, m]
         )
