@@ -97,3 +97,8 @@ MAX_SMOOTH_ITERATIONS = 10_000
 
 #: Largest ring count (or radius in mean edge lengths) for which the jet uses degree 4.
 JET_HIGH_DEGREE_MAX_RINGS = 3
+
+# --- Heat geodesics (:mod:`meshcurv.applications.geodesic`) ---------------------------------
+#: Up to this many sources, the distance to the nearest is the minimum of the sources' own
+#: heat-method distances (exact at each source); more are solved together (one solve).
+SEPARATE_SOURCES_MAX = 32

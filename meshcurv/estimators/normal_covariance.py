@@ -128,6 +128,19 @@ def normal_covariance_at(v, V, centroids, face_normals, areas, degenerate, norma
     if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
         return
     t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
+    # units: areas in units of the first usable face's area a0, lengths in l0 = sqrt(a0). The
+    # moments are then of order one whatever the mesh's scale (in the mesh's units C M C would
+    # grow as scale^12 and overflow at 2^100, underflow at 2^-120), and the result, Q / l0,
+    # scales exactly by powers of two.
+    a0 = 0.0
+    for q in range(start, stop):
+        f = f_ids[q]
+        if not degenerate[f] and areas[f] > 0.0:
+            a0 = areas[f]
+            break
+    if not a0 > 0.0:
+        return
+    l0 = math.sqrt(a0)
     # area-weighted moments of the normals and of the centroids in the tangent plane (u, w),
     # centroids taken from p_v: C and M are the central second moments
     total = 0.0
@@ -145,10 +158,10 @@ def normal_covariance_at(v, V, centroids, face_normals, areas, degenerate, norma
         f = f_ids[q]
         if degenerate[f]:
             continue
-        a = areas[f]
-        cx = centroids[f, 0] - V[v, 0]
-        cy = centroids[f, 1] - V[v, 1]
-        cz = centroids[f, 2] - V[v, 2]
+        a = areas[f] / a0
+        cx = (centroids[f, 0] - V[v, 0]) / l0
+        cy = (centroids[f, 1] - V[v, 1]) / l0
+        cz = (centroids[f, 2] - V[v, 2]) / l0
         fx, fy, fz = face_normals[f, 0], face_normals[f, 1], face_normals[f, 2]
         nu = fx * t1x + fy * t1y + fz * t1z
         nw = fx * t2x + fy * t2y + fz * t2z
@@ -189,9 +202,9 @@ def normal_covariance_at(v, V, centroids, face_normals, areas, degenerate, norma
     i11 = r22 / det_r
     i12 = -r12 / det_r
     i22 = r11 / det_r
-    tensor[v, 0] = i11 * (y11 * i11 + y12 * i12) + i12 * (y12 * i11 + y22 * i12)
-    tensor[v, 1] = i11 * (y11 * i12 + y12 * i22) + i12 * (y12 * i12 + y22 * i22)
-    tensor[v, 2] = i12 * (y11 * i12 + y12 * i22) + i22 * (y12 * i12 + y22 * i22)
+    tensor[v, 0] = (i11 * (y11 * i11 + y12 * i12) + i12 * (y12 * i11 + y22 * i12)) / l0
+    tensor[v, 1] = (i11 * (y11 * i12 + y12 * i22) + i12 * (y12 * i12 + y22 * i22)) / l0
+    tensor[v, 2] = (i12 * (y11 * i12 + y12 * i22) + i22 * (y12 * i12 + y22 * i22)) / l0
 
 
 @parallel_kernel
