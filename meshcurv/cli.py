@@ -990,6 +990,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except Exception as exc:
         reporter.close()
+        cause, seen = exc, set()  # Numba may raise Ctrl-C as a SystemError caused by it
+        while cause is not None and id(cause) not in seen:
+            if isinstance(cause, KeyboardInterrupt):
+                print("meshcurv: interrupted", file=sys.stderr)
+                return 130
+            seen.add(id(cause))
+            cause = cause.__cause__ or cause.__context__
         return reporter.error(exc, args.verbose)
     finally:
         for signum, handler in previous.items():
