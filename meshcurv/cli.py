@@ -100,6 +100,21 @@ def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 
+def _interrupted(exc: BaseException) -> bool:
+    """Whether ``exc`` is, or was caused by, a KeyboardInterrupt.
+
+    Ctrl-C inside a compiled kernel can reach Python as a SystemError ("... returned a result
+    with an exception set") whose ``__cause__`` is the KeyboardInterrupt.
+    """
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
 class _Reporter:
     """Prints messages (through tqdm's ``write`` while a progress bar is showing).
 
@@ -130,7 +145,13 @@ class _Reporter:
         self.say(f"meshcurv: warning: {self._where()}{_one_line(message)}", err=True)
 
     def error(self, exc: BaseException, verbose: bool, context: str = "") -> int:
-        """Report ``exc`` in one line (after the traceback with ``verbose``); return the status."""
+        """Report ``exc`` in one line (after the traceback with ``verbose``); return the status.
+
+        An exception caused by Ctrl-C (see :func:`_interrupted`) is not reported: it is raised
+        as the KeyboardInterrupt it is, for :func:`main` to exit with status 130.
+        """
+        if _interrupted(exc):
+            raise KeyboardInterrupt from exc
         if verbose:
             text = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
             self.say(text.rstrip(), err=True)
@@ -990,13 +1011,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except Exception as exc:
         reporter.close()
-        cause, seen = exc, set()  # Numba may raise Ctrl-C as a SystemError caused by it
-        while cause is not None and id(cause) not in seen:
-            if isinstance(cause, KeyboardInterrupt):
-                print("meshcurv: interrupted", file=sys.stderr)
-                return 130
-            seen.add(id(cause))
-            cause = cause.__cause__ or cause.__context__
+        if _interrupted(exc):  # Ctrl-C inside a compiled kernel, wrapped by Numba
+            print("meshcurv: interrupted", file=sys.stderr)
+            return 130
         return reporter.error(exc, args.verbose)
     finally:
         for signum, handler in previous.items():

@@ -58,12 +58,19 @@ def _context_only_interrupt() -> RuntimeError:
         return exc
 
 
+@pytest.mark.parametrize("command", ["info", "compute"])  # main's handler; compute's per file
 @pytest.mark.parametrize(
     "exc", [KeyboardInterrupt(), _numba_style_interrupt(), _context_only_interrupt()]
 )
-def test_an_interrupt_in_any_wrapping_exits_130(monkeypatch, capsys, sphere_file, exc):
+def test_an_interrupt_in_any_wrapping_exits_130(monkeypatch, capsys, sphere_file, exc, command):
     monkeypatch.setattr(cli, "_compute", _raising(exc))
-    assert cli.main(["info", str(sphere_file)]) == 130
+    out = sphere_file.with_name("out.npz")
+    argv = (
+        ["info", str(sphere_file)]
+        if command == "info"
+        else ["compute", str(sphere_file), "-o", str(out)]
+    )
+    assert cli.main(argv) == 130
     err = capsys.readouterr().err
     assert err.strip().splitlines()[-1] == "meshcurv: interrupted"
     assert "internal error" not in err
@@ -97,7 +104,11 @@ def _threads(pid: int) -> int:
 def test_sigint_during_a_parallel_kernel(tmp_path):
     mesh = torus(1000, 600)  # 600k vertices: seconds of parallel kernels on two threads
     np.savez(tmp_path / "big.npz", vertices=mesh.vertices, faces=mesh.faces)
+    # one thread for NumPy's BLAS, so that a second thread means OpenMP's team has started
     env = {**os.environ, "PYTHONPATH": str(REPO), "NUMBA_NUM_THREADS": "2"}
+    env.update(
+        {name: "1" for name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")}
+    )
     process = subprocess.Popen(
         [sys.executable, "-m", "meshcurv", "compute", "big.npz", "-o", "out.npz"],
         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
