@@ -7,7 +7,8 @@ accumulate into shared arrays) or :func:`parallel_kernel` (per-vertex loops in w
 Options
 -------
 cache=True
-    compiled machine code is stored next to the source, so a second process does not recompile.
+    compiled machine code is stored in meshcurv's cache folder (see "Cache directory"), so a
+    second process does not recompile.
 error_model="numpy"
     division by zero gives inf/NaN instead of raising; this lets LLVM vectorise loops with
     divisions. Kernels guard their divisions explicitly where it matters.
@@ -22,12 +23,22 @@ fastmath
 
 Cache directory
 ---------------
-Numba stores compiled kernels next to the source (``meshcurv/__pycache__``), or in the user's
-cache directory when that is not writable. On a read-only install with an unwritable home (a
-service account, a container) neither works and Numba refuses ``cache=True``; meshcurv then
-caches in a private directory under the system temporary directory (``meshcurv-numba-<uid>``)
-and says so in one line on stderr, or, if even that fails, compiles without a cache. Set
-``NUMBA_CACHE_DIR`` to choose the directory yourself.
+Compiled kernels are cached in a per-user folder, never next to the source, so an installed
+package stays exactly as pip installed it (and ``pip uninstall`` removes all of it):
+``$XDG_CACHE_HOME/meshcurv`` (``~/.cache/meshcurv`` when unset) on Linux,
+``~/Library/Caches/meshcurv`` on macOS, ``%LOCALAPPDATA%/meshcurv/Cache`` on Windows, or
+``$NUMBA_CACHE_DIR/meshcurv`` when ``NUMBA_CACHE_DIR`` is set. Inside it, each version of the
+sources has its own sub-folder, ``<version>-<hash>``, the hash covering every module that
+defines kernels (:func:`source_stamp`): Numba checks only a kernel's own file before loading it
+from its cache, while a kernel embeds the helper kernels it calls from other files, so an edited
+helper now gives every kernel a fresh folder. Old sub-folders are not removed; deleting the
+whole folder is always safe. :class:`PackageCacheLocator` is the Numba cache locator that puts
+meshcurv's kernels (and only those) there.
+
+When the user folder cannot be written (a read-only home: a service account, a container),
+kernels are cached in a private folder under the system temporary folder
+(``meshcurv-numba-<uid>``), and when there is none either (or ``NUMBA_CACHE_DIR`` is not
+writable), compiled without a cache; either is said once, in one line on stderr.
 
 Threads
 -------
@@ -69,8 +80,10 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import hashlib
 import importlib
 import os
+import re
 import sys
 import tempfile
 import threading
@@ -79,6 +92,7 @@ import types
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before Numba loads OpenMP (see "Threads")
 
 import numba  # noqa: E402
+import numba.core.caching  # noqa: E402
 import numpy as np  # noqa: E402
 
 KERNEL_OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
@@ -94,28 +108,111 @@ _JIT_DISABLED = bool(numba.config.DISABLE_JIT)
 
 # --- the cache directory (see "Cache directory" above) ------------------------------------------
 
-_cache_state = {"fallback_dir": None, "tried": False, "noted": set()}
+#: The folder of the package's sources (``.../meshcurv``); only kernels defined in it are cached
+#: by :class:`PackageCacheLocator`.
+PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
+
+_cache_state = {"dir": None, "chosen": False, "stamp": None, "noted": set(), "checked": set()}
 
 
-def _note(outcome: str) -> None:
+def _note(message: str) -> None:
     """Say once per process, in one line on stderr, where compiled kernels go instead."""
-    if outcome in _cache_state["noted"]:
+    if message in _cache_state["noted"]:
         return
-    _cache_state["noted"].add(outcome)
-    sys.stderr.write(
-        f"meshcurv: note: no writable Numba cache directory (read-only install?); {outcome} "
-        "(set NUMBA_CACHE_DIR to choose a cache directory)\n"
-    )
+    _cache_state["noted"].add(message)
+    sys.stderr.write(f"meshcurv: note: {message} (set NUMBA_CACHE_DIR to choose a cache folder)\n")
+
+
+def package_version() -> str:
+    """``meshcurv.__version__``, read from ``__init__.py`` (this module loads before it)."""
+    try:
+        with open(os.path.join(PACKAGE_DIR, "__init__.py"), encoding="utf-8") as f:
+            found = re.search(r"^__version__ = [\"']([^\"']+)[\"']", f.read(), re.MULTILINE)
+    except OSError:
+        found = None
+    return found.group(1) if found else "unknown"
+
+
+_DEFINES_KERNELS = re.compile(rb"^@(?:kernel|parallel_kernel|reduction_kernel|_allocator)\b", re.M)
+
+
+def kernel_sources() -> list[str]:
+    """The modules that define kernels: ``_jit.py`` and every module with a kernel decorator.
+
+    Paths relative to :data:`PACKAGE_DIR`, sorted, ``/``-separated.
+    """
+    found = []
+    for folder, subfolders, names in os.walk(PACKAGE_DIR):
+        subfolders[:] = sorted(name for name in subfolders if name != "__pycache__")
+        for name in sorted(names):
+            if not name.endswith(".py"):
+                continue
+            path = os.path.join(folder, name)
+            rel = os.path.relpath(path, PACKAGE_DIR).replace(os.sep, "/")
+            with open(path, "rb") as f:
+                if rel == "_jit.py" or _DEFINES_KERNELS.search(f.read()):
+                    found.append(rel)
+    return found
+
+
+def source_stamp() -> str:
+    """SHA-256 (hex) of every kernel source (:func:`kernel_sources`), names included.
+
+    A kernel compiled against a helper kernel in another module embeds the helper's machine
+    code, and Numba checks only the caller's own file before loading it from the cache; hashing
+    every kernel source makes an edited helper invalidate every cached kernel.
+    """
+    if _cache_state["stamp"] is None:
+        digest = hashlib.sha256()
+        for rel in kernel_sources():
+            with open(os.path.join(PACKAGE_DIR, *rel.split("/")), "rb") as f:
+                data = f.read()
+            digest.update(f"{rel}\0{len(data)}\0".encode())
+            digest.update(data)
+        _cache_state["stamp"] = digest.hexdigest()
+    return _cache_state["stamp"]
+
+
+def cache_key() -> str:
+    """The name of the sub-folder the kernels are cached in: ``<version>-<source hash>``."""
+    return f"{package_version()}-{source_stamp()[:16]}"
+
+
+def user_cache_root() -> str:
+    r"""The per-user cache folder of meshcurv (not created).
+
+    ``$XDG_CACHE_HOME/meshcurv`` (``~/.cache/meshcurv`` when it is unset or relative) on Linux
+    and other POSIX systems, ``~/Library/Caches/meshcurv`` on macOS and
+    ``%LOCALAPPDATA%\meshcurv\Cache`` on Windows.
+    """
+    home = os.path.expanduser("~")
+    if sys.platform == "win32":
+        base = os.environ.get("LOCALAPPDATA") or os.path.join(home, "AppData", "Local")
+        return os.path.join(base, "meshcurv", "Cache")
+    if sys.platform == "darwin":
+        return os.path.join(home, "Library", "Caches", "meshcurv")
+    xdg = os.environ.get("XDG_CACHE_HOME", "")
+    return os.path.join(xdg if os.path.isabs(xdg) else os.path.join(home, ".cache"), "meshcurv")
+
+
+def _writable(path: str) -> bool:
+    """Whether ``path`` exists as a folder (made if needed) in which a file can be created."""
+    try:
+        os.makedirs(path, mode=0o700, exist_ok=True)
+        tempfile.TemporaryFile(dir=path).close()
+    except OSError:
+        return False
+    return True
 
 
 def _private_temp_dir() -> str | None:
-    """A directory under the system temporary directory that only this user can write, or None."""
+    """A folder under the system temporary folder that only this user can write, or None."""
     try:
+        base = tempfile.gettempdir()  # raises when no temporary folder is usable at all
         uid = os.getuid()
-    except AttributeError:  # not POSIX
+    except (OSError, AttributeError):  # no usable temporary folder; not POSIX
         uid = None
-    base = tempfile.gettempdir()
-    if uid is not None:
+    else:
         path = os.path.join(base, f"meshcurv-numba-{uid}")
         try:
             os.makedirs(path, mode=0o700, exist_ok=True)
@@ -124,41 +221,117 @@ def _private_temp_dir() -> str | None:
                 return path
         except OSError:
             pass
-    try:  # somebody else's (or an unsafe) directory of that name: a fresh one
+    try:  # somebody else's (or an unsafe) folder of that name, or no user ids: a fresh one
         return tempfile.mkdtemp(prefix="meshcurv-numba-")
     except OSError:
         return None
 
 
-def _njit(fn, **options):
-    """``numba.njit(**options)(fn)``; if Numba finds no writable cache directory, fall back.
+def _choose_cache_dir() -> str | None:
+    """Where compiled kernels go, chosen once per process (see "Cache directory" above)."""
+    key = cache_key()
+    if numba.config.CACHE_DIR:
+        path = os.path.join(numba.config.CACHE_DIR, "meshcurv", key)
+        if _writable(path):
+            return path
+        _note(f"cannot write NUMBA_CACHE_DIR={numba.config.CACHE_DIR}; compiling without a cache")
+        return None
+    root = user_cache_root()
+    path = os.path.join(root, key)
+    if _writable(path):
+        return path
+    private = _private_temp_dir()
+    if private is not None and _writable(os.path.join(private, key)):
+        _note(f"cannot write {root}; caching compiled kernels in {private}")
+        return os.path.join(private, key)
+    _note(f"cannot write {root} nor a temporary folder; compiling without a cache")
+    return None
 
-    The fallback is a private temporary directory (``numba.config.CACHE_DIR`` is set only while
-    ``fn`` is decorated, so other Numba users in the process are not redirected), and failing
-    that, no cache. Either is announced once, in one line on stderr.
+
+def cache_dir() -> str | None:
+    """The folder meshcurv's compiled kernels are cached in, or None (compiled every time).
+
+    Chosen on first use and kept for the life of the process.
     """
+    if not _cache_state["chosen"]:
+        _cache_state["dir"] = _choose_cache_dir()
+        _cache_state["chosen"] = True
+    return _cache_state["dir"]
+
+
+class PackageCacheLocator(numba.core.caching._CacheLocator):
+    """Numba cache locator for meshcurv's kernels: ``<cache_dir()>/<folder in the package>``.
+
+    Numba asks each locator in turn for a function's cache folder; this one answers for
+    functions defined under :data:`PACKAGE_DIR` only (None for any other, which Numba then asks
+    its own locators about) and never writes next to the source. The source stamp Numba keeps in
+    each index file is :func:`source_stamp`, the hash of every kernel source.
+    """
+
+    def __init__(self, py_func, py_file):
+        self._lineno = py_func.__code__.co_firstlineno
+        folder = os.path.relpath(os.path.dirname(os.path.abspath(py_file)), PACKAGE_DIR)
+        self._cache_path = os.path.normpath(os.path.join(cache_dir(), folder))
+
+    def ensure_cache_path(self):
+        """Make the cache folder and check that it is writable (once per folder)."""
+        if self._cache_path not in _cache_state["checked"]:
+            super().ensure_cache_path()
+            _cache_state["checked"].add(self._cache_path)
+
+    def get_cache_path(self):
+        """The folder of this function's index and data files."""
+        return self._cache_path
+
+    def get_source_stamp(self):
+        """The hash of every kernel source (:func:`source_stamp`)."""
+        return source_stamp()
+
+    def get_disambiguator(self):
+        """The line of the ``def`` (as Numba's own locators)."""
+        return str(self._lineno)
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        """A locator for ``py_func`` if it is one of meshcurv's and a cache folder exists."""
+        path = os.path.abspath(py_file)
+        if os.path.commonpath([path, PACKAGE_DIR]) != PACKAGE_DIR or not os.path.exists(path):
+            return None
+        if cache_dir() is None:
+            return None
+        self = cls(py_func, py_file)
+        try:
+            self.ensure_cache_path()
+        except OSError:
+            return None
+        return self
+
+
+def _install_locator() -> None:
+    """Put :class:`PackageCacheLocator` first in the list of locators Numba tries."""
+    impl = getattr(numba.core.caching, "CacheImpl", None) or numba.core.caching._CacheImpl
+    if PackageCacheLocator not in impl._locator_classes:
+        impl._locator_classes.insert(0, PackageCacheLocator)
+
+
+_install_locator()
+
+
+def _njit(fn, **options):
+    """``numba.njit(**options)(fn)``, with ``cache=True`` only if meshcurv has a cache folder.
+
+    Without one (see :func:`cache_dir`) the kernel is compiled without a cache rather than let
+    Numba write next to the source. If Numba still refuses the cache (its own locators chosen
+    with ``NUMBA_CACHE_LOCATOR_CLASSES``, none of which works), the same.
+    """
+    if options.get("cache") and (_JIT_DISABLED or cache_dir() is None):
+        options = {**options, "cache": False}
     try:
         return numba.njit(**options)(fn)
     except RuntimeError as exc:
         if "cache" not in str(exc) or not options.get("cache"):
             raise
-    state = _cache_state
-    if not state["tried"]:
-        state["tried"] = True
-        state["fallback_dir"] = _private_temp_dir()
-    if state["fallback_dir"] is not None:
-        previous = numba.config.CACHE_DIR
-        numba.config.CACHE_DIR = state["fallback_dir"]
-        try:
-            compiled = numba.njit(**options)(fn)
-        except RuntimeError:
-            pass
-        else:
-            _note(f"caching compiled kernels in {state['fallback_dir']}")
-            return compiled
-        finally:
-            numba.config.CACHE_DIR = previous
-    _note("compiling without a cache")
+    _note("Numba's cache locators found no cache folder; compiling without a cache")
     return numba.njit(**{**options, "cache": False})(fn)
 
 

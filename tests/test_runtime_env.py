@@ -53,14 +53,9 @@ def _small_call_area() -> float:
 
 @pytest.mark.slow
 def test_no_cache_locator_falls_back_to_a_private_temporary_directory(tmp_path):
-    # Numba finds no cache directory (as on a read-only install with an unwritable HOME): only
-    # the user-provided locator is allowed and NUMBA_CACHE_DIR is empty
+    # no writable user cache folder (an unwritable HOME) and NUMBA_CACHE_DIR empty
     result = _run(
-        SMALL_CALL,
-        tmp_path,
-        NUMBA_CACHE_LOCATOR_CLASSES="UserProvidedCacheLocator,IPythonCacheLocator",
-        NUMBA_CACHE_DIR="",
-        HOME="/proc/nonexistent",
+        SMALL_CALL, tmp_path, NUMBA_CACHE_DIR="", XDG_CACHE_HOME="", HOME="/proc/nonexistent"
     )
     assert result.returncode == 0, result.stderr
     notes = [line for line in result.stderr.splitlines() if line.startswith("meshcurv: note:")]
