@@ -43,7 +43,7 @@ writable), compiled without a cache; either is said once, in one line on stderr.
 Threads
 -------
 Per-vertex kernels run on Numba's threads (``NUMBA_NUM_THREADS``, default: every core; change it
-at run time with ``numba.set_num_threads``). Three rules keep threads from ever making a call
+at run time with ``numba.set_num_threads``). Four rules keep threads from ever making a call
 slower than one thread, or crashing it:
 
 * a call on a mesh with fewer than :data:`SERIAL_BELOW` vertices runs the serial compilation
@@ -53,6 +53,12 @@ slower than one thread, or crashing it:
   worker threads sleep instead of spinning between kernels: on a machine where other processes
   keep the cores busy, a spinning worker that the scheduler has descheduled stalls every parallel
   kernel at its barrier (measured: 0.16 s instead of 0.75 ms for a 256-vertex call);
+* in a child process forked (``multiprocessing`` with the ``fork`` start method, the default on
+  Linux before Python 3.14) after the parent has started GNU OpenMP's threads, parallel kernels
+  run their serial compilation: GNU OpenMP cannot start threads again in such a child, and
+  Numba terminates the child instead (a ``Pool`` then waits forever). The parent keeps OpenMP,
+  which is thread-safe and schedules per-vertex loops well; children of a pool share the cores
+  out anyway. Children made with ``spawn`` or ``forkserver`` are fresh processes and use threads;
 * under the ``workqueue`` threading layer (Numba's fallback when neither OpenMP nor TBB is
   available, or ``NUMBA_THREADING_LAYER=workqueue``), which aborts the process when two Python
   threads launch parallel kernels at once, parallel kernels are called under one lock, so
@@ -372,6 +378,34 @@ SERIALISE_PARALLEL = not _JIT_DISABLED and _will_use_workqueue()
 
 _calling_thread = threading.local()  # .serial: run the serial compilation of parallel kernels
 
+#: ``serial``: every parallel kernel of this process runs its serial compilation (a forked child).
+_process = {"serial": False}
+
+
+def _openmp_threads_started() -> bool:
+    """Whether this process has started the threads of Numba's OpenMP layer on Linux (GNU)."""
+    if not sys.platform.startswith("linux"):  # elsewhere Numba's OpenMP survives fork()
+        return False
+    try:
+        return numba.threading_layer() == "omp"
+    except ValueError:  # no threads started yet
+        return False
+
+
+def _after_fork_in_child() -> None:
+    """In a child forked after GNU OpenMP started its threads, run parallel kernels serially.
+
+    GNU OpenMP cannot run parallel regions in such a child: Numba's OpenMP layer terminates the
+    child's first parallel kernel ("fork() called from a process already using GNU OpenMP"), and
+    a ``multiprocessing.Pool`` waits for the lost task forever.
+    """
+    if _openmp_threads_started():
+        _process["serial"] = True
+
+
+if hasattr(os, "register_at_fork"):  # POSIX
+    os.register_at_fork(after_in_child=_after_fork_in_child)
+
 
 @contextlib.contextmanager
 def threads_for(n_vertices: int):
@@ -471,7 +505,7 @@ class ParallelKernel:  # pragma: no cover - made only with compiled kernels (par
         return list(self.parallel.signatures) + list(self.serial.signatures)
 
     def __call__(self, *args):
-        if getattr(_calling_thread, "serial", False):
+        if _process["serial"] or getattr(_calling_thread, "serial", False):
             return (self._serial or self.serial)(*args)
         if SERIALISE_PARALLEL:
             with PARALLEL_LOCK:
