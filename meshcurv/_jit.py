@@ -40,6 +40,10 @@ kernels are cached in a private folder under the system temporary folder
 (``meshcurv-numba-<uid>``), and when there is none either (or ``NUMBA_CACHE_DIR`` is not
 writable), compiled without a cache; either is said once, in one line on stderr.
 
+A first call that will compile for a while (its kernels are not in the cache) says so once:
+an INFO record of the ``meshcurv`` logger, and on the command line a line on stderr
+(:func:`announce_compilation`).
+
 Threads
 -------
 Per-vertex kernels run on Numba's threads (``NUMBA_NUM_THREADS``, default: every core; change it
@@ -88,6 +92,7 @@ import contextlib
 import functools
 import hashlib
 import importlib
+import logging
 import os
 import re
 import sys
@@ -415,9 +420,13 @@ def threads_for(n_vertices: int):
     neither wakes the thread pool nor, in a fresh process, compiles the parallel code. The
     setting belongs to the calling thread only.
     """
-    if _JIT_DISABLED or n_vertices >= SERIAL_BELOW:
+    if _JIT_DISABLED:
+        yield
+    elif n_vertices >= SERIAL_BELOW and not _process["serial"]:  # pragma: no cover - compiled
+        announce_compilation(parallel=True)
         yield
     else:  # pragma: no cover - compiled kernels only (plain Python has no second compilation)
+        announce_compilation(parallel=False)
         previous = getattr(_calling_thread, "serial", False)
         _calling_thread.serial = True
         try:
@@ -462,6 +471,81 @@ def threads_per_task(threads, on_client: bool) -> int | None:
     return threads
 
 
+def serial_twin(fn):
+    """A copy of the function ``fn`` named ``<name>_serial``, compiled (and cached) on its own."""
+    twin = types.FunctionType(
+        fn.__code__, fn.__globals__, fn.__name__ + "_serial", fn.__defaults__, fn.__closure__
+    )
+    twin.__qualname__ = fn.__qualname__ + "_serial"
+    twin.__module__ = fn.__module__
+    return twin
+
+
+# --- the notice before a long compilation (see "Cache directory" above) -------------------------
+
+logger = logging.getLogger("meshcurv")
+
+#: Seconds a first call of the default :func:`meshcurv.compute_curvatures` compiled for with an
+#: empty cache (2 shared cores): serial kernels (small meshes), parallel ones (large meshes).
+COMPILE_SECONDS = {False: 40, True: 25}
+
+#: A kernel of the default call: when its cache index is absent, the cache is cold.
+COLD_PROBE = "curvature_pass_kernel"
+
+#: Per-vertex kernels by name, recorded by :func:`parallel_kernel`.
+PARALLEL_FUNCTIONS: dict = {}
+
+_notice_state = {"stderr": False, "done": set()}
+
+
+def notice_on_stderr(on: bool = True) -> None:
+    """Also print the compilation notice on stderr (the command line does; see below)."""
+    _notice_state["stderr"] = bool(on)
+
+
+def index_file(fn) -> str | None:
+    """The Numba cache index (``.nbi``) of the plain function ``fn``, or None without a cache."""
+    if cache_dir() is None:
+        return None
+    impl = numba.core.caching.CompileResultCacheImpl(fn)
+    return os.path.join(impl.locator.get_cache_path(), impl.filename_base + ".nbi")
+
+
+def announce_compilation(parallel: bool) -> None:
+    """Say, once per process and kind, that a call is about to compile for a while.
+
+    The kind is the serial or the parallel compilation of the per-vertex kernels. The cache is
+    cold when the index file of :data:`COLD_PROBE` is absent (every kernel is cached in one
+    folder per source hash, so they are filled together). The notice is an INFO record of the
+    ``meshcurv`` logger, and a line on stderr after :func:`notice_on_stderr`.
+    """
+    if parallel in _notice_state["done"]:
+        return
+    _notice_state["done"].add(parallel)
+    fn = PARALLEL_FUNCTIONS.get(COLD_PROBE)
+    if fn is None:
+        return
+    try:
+        path = index_file(fn if parallel else serial_twin(fn))
+    except RuntimeError:  # Numba's own locators (NUMBA_CACHE_LOCATOR_CLASSES) found none
+        return
+    if path is not None and os.path.exists(path):
+        return
+    later = (
+        "later runs start in under a second"
+        if path is not None
+        else "no writable cache folder, so every run compiles again"
+    )
+    message = (
+        f"compiling {'parallel' if parallel else 'serial'} kernels on first use "
+        f"(about {COMPILE_SECONDS[parallel]} s); {later}"
+    )
+    logger.info(message)
+    if _notice_state["stderr"]:
+        sys.stderr.write(f"meshcurv: {message}\n")
+        sys.stderr.flush()
+
+
 class ParallelKernel:  # pragma: no cover - made only with compiled kernels (parallel_kernel)
     """A per-element kernel compiled twice: with ``parallel=True`` and serially, each on demand.
 
@@ -489,14 +573,7 @@ class ParallelKernel:  # pragma: no cover - made only with compiled kernels (par
     def serial(self):
         """The serial compilation, cached as ``<kernel>_serial`` (made on first use)."""
         if self._serial is None:
-            fn = self.py_func
-            twin = types.FunctionType(
-                fn.__code__, fn.__globals__, fn.__name__ + "_serial", fn.__defaults__,
-                fn.__closure__,
-            )  # fmt: skip
-            twin.__qualname__ = fn.__qualname__ + "_serial"
-            twin.__module__ = fn.__module__
-            self._serial = _njit(twin, **KERNEL_OPTIONS)
+            self._serial = _njit(serial_twin(self.py_func), **KERNEL_OPTIONS)
         return self._serial
 
     @property
@@ -534,6 +611,7 @@ def parallel_kernel(fn):
 
     Returns a :class:`ParallelKernel` (the function itself with ``NUMBA_DISABLE_JIT=1``).
     """
+    PARALLEL_FUNCTIONS[fn.__name__] = fn
     if _JIT_DISABLED:
         return fn
     return ParallelKernel(fn)  # pragma: no cover - compiled kernels only

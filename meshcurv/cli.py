@@ -997,6 +997,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     reporter = _Reporter(args)
     func: Callable = args.func
+    from ._jit import notice_on_stderr
+
+    notice_on_stderr(True)  # "compiling kernels on first use" when the cache is cold
     previous = _install_signal_handlers()
     try:
         with warnings.catch_warnings():  # Python's filters; only the printing changes
@@ -1016,6 +1019,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 130
         return reporter.error(exc, args.verbose)
     finally:
+        notice_on_stderr(False)
         for signum, handler in previous.items():
             try:
                 signal.signal(signum, handler)

@@ -1,4 +1,4 @@
-"""meshcurv._jit: where compiled kernels are cached.
+"""meshcurv._jit: where compiled kernels are cached, and the notice before a long compilation.
 
 The in-process tests replace Numba's ``njit`` by a stand-in where compiling matters, so they
 also run under ``NUMBA_DISABLE_JIT=1``; the subprocess tests at the end need compiled kernels.
@@ -6,6 +6,7 @@ also run under ``NUMBA_DISABLE_JIT=1``; the subprocess tests at the end need com
 
 from __future__ import annotations
 
+import logging
 import os
 import subprocess
 import sys
@@ -273,6 +274,75 @@ def test_njit_does_not_hide_other_errors(fresh, monkeypatch):
     monkeypatch.setattr(numba, "njit", refuses_always)
     with pytest.raises(RuntimeError, match="cannot cache"):
         _jit._njit(_square, cache=False)  # nothing to fall back from without cache=True
+
+
+# --- the notice before a long compilation ------------------------------------------------------
+
+
+@pytest.fixture
+def notice(fresh, monkeypatch):
+    """A fresh notice state whose probe is a package function (compiled or not, it has a file)."""
+    monkeypatch.setattr(_jit, "_notice_state", {"stderr": False, "done": set()})
+    monkeypatch.setattr(_jit, "PARALLEL_FUNCTIONS", {_jit.COLD_PROBE: meshcurv.compute_curvatures})
+    return fresh
+
+
+def test_a_cold_cache_is_announced_once(notice, caplog, capsys):
+    with caplog.at_level(logging.INFO, logger="meshcurv"):
+        _jit.announce_compilation(parallel=False)
+        _jit.announce_compilation(parallel=False)
+    assert [r.name for r in caplog.records] == ["meshcurv"]
+    assert caplog.records[0].levelno == logging.INFO
+    assert caplog.records[0].getMessage() == (
+        f"compiling serial kernels on first use (about {_jit.COMPILE_SECONDS[False]} s); "
+        "later runs start in under a second"
+    )
+    assert capsys.readouterr().err == ""  # the library only logs
+    _jit.notice_on_stderr(True)
+    _jit.announce_compilation(parallel=True)
+    assert capsys.readouterr().err == (
+        f"meshcurv: compiling parallel kernels on first use (about {_jit.COMPILE_SECONDS[True]} s)"
+        "; later runs start in under a second\n"
+    )
+    _jit.notice_on_stderr(False)
+    assert not _jit._notice_state["stderr"]
+
+
+def test_a_warm_cache_is_not_announced(notice, caplog, capsys):
+    _jit.notice_on_stderr(True)
+    for parallel in (False, True):
+        fn = meshcurv.compute_curvatures
+        index = Path(_jit.index_file(fn if parallel else _jit.serial_twin(fn)))
+        assert index.suffix == ".nbi" and str(index).startswith(_jit.cache_dir())
+        index.write_bytes(b"")
+        with caplog.at_level(logging.INFO, logger="meshcurv"):
+            _jit.announce_compilation(parallel=parallel)
+    assert caplog.records == [] and capsys.readouterr().err == ""
+
+
+def test_the_notice_without_a_cache_folder(notice, monkeypatch, capsys):
+    monkeypatch.setitem(_jit._cache_state, "chosen", True)  # dir None
+    _jit.notice_on_stderr(True)
+    _jit.announce_compilation(parallel=False)
+    assert "no writable cache folder, so every run compiles again" in capsys.readouterr().err
+
+
+def test_no_notice_without_a_probe_or_a_locator(notice, monkeypatch, capsys):
+    _jit.notice_on_stderr(True)
+    monkeypatch.setattr(_jit, "PARALLEL_FUNCTIONS", {})
+    _jit.announce_compilation(parallel=False)
+
+    def no_locator(fn):
+        raise RuntimeError("cannot cache function: no locator available")
+
+    monkeypatch.setattr(_jit, "PARALLEL_FUNCTIONS", {_jit.COLD_PROBE: _square})
+    monkeypatch.setattr(_jit, "index_file", no_locator)
+    _jit.announce_compilation(parallel=True)
+    assert capsys.readouterr().err == ""
+
+
+def test_the_probe_is_a_kernel_of_the_default_call():
+    assert _jit.COLD_PROBE in _jit.PARALLEL_FUNCTIONS
 
 
 # --- in fresh interpreters, with compiled kernels ----------------------------------------------
