@@ -306,7 +306,11 @@ class PackageCacheLocator(numba.core.caching._CacheLocator):
     def from_function(cls, py_func, py_file):
         """A locator for ``py_func`` if it is one of meshcurv's and a cache folder exists."""
         path = os.path.abspath(py_file)
-        if os.path.commonpath([path, PACKAGE_DIR]) != PACKAGE_DIR or not os.path.exists(path):
+        try:
+            inside = os.path.commonpath([path, PACKAGE_DIR]) == PACKAGE_DIR
+        except ValueError:  # another drive (Windows)
+            inside = False
+        if not inside or not os.path.exists(path):
             return None
         if cache_dir() is None:
             return None

@@ -222,6 +222,14 @@ def test_the_locator_answers_for_package_functions_only(fresh):
     assert isinstance(cached.locator, _jit.PackageCacheLocator)
 
 
+def test_the_locator_for_a_file_on_another_drive(fresh, monkeypatch):
+    def other_drive(paths):
+        raise ValueError("Paths don't have the same drive")
+
+    monkeypatch.setattr(os.path, "commonpath", other_drive)
+    assert _jit.PackageCacheLocator.from_function(_square, "D:\\elsewhere\\x.py") is None
+
+
 def test_the_locator_without_a_cache_folder(fresh, monkeypatch):
     fn = meshcurv.compute_curvatures
     monkeypatch.setitem(_jit._cache_state, "chosen", True)  # dir None: no folder
