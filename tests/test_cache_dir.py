@@ -373,7 +373,7 @@ def _env(tmp_path: Path, **extra) -> dict:
 @needs_jit
 @pytest.mark.slow
 def test_the_command_line_caches_outside_the_package_and_says_when_it_compiles(tmp_path):
-    from meshcurv.meshes import icosphere
+    from meshcurv.reference.meshes import icosphere
 
     sphere = icosphere(2)
     np.savez(tmp_path / "sphere.npz", vertices=sphere.vertices, faces=sphere.faces)
@@ -412,7 +412,7 @@ import tempfile
 tempfile.tempdir = None
 tempfile._candidate_tempdir_list = lambda: ["/proc/nonexistent/tmp"]
 import meshcurv
-from meshcurv.meshes import icosphere
+from meshcurv.reference.meshes import icosphere
 s = icosphere(1)
 print(round(float(meshcurv.face_geometry(s.vertices, s.faces).areas.sum()), 6))
 """
@@ -432,14 +432,14 @@ def test_unwritable_home_and_no_temporary_folder(tmp_path):
     notes = [line for line in result.stderr.splitlines() if line.startswith("meshcurv: note:")]
     assert len(notes) == 1 and "compiling without a cache" in notes[0], result.stderr
     assert "Traceback" not in result.stderr
-    sphere = meshcurv.meshes.icosphere(1)
+    sphere = meshcurv.reference.meshes.icosphere(1)
     area = float(meshcurv.face_geometry(sphere.vertices, sphere.faces).areas.sum())
     assert float(result.stdout) == pytest.approx(area, abs=1e-6)
 
 
 INSTALLED_CALL = """
 import meshcurv
-from meshcurv.meshes import icosphere
+from meshcurv.reference.meshes import icosphere
 s = icosphere(2)
 c = meshcurv.compute_curvatures(s.vertices, s.faces, principal=False)
 print(meshcurv.__file__)

@@ -18,7 +18,7 @@ FORK_POOL = """
 import multiprocessing
 import numpy as np
 import meshcurv
-from meshcurv.meshes import icosphere, torus
+from meshcurv.reference.meshes import icosphere, torus
 
 small = icosphere(2)
 large = torus(160, 130)  # above the serial threshold: the parent runs the parallel kernels

@@ -13,8 +13,8 @@ import numba
 import numpy as np
 import pytest
 
-from meshcurv import cli
-from meshcurv.meshes import icosphere, torus
+import meshcurv.cli.main as cli
+from meshcurv.reference.meshes import icosphere, torus
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -986,7 +986,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     reporter = _Reporter(args)
     func: Callable = args.func
-    from ._jit import notice_on_stderr
+    from .._jit import notice_on_stderr
 
     notice_on_stderr(True)  # "compiling kernels on first use" when the cache is cold
     previous = _install_signal_handlers()
