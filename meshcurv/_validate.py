@@ -18,6 +18,8 @@ result keeps them; this saves a copy of the largest input). So
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from .config import MAX_ABS_COORDINATE, MIN_EXTENT
@@ -231,3 +233,32 @@ def check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     V = check_vertices(vertices)
     F = check_faces(faces, V.shape[0])
     return V, F
+
+
+def available_memory() -> int | None:
+    """Bytes of memory this process could still allocate (Linux ``MemAvailable``), or None.
+
+    Used to refuse, before any work, a request whose declared size cannot fit (a flow history,
+    a compressed member of a file) rather than run until the system kills the process.
+    """
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def check_fits_in_memory(n_bytes: int, what: str, fix: str) -> None:
+    """Raise ``MemoryError`` naming ``what`` and ``fix`` when ``n_bytes`` exceed the free memory."""
+    free = available_memory()
+    if free is not None and n_bytes > free:
+        raise MemoryError(
+            f"{what} needs {n_bytes / 2**30:.3g} GiB, more than the {free / 2**30:.3g} GiB of "
+            f"memory available; {fix}"
+        )

@@ -102,3 +102,8 @@ JET_HIGH_DEGREE_MAX_RINGS = 3
 #: Up to this many sources, the distance to the nearest is the minimum of the sources' own
 #: heat-method distances (exact at each source); more are solved together (one solve).
 SEPARATE_SOURCES_MAX = 32
+
+# --- Curvature flow (:mod:`meshcurv.applications.flow`) -------------------------------------
+#: Largest accepted ``steps`` of one flow call (each step is a sparse solve; a longer flow
+#: takes a larger time step: the implicit steps are stable at any step size).
+MAX_FLOW_STEPS = 100_000

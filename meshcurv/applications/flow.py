@@ -45,8 +45,9 @@ import numbers
 import numpy as np
 import scipy.sparse
 
-from .._validate import check_mesh
+from .._validate import check_fits_in_memory, check_mesh
 from ..api import compute_curvatures, cotangent_laplacian, mixed_area
+from ..config import MAX_FLOW_STEPS
 from ..mesh.adjacency import build_adjacency
 from ..mesh.ordering import SPDFactor, nested_dissection_order
 
@@ -148,6 +149,7 @@ def mean_curvature_flow(
     *,
     method: str = "implicit",
     history: bool = False,
+    progress=None,
 ) -> np.ndarray:
     """Run ``steps`` steps of mean curvature flow ``dp/dt = -2 H n`` (see the module docstring).
 
@@ -164,7 +166,11 @@ def mean_curvature_flow(
         Backward Euler with the current ``L`` and ``M``; backward Euler with the initial ``L``
         (Kazhdan, Solomon, Ben-Chen 2012); forward Euler with ``Hn`` (teaching).
     history : bool, default False
-        Return every state ``(steps + 1, n, 3)`` instead of the last ``(n, 3)``.
+        Return every state ``(steps + 1, n, 3)`` instead of the last ``(n, 3)``; refused with a
+        ``MemoryError`` before the first step when those states do not fit in memory.
+    progress : callable, optional
+        Called as ``progress(done, steps)`` after each step (for a progress bar, or to stop by
+        raising).
 
     Returns
     -------
@@ -183,16 +189,30 @@ def mean_curvature_flow(
     tau = _check_step(time_step)
     if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) or steps < 0:
         raise ValueError(f"steps must be a non-negative integer; got {steps!r}")
+    if steps > MAX_FLOW_STEPS:
+        raise ValueError(
+            f"steps must be at most {MAX_FLOW_STEPS:,}; got {steps:,} (for a long flow take a "
+            "larger time_step: the implicit steps are stable at any step size)"
+        )
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress must be callable as progress(done, steps); got {progress!r}")
+    if history:
+        check_fits_in_memory(
+            (int(steps) + 1) * V.nbytes, f"history=True over {steps:,} steps",
+            "ask for fewer steps or history=False (the last state only)",
+        )  # fmt: skip
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}; got {method!r}")
     L0 = cotangent_laplacian(V, F) if method == "conformal" else None
     order = _order(V, F) if method != "explicit" and steps > 0 else None
     states = [V]
-    for _ in range(int(steps)):
+    for done in range(1, int(steps) + 1):
         if method == "explicit":
             V = explicit_step(V, F, tau)
         else:
             V = _implicit_step(V, F, tau, L0, order)
         if history:
             states.append(V)
+        if progress is not None:
+            progress(done, int(steps))
     return np.stack(states) if history else V

@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import stat
 import warnings
 import zipfile
 import zlib
@@ -29,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validate import check_mesh
+from .._validate import check_fits_in_memory, check_mesh
 from .convert import (
     MeshConversionWarning,
     MissingDependencyError,
@@ -130,7 +131,61 @@ def _read_stl(path: Path):
     return read_stl_ascii(path), "meshcurv ascii stl reader"
 
 
+def check_regular_file(path: Path) -> None:
+    """Refuse, before opening it, anything but a regular file (a FIFO would block forever).
+
+    A named pipe, a character device (``/dev/urandom``), a socket or a block device is not a
+    mesh file, whatever its name says; links are followed.
+    """
+    mode = path.stat().st_mode
+    if not stat.S_ISREG(mode):
+        kind = (
+            "a named pipe (FIFO)" if stat.S_ISFIFO(mode)
+            else "a character device" if stat.S_ISCHR(mode)
+            else "a block device" if stat.S_ISBLK(mode)
+            else "a socket" if stat.S_ISSOCK(mode)
+            else "not a regular file"
+        )  # fmt: skip
+        raise ValueError(f"{path} is {kind}, not a mesh file; pass a regular file")
+
+
+#: Largest ratio of uncompressed to compressed size accepted for a member of an ``.npz``: mesh
+#: arrays (floats, indices) compress a few times at most; a zip bomb reaches ~1000.
+NPZ_MAX_COMPRESSION_RATIO = 200
+
+
+def check_npz_members(path: Path) -> None:
+    """Bound what loading the archive will decompress, from its own directory.
+
+    Each member's uncompressed size (as the zip directory declares it, which the decompression
+    cannot exceed) must fit in memory, together, and no member may be compressed more than
+    :data:`NPZ_MAX_COMPRESSION_RATIO` to one.
+    """
+    if not zipfile.is_zipfile(path):
+        return  # a single .npy array or not an archive: np.load says which, reading its header
+    try:
+        with zipfile.ZipFile(path) as archive:
+            members = archive.infolist()
+    except (OSError, zipfile.BadZipFile, ValueError) as exc:
+        raise ValueError(
+            f"could not read {path} as .npz: not a NumPy archive ({type(exc).__name__})"
+        ) from None
+    for m in members:
+        if m.compress_type != zipfile.ZIP_STORED and m.file_size > NPZ_MAX_COMPRESSION_RATIO * max(
+            m.compress_size, 1
+        ):
+            raise ValueError(
+                f"could not read {path} as .npz: member {m.filename!r} would expand "
+                f"{m.file_size / max(m.compress_size, 1):.0f}-fold ({m.compress_size:,} -> "
+                f"{m.file_size:,} bytes), far more than mesh arrays compress (a zip bomb?)"
+            )
+    check_fits_in_memory(
+        sum(m.file_size for m in members), f"reading {path}", "it is larger than this machine"
+    )
+
+
 def _read_npz(path: Path):
+    check_npz_members(path)
     try:
         data = np.load(path, allow_pickle=False)
     except (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error) as exc:
@@ -303,6 +358,7 @@ def read_mesh_info(
         raise FileNotFoundError(f"no such file: {path}")
     if path.is_dir():
         raise ValueError(f"{path} is a folder; pass a mesh file")
+    check_regular_file(path)
     fmt = input_format(path)
     if fmt == "stl" and not weld_stl and tol > 0:
         raise ValueError(
