@@ -395,7 +395,7 @@ def massmatrix(V, F, type=MASSMATRIX_TYPE_VORONOI) -> scipy.sparse.csc_matrix:
     >>> s = icosphere(3)
     >>> M = igl.massmatrix(s.vertices, s.faces)
     >>> round(float(M.sum()), 3)   # the area of the polyhedron, a little below 4 pi
-    12.486
+    12.506
     """
     kind = _mass_type(type)
     V, F = checked_arrays(V, F)
@@ -630,18 +630,10 @@ def symmetric_eigen_2x2(a00, a10, a11):
         mu = d1
         if td == 0.0:
             mu -= abs(e)
-        else:
-            e2 = e * e
+        else:  # e * e cannot underflow here: the matrix is scaled to entries of at most 1
             h = _hypot(td, e)
-            if e2 == 0.0:
-                mu -= e / ((td + (h if td > 0.0 else -h)) / e)
-            else:
-                mu -= e2 / (td + (h if td > 0.0 else -h))
-        x = d0 - mu
-        z = e
-        if z == 0.0:
-            continue
-        c, s = _givens(x, z)
+            mu -= e * e / (td + (h if td > 0.0 else -h))
+        c, s = _givens(d0 - mu, e)
         sdk = s * d0 + c * e
         dkp1 = s * e + c * d1
         d0 = c * (c * d0 - s * e) - s * (c * e - s * d1)

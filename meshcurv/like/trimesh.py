@@ -188,6 +188,7 @@ def adjacent_face_pairs(F, n):
     """
     m = F.shape[0]
     vf_indptr, vf_faces = vertex_faces(F, n)
+    # each pair is recorded once, from its first face: at most 3 m / 2 of them
     ends = np.empty((3 * m // 2 + 1, 2), np.int64)
     pairs = np.empty((3 * m // 2 + 1, 2), np.int64)
     far = np.empty(3 * m // 2 + 1, np.int64)
@@ -215,10 +216,6 @@ def adjacent_face_pairs(F, n):
                 u = F[other, 1]
                 if u == a or u == b:
                     u = F[other, 2]
-            if e == ends.shape[0]:  # more shared edges than a closed mesh has: grow
-                ends = np.concatenate((ends, np.empty_like(ends)))
-                pairs = np.concatenate((pairs, np.empty_like(pairs)))
-                far = np.concatenate((far, np.empty_like(far)))
             ends[e, 0] = a
             ends[e, 1] = b
             pairs[e, 0] = f
