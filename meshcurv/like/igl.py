@@ -386,7 +386,9 @@ def massmatrix(V, F, type=MASSMATRIX_TYPE_VORONOI) -> scipy.sparse.csc_matrix:
 
     Returns
     -------
-    M : (n, n) scipy.sparse.csc_matrix of float64
+    M : (k, k) scipy.sparse.csc_matrix of float64
+        ``k = F.max() + 1``, as in libigl: vertices after the last one that a face uses have no
+        row (``cotmatrix`` and ``gaussian_curvature`` have one per vertex).
 
     Examples
     --------
@@ -399,9 +401,9 @@ def massmatrix(V, F, type=MASSMATRIX_TYPE_VORONOI) -> scipy.sparse.csc_matrix:
     """
     kind = _mass_type(type)
     V, F = checked_arrays(V, F)
-    n = V.shape[0]
+    n = int(F.max()) + 1  # libigl sizes the mass matrix by the largest index in F
     if kind in (MASSMATRIX_TYPE_VORONOI, MASSMATRIX_TYPE_DEFAULT):
-        diag = voronoi_mass_kernel(V, F)
+        diag = voronoi_mass_kernel(V, F)[:n]
     elif kind == MASSMATRIX_TYPE_BARYCENTRIC:
         diag = np.bincount(F.ravel(), np.repeat(face_areas(V, F) / 3.0, 3), minlength=n)
     else:
@@ -660,78 +662,79 @@ def _normalized(x, y, z):
 
 
 @kernel
-def fit_quadric(points, count, G, rhs, row, sol):
+def fit_quadric(points, count, work):
     r"""Least-squares :math:`z = a u^2 + b uv + c v^2 + d u + e v` through ``points[:count]``.
 
-    Normal equations in coordinates divided by the largest ``|u|, |v|`` (so that the five
-    columns have comparable size), solved by Cholesky; when a pivot vanishes (the points do
-    not determine the quadric) the minimum-norm least-squares solution (SVD, as libigl's
-    ``JacobiSVD``) is used instead.
+    Householder QR of the ``count x 5`` system in coordinates divided by the largest
+    ``|u|, |v|`` (so that the five columns have comparable size); its error grows with the
+    condition number, not with its square as the normal equations' would. When a diagonal entry
+    of ``R`` is below ``1e-10`` times the largest (the points hardly determine the quadric),
+    the minimum-norm least-squares solution of the unscaled system with the singular-value
+    cut-off of libigl's ``JacobiSVD`` (5 machine epsilons relative) is used instead.
+    ``work`` is scratch of at least ``(count, 6)``.
     """
     s = 0.0
     for t in range(count):
         s = max(s, abs(points[t, 0]), abs(points[t, 1]))
     if s == 0.0:
         s = 1.0
-    G[:, :] = 0.0
-    rhs[:] = 0.0
     for t in range(count):
         u = points[t, 0] / s
         v = points[t, 1] / s
-        z = points[t, 2] / s
-        row[0] = u * u
-        row[1] = u * v
-        row[2] = v * v
-        row[3] = u
-        row[4] = v
-        for a in range(5):
-            rhs[a] += row[a] * z
-            for b in range(a + 1):
-                G[a, b] += row[a] * row[b]
-    ok = True
+        work[t, 0] = u * u
+        work[t, 1] = u * v
+        work[t, 2] = v * v
+        work[t, 3] = u
+        work[t, 4] = v
+        work[t, 5] = points[t, 2] / s
     largest = 0.0
-    for a in range(5):
-        largest = max(largest, G[a, a])
-    for a in range(5):  # Cholesky, lower triangle in place
-        for b in range(a):
-            G[a, a] -= G[a, b] * G[a, b]
-        if not G[a, a] > 1e-12 * largest:
-            ok = False
-            break
-        G[a, a] = math.sqrt(G[a, a])
-        for r in range(a + 1, 5):
-            for b in range(a):
-                G[r, a] -= G[r, b] * G[a, b]
-            G[r, a] /= G[a, a]
-    if ok:
-        for a in range(5):
-            acc = rhs[a]
-            for b in range(a):
-                acc -= G[a, b] * sol[b]
-            sol[a] = acc / G[a, a]
+    smallest = np.inf
+    for k in range(5):
+        norm = 0.0
+        for t in range(k, count):
+            norm += work[t, k] * work[t, k]
+        norm = math.sqrt(norm)
+        alpha = -norm if work[k, k] > 0.0 else norm
+        work[k, k] -= alpha  # the Householder vector is work[k:, k]
+        vv = 0.0
+        for t in range(k, count):
+            vv += work[t, k] * work[t, k]
+        if vv > 0.0:
+            for j in range(k + 1, 6):
+                dot = 0.0
+                for t in range(k, count):
+                    dot += work[t, k] * work[t, j]
+                factor = 2.0 * dot / vv
+                for t in range(k, count):
+                    work[t, j] -= factor * work[t, k]
+        work[k, k] = alpha
+        largest = max(largest, abs(alpha))
+        smallest = min(smallest, abs(alpha))
+    if smallest > 1e-10 * largest:
+        sol = np.empty(5)
         for a in range(4, -1, -1):
-            acc = sol[a]
+            acc = work[a, 5]
             for b in range(a + 1, 5):
-                acc -= G[b, a] * sol[b]
-            sol[a] = acc / G[a, a]
-    else:
-        A = np.empty((count, 5))
-        z = np.empty(count)
-        for t in range(count):
-            u = points[t, 0] / s
-            v = points[t, 1] / s
-            A[t, 0] = u * u
-            A[t, 1] = u * v
-            A[t, 2] = v * v
-            A[t, 3] = u
-            A[t, 4] = v
-            z[t] = points[t, 2] / s
-        sol[:] = np.linalg.lstsq(A, z, 5 * 2.220446049250313e-16)[0]
-    return sol[0] / s, sol[1] / s, sol[2] / s, sol[3], sol[4]
+                acc -= work[a, b] * sol[b]
+            sol[a] = acc / work[a, a]
+        return sol[0] / s, sol[1] / s, sol[2] / s, sol[3], sol[4]
+    A = np.empty((count, 5))
+    z = np.empty(count)
+    for t in range(count):
+        u = points[t, 0]
+        v = points[t, 1]
+        A[t, 0] = u * u
+        A[t, 1] = u * v
+        A[t, 2] = v * v
+        A[t, 3] = u
+        A[t, 4] = v
+        z[t] = points[t, 2]
+    sol = np.linalg.lstsq(A, z, 5 * 2.220446049250313e-16)[0]
+    return sol[0], sol[1], sol[2], sol[3], sol[4]
 
 
 @kernel
-def principal_at(i, V, hood, count, normals, vv_indptr, vv_indices, points, scratch, out1, out2):
+def principal_at(i, V, hood, count, normals, vv_indptr, vv_indices, points, work, out1, out2):
     r"""Libigl's principal curvatures at vertex ``i`` from its neighbourhood ``hood[:count]``.
 
     1. Keep only the vertices whose normal makes an acute angle with ``n_i`` if at least six
@@ -751,7 +754,7 @@ def principal_at(i, V, hood, count, normals, vv_indptr, vv_indices, points, scra
        curvature and is zero where the curvature is 0).
 
     Returns ``(k_max, k_min)`` and writes the directions into ``out1``, ``out2``;
-    ``points`` and ``scratch`` ((8, 5)) are scratch arrays.
+    ``points`` and ``work`` (as many rows as ``points``, 6 columns) are scratch arrays.
     """
     nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
     kept = 0
@@ -783,7 +786,7 @@ def principal_at(i, V, hood, count, normals, vv_indptr, vv_indices, points, scra
         points[t, 0] = dx * xx + dy * xy + dz * xz
         points[t, 1] = dx * yx + dy * yy + dz * yz
         points[t, 2] = dx * nx + dy * ny + dz * nz
-    a, b, c, d, e = fit_quadric(points, count, scratch[:5], scratch[5], scratch[6], scratch[7])
+    a, b, c, d, e = fit_quadric(points, count, work)
     E = 1.0 + d * d
     Fc = d * e
     G = 1.0 + e * e
@@ -842,7 +845,7 @@ def principal_curvature_kernel(V, normals, vv_indptr, vv_indices, use_ring, ring
         points = np.empty((256, 3))
         out1 = np.empty(3)
         out2 = np.empty(3)
-        scratch = np.empty((8, 5))
+        work = np.empty((256, 6))
         mark = -1
         for i in range(blk * size, min(n, (blk + 1) * size)):
             count = -1
@@ -865,8 +868,9 @@ def principal_curvature_kernel(V, normals, vv_indptr, vv_indices, use_ring, ring
                 continue
             if points.shape[0] < count:
                 points = np.empty((2 * count, 3))
+                work = np.empty((2 * count, 6))
             k_big, k_small = principal_at(
-                i, V, queue, count, normals, vv_indptr, vv_indices, points, scratch, out1, out2
+                i, V, queue, count, normals, vv_indptr, vv_indices, points, work, out1, out2
             )
             if (
                 np.isnan(out1[0]) or np.isnan(out1[1]) or np.isnan(out1[2])

@@ -80,6 +80,18 @@ def test_massmatrix_is_mixed_area(name):
         assert li.massmatrix(V, F, kind).sum() == pytest.approx(area, rel=1e-13)
 
 
+def test_massmatrix_is_sized_by_the_largest_face_index():
+    V, F = MESHES["icosphere"]
+    V2 = np.vstack([V, np.ones((4, 3))])  # four vertices that no face uses, at the end
+    for kind in (
+        li.MASSMATRIX_TYPE_VORONOI,
+        li.MASSMATRIX_TYPE_BARYCENTRIC,
+        li.MASSMATRIX_TYPE_FULL,
+    ):
+        assert li.massmatrix(V2, F, kind).shape == (len(V), len(V))
+    assert li.cotmatrix(V2, F).shape == (len(V2), len(V2))
+
+
 def test_massmatrix_obtuse_rule_and_full_entries():
     V = np.array([[0.0, 0, 0], [2, 0, 0], [1, 0.2, 0]])  # obtuse at vertex 2, area 0.2
     M = li.massmatrix(V, [[0, 1, 2]]).diagonal()
@@ -171,16 +183,12 @@ def test_fit_quadric_exact_and_rank_deficient():
     coef = np.array([0.3, -0.2, 0.5, 0.1, -0.4])
     z = coef[0] * uv[:, 0] ** 2 + coef[1] * uv.prod(1) + coef[2] * uv[:, 1] ** 2
     z += coef[3] * uv[:, 0] + coef[4] * uv[:, 1]
-    points = np.column_stack([uv, z])
-    scratch = np.empty((8, 5))
-    sol = li.fit_quadric(points, 12, scratch[:5], scratch[5], scratch[6], scratch[7])
-    np.testing.assert_allclose(sol, coef, atol=1e-12)
+    work = np.empty((12, 6))
+    np.testing.assert_allclose(li.fit_quadric(np.column_stack([uv, z]), 12, work), coef, atol=1e-12)
     line = np.column_stack([uv[:, 0], 0 * uv[:, 0], uv[:, 0] ** 2])  # v = 0: rank 2
-    sol = li.fit_quadric(line, 12, scratch[:5], scratch[5], scratch[6], scratch[7])
+    sol = li.fit_quadric(line, 12, work)
     np.testing.assert_allclose(sol, [1, 0, 0, 0, 0], atol=1e-10)  # minimum-norm solution
-    assert li.fit_quadric(np.zeros((6, 3)), 6, scratch[:5], scratch[5], scratch[6], scratch[7])[
-        0
-    ] == pytest.approx(0.0)
+    np.testing.assert_array_equal(li.fit_quadric(np.zeros((6, 3)), 6, work), 0.0)
 
 
 def test_neighbourhoods_grow_their_buffers():
@@ -230,9 +238,16 @@ def test_bad_arguments_name_the_argument():
 # --- against libigl ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", sorted(MESHES))
+@pytest.mark.parametrize("name", sorted(MESHES) + ["unused_vertices"])
 def test_matches_libigl(igl, name):
-    V, F = MESHES[name]
+    if name == "unused_vertices":
+        V, F = MESHES["torus_jittered"]
+        V = np.vstack([np.full((2, 3), 7.0), V, np.full((3, 3), 9.0)])
+        F = F + 2
+    else:
+        V, F = MESHES[name]
+    assert li.massmatrix(V, F).shape == igl.massmatrix(V, F).shape
+    assert li.cotmatrix(V, F).shape == igl.cotmatrix(V, F).shape
     assert relative(li.gaussian_curvature(V, F), igl.gaussian_curvature(V, F)) < 1e-12
     L = igl.cotmatrix(V, F)
     assert isinstance(li.cotmatrix(V, F), type(L))
