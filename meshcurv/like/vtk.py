@@ -6,7 +6,10 @@ r"""VTK's ``vtkCurvatures`` filter, as ``pyvista.PolyData.curvature(curv_type)``
     H = vtk.curvature(mesh, "mean")          # instead of: mesh.curvature("mean")
     K = vtk.curvature((V, F), "gaussian")
 
-The formulas are those of ``vtkCurvatures.cxx`` (VTK 9), computed by meshcurv's loops:
+The formulas are those of ``vtkCurvatures.cxx``, with the operations in VTK 9.7's order (its
+corner angles are ``atan2`` of cross and dot products, its areas half the length of the normal's
+cross product), so that the mean, maximum and minimum agree with VTK 9.7.2 to the last bit and
+the Gaussian curvature (computed with two ``acos`` per face, twice as fast) to 1e-12:
 
 Gaussian
     :math:`K_v = 3\,(2\pi - \sum_f \theta_f(v)) / \sum_{f \ni v} A_f`: the angle defect over a
@@ -24,12 +27,8 @@ Maximum, minimum
 
 References
 ----------
-VTK, ``Filters/General/vtkCurvatures.cxx`` (Kitware, 2000-2024), the class ``vtkCurvatures``
-written by P. Tonin and refined by G. Sharp; https://vtk.org/doc/nightly/html/classvtkCurvatures.html
-
-E. Goldfeather, V. Interrante, "A Novel Cubic-Order Algorithm for Approximating Principal
-Direction Vectors", ACM Transactions on Graphics 23(1), 2004 (the curvature definitions
-``vtkCurvatures`` cites).
+Kitware, The Visualization Toolkit (VTK), ``Filters/General/vtkCurvatures.cxx``,
+https://vtk.org/doc/nightly/html/classvtkCurvatures.html (version 9.7).
 """
 
 from __future__ import annotations
@@ -38,7 +37,7 @@ import math
 
 import numpy as np
 
-from .._jit import empty_floats, empty_ints, empty_vectors, kernel
+from .._jit import empty_floats, empty_ints, kernel
 from ._input import mesh_arrays
 from ._search import vertex_faces
 
@@ -51,15 +50,26 @@ _TWO_PI = 2.0 * math.pi
 
 
 @kernel
-def triangle_area(V, a, b, c):
-    r"""VTK's triangle area from the squared side lengths ``p, q, r``.
+def triangle_normal_area(V, a, b, c):
+    r"""VTK's unit normal and area of the triangle ``(a, b, c)`` from one cross product.
 
-    .. math:: A = \tfrac14 \sqrt{|4pq - (p + q - r)^2|}
+    .. math:: m = (p_c - p_b) \times (p_a - p_b), \qquad n = m / |m|, \qquad A = |m| / 2
+
+    (``n`` stays zero when ``m`` is zero).
     """
-    p = (V[a, 0] - V[b, 0]) ** 2 + (V[a, 1] - V[b, 1]) ** 2 + (V[a, 2] - V[b, 2]) ** 2
-    q = (V[b, 0] - V[c, 0]) ** 2 + (V[b, 1] - V[c, 1]) ** 2 + (V[b, 2] - V[c, 2]) ** 2
-    r = (V[c, 0] - V[a, 0]) ** 2 + (V[c, 1] - V[a, 1]) ** 2 + (V[c, 2] - V[a, 2]) ** 2
-    return 0.25 * math.sqrt(abs(4.0 * p * q - (p + q - r) * (p + q - r)))
+    ax = V[c, 0] - V[b, 0]
+    ay = V[c, 1] - V[b, 1]
+    az = V[c, 2] - V[b, 2]
+    bx = V[a, 0] - V[b, 0]
+    by = V[a, 1] - V[b, 1]
+    bz = V[a, 2] - V[b, 2]
+    nx = ay * bz - az * by
+    ny = az * bx - ax * bz
+    nz = ax * by - ay * bx
+    length = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if length != 0.0:
+        return nx / length, ny / length, nz / length, 0.5 * length
+    return nx, ny, nz, 0.5 * length
 
 
 @kernel
@@ -72,26 +82,59 @@ def _unit(x, y, z):
 
 
 @kernel
-def triangle_normal(V, a, b, c):
-    """VTK's triangle normal: ``(c - b) x (a - b)``, normalised (zero stays zero)."""
-    ax = V[c, 0] - V[b, 0]
-    ay = V[c, 1] - V[b, 1]
-    az = V[c, 2] - V[b, 2]
-    bx = V[a, 0] - V[b, 0]
-    by = V[a, 1] - V[b, 1]
-    bz = V[a, 2] - V[b, 2]
-    nx, ny, nz, _ = _unit(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
-    return nx, ny, nz
+def exterior_angle(ax, ay, az, bx, by, bz):
+    r""":math:`\pi - \angle(a, b)`, with the angle of VTK's ``vtkMath::AngleBetweenVectors``.
+
+    .. math:: \angle(a, b) = \operatorname{atan2}(|a \times b|, a \cdot b)
+    """
+    cx = ay * bz - az * by
+    cy = az * bx - ax * bz
+    cz = ax * by - ay * bx
+    return math.pi - math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz)
 
 
 @kernel
 def gaussian_kernel(V, F):
     r"""VTK's Gaussian curvature :math:`3 (2\pi - \sum\theta) / \sum A` (0 where the area sum is 0).
 
-    With the edges :math:`e_0 = v_1 - v_0, e_1 = v_2 - v_1, e_2 = v_0 - v_2`, the corner angles are
-    :math:`\theta_0 = \arccos(-e_2 \cdot e_0 / |e_2||e_0|)`, likewise :math:`\theta_1`, and
-    :math:`\theta_2 = \pi - \theta_0 - \theta_1` (VTK takes a third ``acos``; the two agree to
-    rounding). The area is :func:`triangle_area`'s formula on the same squared lengths.
+    With the edges :math:`e_0 = v_1 - v_0, e_1 = v_2 - v_1, e_2 = v_0 - v_2` around the face, the
+    corner angle at :math:`v_0` is :math:`\pi - \angle(e_2, e_0)` (:func:`exterior_angle`), and
+    likewise at :math:`v_1, v_2`; areas by :func:`triangle_normal_area`. These are the operations
+    of VTK 9's ``vtkCurvatures``, in its order, so the values agree to the last bit.
+    """
+    n = V.shape[0]
+    K = empty_floats(n)
+    dA = empty_floats(n)
+    K[:] = _TWO_PI
+    dA[:] = 0.0
+    for f in range(F.shape[0]):
+        v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
+        e0x, e0y, e0z = V[v1, 0] - V[v0, 0], V[v1, 1] - V[v0, 1], V[v1, 2] - V[v0, 2]
+        e1x, e1y, e1z = V[v2, 0] - V[v1, 0], V[v2, 1] - V[v1, 1], V[v2, 2] - V[v1, 2]
+        e2x, e2y, e2z = V[v0, 0] - V[v2, 0], V[v0, 1] - V[v2, 1], V[v0, 2] - V[v2, 2]
+        A = triangle_normal_area(V, v0, v1, v2)[3]
+        dA[v0] += A
+        dA[v1] += A
+        dA[v2] += A
+        K[v0] -= exterior_angle(e2x, e2y, e2z, e0x, e0y, e0z)
+        K[v1] -= exterior_angle(e0x, e0y, e0z, e1x, e1y, e1z)
+        K[v2] -= exterior_angle(e1x, e1y, e1z, e2x, e2y, e2z)
+    for v in range(n):
+        K[v] = 3.0 * K[v] / dA[v] if dA[v] > 0.0 else 0.0
+    return K
+
+
+@kernel
+def gaussian_fast_kernel(V, F):
+    r"""The same Gaussian curvature with two ``acos`` per face instead of three ``atan2``.
+
+    :math:`\theta_0 = \arccos(-e_2 \cdot e_0 / |e_2||e_0|)`, likewise :math:`\theta_1`,
+    :math:`\theta_2 = \pi - \theta_0 - \theta_1`, and the area from the squared edge lengths
+    :math:`p, q, r`: :math:`\tfrac14\sqrt{|4pq - (p + q - r)^2|}`. Agrees with
+    :func:`gaussian_kernel` to rounding (1e-12 relative at a million vertices) in about half
+    the time; ``curvature(mesh, "gaussian")`` uses it. The extremes use :func:`gaussian_kernel`:
+    :math:`\sqrt{H^2 - K}` turns a last-bit difference of ``K`` into one of 1e-8 where
+    :math:`H^2 \approx K`.
     """
     n = V.shape[0]
     K = empty_floats(n)
@@ -123,27 +166,15 @@ def gaussian_kernel(V, F):
 
 
 @kernel
-def face_normals_areas(V, F):
-    """VTK's unit normal (:func:`triangle_normal`) and area (:func:`triangle_area`) of each face."""
-    m = F.shape[0]
-    N = empty_vectors(m)
-    A = empty_floats(m)
-    for f in range(m):
-        N[f, 0], N[f, 1], N[f, 2] = triangle_normal(V, F[f, 0], F[f, 1], F[f, 2])
-        A[f] = triangle_area(V, F[f, 0], F[f, 1], F[f, 2])
-    return N, A
-
-
-@kernel
 def mean_kernel(V, F):
     """VTK's mean curvature (module docstring): edge terms over manifold edges, then averaged.
 
     An edge ``(v_l, v_r)`` of face ``f`` counts when exactly one other face ``g`` has both end
-    points, and is computed once, from the face with the lower index.
+    points, and is computed once, from the face with the lower index; ``f``'s normal and area
+    from its corners in the order ``(v_l, v_r, v_o)``, ``g``'s in its own order, as VTK does.
     """
     n = V.shape[0]
     vf_indptr, vf_faces = vertex_faces(F, n)
-    N, A = face_normals_areas(V, F)
     H = empty_floats(n)
     count = empty_ints(n)
     H[:] = 0.0
@@ -152,6 +183,7 @@ def mean_kernel(V, F):
         for c in range(3):
             vl = F[f, c]
             vr = F[f, (c + 1) % 3]
+            vo = F[f, (c + 2) % 3]
             other = -1
             found = 0
             for p in range(vf_indptr[vl], vf_indptr[vl + 1]):
@@ -163,14 +195,16 @@ def mean_kernel(V, F):
                     found += 1
             if found != 1 or other < f:
                 continue
+            nfx, nfy, nfz, Af = triangle_normal_area(V, vl, vr, vo)
             ex, ey, ez, length = _unit(
                 V[vr, 0] - V[vl, 0], V[vr, 1] - V[vl, 1], V[vr, 2] - V[vl, 2]
             )
-            Af = A[f] + A[other]
-            cs = N[f, 0] * N[other, 0] + N[f, 1] * N[other, 1] + N[f, 2] * N[other, 2]
-            tx = N[f, 1] * N[other, 2] - N[f, 2] * N[other, 1]
-            ty = N[f, 2] * N[other, 0] - N[f, 0] * N[other, 2]
-            tz = N[f, 0] * N[other, 1] - N[f, 1] * N[other, 0]
+            nnx, nny, nnz, Ag = triangle_normal_area(V, F[other, 0], F[other, 1], F[other, 2])
+            Af += Ag
+            cs = nfx * nnx + nfy * nny + nfz * nnz
+            tx = nfy * nnz - nfz * nny
+            ty = nfz * nnx - nfx * nnz
+            tz = nfx * nny - nfy * nnx
             sn = tx * ex + ty * ey + tz * ez
             h = length * math.atan2(sn, cs) if (sn != 0.0 or cs != 0.0) else 0.0
             if Af != 0.0:
@@ -226,7 +260,7 @@ def curvature(mesh, kind: str = "mean") -> np.ndarray:
         raise ValueError(f"kind must be one of {CURVATURE_KINDS}; got {kind!r}")
     V, F = mesh_arrays(mesh, "pyvista.PolyData", "points")
     if name == "gaussian":
-        return gaussian_kernel(V, F)
+        return gaussian_fast_kernel(V, F)
     H = mean_kernel(V, F)
     if name == "mean":
         return H

@@ -128,7 +128,12 @@ def test_matches_pyvista(pv):
     for name, (V, F) in MESHES.items():
         mesh = polydata(pv, V, F)
         for kind in KINDS:
-            assert relative(lv.curvature(mesh, kind), mesh.curvature(kind)) < 1e-10, (name, kind)
+            ours, theirs = lv.curvature(mesh, kind), mesh.curvature(kind)
+            if kind == "gaussian":  # two acos per face instead of VTK's three atan2
+                assert relative(ours, theirs) < 1e-11, name
+            else:  # VTK's operations in its order: the same bits
+                np.testing.assert_array_equal(ours, theirs)
+            assert relative(lv.gaussian_kernel(V, F), mesh.curvature("gaussian")) == 0.0
 
 
 def test_pyvista_quads_and_empty(pv):
