@@ -192,7 +192,7 @@ def test_fit_quadric_exact_and_rank_deficient():
 
 
 def test_neighbourhoods_grow_their_buffers():
-    m = torus(30, 15)
+    m = torus(24, 12)  # 288 vertices: a 12-ring holds them all, more than the initial 256
     adj = meshcurv.build_adjacency(m.faces, len(m.vertices))
     stamp = np.full(len(m.vertices), -1, np.int64)
     small = np.empty(4, np.int64)

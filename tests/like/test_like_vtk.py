@@ -96,7 +96,11 @@ def test_open_mesh_and_isolated_vertex():
     # a face whose corners coincide: zero area and normal; VTK keeps going without NaN
     V3 = np.vstack([V, V[:1], V[:1]])
     F3 = np.vstack([F, [[0, len(V), len(V) + 1]]])
-    assert np.isfinite(lv.curvature((V3, F3), "mean")).all()
+    for kind in KINDS:
+        assert np.isfinite(lv.curvature((V3, F3), kind)).all()
+    # an edge of length zero between two faces
+    V4 = np.array([[0.0, 0, 0], [0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    assert np.isfinite(lv.curvature((V4, [[0, 1, 2], [1, 0, 3]]), "maximum")).all()
 
 
 def test_duck_typed_polydata_without_vtk_arrays():
