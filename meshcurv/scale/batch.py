@@ -11,17 +11,25 @@ cluster of N processes) or ``--scheduler ADDRESS`` (an existing cluster) runs it
   installed): path, status (``ok``, ``failed: <reason>``, ``skipped``), vertices, faces,
   components, genus, boundary loops, flagged-vertex counts, percentiles of K, H, k1, k2 over the
   interior vertices, wall time, output path. A bad file is a failed row, never a stopped batch.
-* **Resume.** An input whose output exists and is newer than the input is skipped (outputs are
-  written atomically, so an existing output is complete); its row is carried over from the
-  previous summary. ``force=True`` recomputes everything.
+* **Resume.** The summary is written row by row as files finish (flushed, so a killed run
+  loses no finished file) and records, for each output, its size and a fingerprint of the
+  options that made it. An input is skipped only when the summary recorded its output as
+  complete (status ``ok``, same size, same options) and the output is newer than the input;
+  its row is carried over. ``force=True`` recomputes everything.
+* **Never a foreign file.** An existing output that the summary did not record as complete
+  (another program's file, a truncated or edited one) is not replaced without
+  ``overwrite=True``: its input gets a failed row saying so, and the file is left as it is.
 * **Faults.** A worker process that dies in the middle of a file leaves at most a temporary
-  ``.NAME.*.part`` file, which is removed; Dask runs the file again on another worker. A file
-  that kills workers repeatedly becomes a failed row.
+  ``.NAME.*.part`` file, which is removed; Dask runs the file again on another worker. The files
+  of workers that died are run again one at a time at the end, so a file that kills workers
+  fails alone and another file that was on the same worker is computed.
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
+import json
 import math
 import os
 import sys
@@ -61,8 +69,13 @@ SUMMARY_COLUMNS: tuple[str, ...] = (
     *(f"{label}_p{p}" for _, label in _CURVATURES for p in PERCENTILES),
     "seconds",
     "output",
+    "output_bytes",
+    "options",
 )
-_INT_COLUMNS = {"vertices", "faces", "components", "genus", "boundary_loops", "flagged_vertices"}
+_INT_COLUMNS = {
+    "vertices", "faces", "components", "genus", "boundary_loops", "flagged_vertices",
+    "output_bytes",
+}  # fmt: skip
 _INT_COLUMNS |= set(_flag_columns())
 _FLOAT_COLUMNS = {f"{label}_p{p}" for _, label in _CURVATURES for p in PERCENTILES} | {"seconds"}
 
@@ -160,6 +173,21 @@ def _with_radius(options: dict, relative_radius: float | None, V, F) -> dict:
     return {**options, "radius": relative_radius * h}
 
 
+def stopping(exc: BaseException) -> BaseException | None:
+    """The interrupt (Ctrl-C, :class:`Terminated`) behind ``exc``, or None.
+
+    Numba reports an exception raised by a signal handler during a compiled kernel as a
+    ``SystemError`` whose cause is that exception; the chain is followed (loops stop it).
+    """
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        if not isinstance(exc, Exception):
+            return exc
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 def process_file(task: dict) -> dict:
     """Read, compute, write one file; return its summary row (never raises for a bad file)."""
     import meshcurv
@@ -185,9 +213,14 @@ def process_file(task: dict) -> dict:
             c = meshcurv.compute_curvatures(V, F, adjacency=adj, **options)
         topology = component_topology(V, F, adj)
         fields = curvature_fields(c, task.get("quantities"))
-        meshcurv.write_fields(task["output"], V, F, fields)
+        meshcurv.write_fields(task["output"], V, F, fields, overwrite=True)
         _stats(row, c, F.shape[0], topology)
+        row["output_bytes"] = os.path.getsize(task["output"])
+        row["options"] = task.get("fingerprint")
     except Exception as exc:  # a bad file is a failed row, never a stopped batch
+        stop = stopping(exc)
+        if stop is not None:  # Ctrl-C or SIGTERM inside a compiled kernel: stop the batch
+            raise stop from None
         row = _empty_row(task["path"], task["output"], f"failed: {_one_line(exc)}")
     row["seconds"] = time.perf_counter() - t0
     return row
@@ -222,17 +255,44 @@ def _format(value) -> str:
     return str(value)
 
 
-def _write_summary(out_dir: Path, rows: list[dict]) -> list[Path]:
+def _write_csv(target: Path, rows: list[dict]) -> None:
     from ..io import atomic_path
 
-    written = []
-    target = out_dir / "summary.csv"
     with atomic_path(target) as tmp:
         with open(tmp, "w", newline="") as fh:
             writer = csv.writer(fh)
             writer.writerow(SUMMARY_COLUMNS)
             for row in rows:
                 writer.writerow([_format(row.get(c)) for c in SUMMARY_COLUMNS])
+
+
+class SummaryJournal:
+    """``summary.csv`` written as the batch goes, so a killed run loses no finished row.
+
+    The known rows (skipped, refused) first, then one row per file as it finishes, each
+    flushed to the operating system.
+    """
+
+    def __init__(self, out_dir: Path, known: list[dict]):
+        self.path = out_dir / "summary.csv"
+        _write_csv(self.path, known)
+        self._fh = open(self.path, "a", newline="")  # noqa: SIM115 - closed in close()
+        self._writer = csv.writer(self._fh)
+
+    def add(self, row: dict) -> None:
+        """Append one finished file's row and flush it."""
+        self._writer.writerow([_format(row.get(c)) for c in SUMMARY_COLUMNS])
+        self._fh.flush()
+
+    def close(self) -> None:
+        """Close the file (the rows already written stay)."""
+        self._fh.close()
+
+
+def _write_summary(out_dir: Path, rows: list[dict]) -> list[Path]:
+    written = []
+    target = out_dir / "summary.csv"
+    _write_csv(target, rows)
     written.append(target)
     try:
         import pyarrow as pa
@@ -246,6 +306,8 @@ def _write_summary(out_dir: Path, rows: list[dict]) -> list[Path]:
     table = pa.table(
         {c: pa.array([r.get(c) for r in rows], type=types[c]) for c in SUMMARY_COLUMNS}
     )
+    from ..io import atomic_path
+
     target = out_dir / "summary.parquet"
     with atomic_path(target) as tmp:
         pq.write_table(table, tmp)
@@ -254,11 +316,16 @@ def _write_summary(out_dir: Path, rows: list[dict]) -> list[Path]:
 
 
 def _previous_rows(out_dir: Path) -> dict[tuple[str, str], dict]:
+    """The rows of an earlier run whose output it recorded as complete (size and options)."""
     try:
         rows = read_summary(out_dir / "summary.csv")
-    except (OSError, ValueError, csv.Error):
+    except (OSError, ValueError, KeyError, csv.Error):
         return {}
-    return {(r["path"], r["output"]): r for r in rows if r.get("status") in ("ok", "skipped")}
+    return {
+        (r["path"], r["output"]): r
+        for r in rows
+        if r.get("status") in ("ok", "skipped") and r.get("output_bytes") is not None
+    }
 
 
 def _up_to_date(inp: Path, out: Path) -> bool:
@@ -266,6 +333,43 @@ def _up_to_date(inp: Path, out: Path) -> bool:
         return out.stat().st_mtime >= inp.stat().st_mtime
     except OSError:
         return False
+
+
+def _recorded(row: dict | None, out: Path) -> bool:
+    """The output is the file the summary recorded as complete (it exists with that size)."""
+    if row is None:
+        return False
+    try:
+        return out.is_file() and out.stat().st_size == row["output_bytes"]
+    except OSError:
+        return False
+
+
+def fingerprint(settings: dict) -> str:
+    """A short hash of everything that decides an output's content, for the summary.
+
+    The options of :func:`meshcurv.compute_curvatures`, the quantities, the format, the
+    reading options and meshcurv's version: a resumed run trusts an output only when it was
+    made with the same.
+    """
+    from .. import __version__
+
+    text = json.dumps({**settings, "version": __version__}, sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _plan(inp: Path, out: Path, previous: dict, stamp: str, force: bool, overwrite: bool):
+    """``"skip"``, ``"compute"`` or the reason why the existing output must not be replaced."""
+    row = previous.get((str(inp), str(out)))
+    ours = _recorded(row, out)
+    if ours and not force and row.get("options") == stamp and _up_to_date(inp, out):
+        return "skip"
+    if out.exists() and not ours and not overwrite:
+        return (
+            f"{out} exists and is not an output this batch recorded as complete; pass "
+            "--overwrite (overwrite=True) to replace it"
+        )
+    return "compute"
 
 
 def _remove_partial(out: Path) -> None:
@@ -305,11 +409,23 @@ def _run(client, tasks: list[dict], progress: bool) -> Iterable[dict]:
         process_file, tasks, key=[f"meshcurv-file-{token}-{i}" for i in range(len(tasks))]
     )
     task_of = {f.key: t for f, t in zip(futures, tasks, strict=True)}
+    killed = []
     for future in _progress(as_completed(futures), len(tasks), progress):
         try:
             yield future.result()
         except Exception as exc:  # the worker died on this file too often (KilledWorker), ...
             task = task_of[future.key]
+            if type(exc).__name__ == "KilledWorker":
+                killed.append(task)  # perhaps only beside the file that killed the worker
+                continue
+            yield _empty_row(task["path"], task["output"], f"failed: {_one_line(exc)}")
+        finally:
+            future.release()
+    for task in killed:  # one at a time: a file that kills workers now fails on its own
+        future = client.submit(process_file, task, key=f"meshcurv-retry-{uuid.uuid4().hex}")
+        try:
+            yield future.result()
+        except Exception as exc:
             reason = _one_line(exc)
             if type(exc).__name__ == "KilledWorker":
                 reason = "worker processes died while computing this file (out of memory?)"
@@ -338,6 +454,7 @@ def compute_files(
     format: str = "ply",  # noqa: A002 - the CLI's --format
     quantities: Sequence[str] | None = None,
     force: bool = False,
+    overwrite: bool = False,
     weld_stl: bool = True,
     weld: float = 0.0,
     orient: bool = False,
@@ -364,6 +481,9 @@ def compute_files(
         Fields to write (default: all).
     force : bool, default False
         Recompute inputs whose output is already up to date (otherwise they are skipped).
+    overwrite : bool, default False
+        Replace existing outputs that the summary did not record as complete (otherwise their
+        inputs get a failed row and the files are kept).
     weld_stl, weld : bool, float
         Passed to :func:`meshcurv.read_mesh` (``weld``: join vertices closer than this times
         the bounding-box diagonal; default 0: none).
@@ -417,37 +537,41 @@ def compute_files(
         raise ValueError(f"{out_dir} is a file, not a folder")
     out_dir.mkdir(parents=True, exist_ok=True)
     outputs = output_paths(inputs, out_dir, format)
-    previous = {} if force else _previous_rows(out_dir)
+    previous = _previous_rows(out_dir)
+    settings = {
+        "options": dict(options),
+        "quantities": list(quantities) if quantities else None,
+        "weld_stl": weld_stl,
+        "weld": weld,
+        "orient": orient,
+        "relative_radius": relative_radius,
+    }
+    stamp = fingerprint({**settings, "format": str(format).lstrip(".")})
     rows: list[dict | None] = [None] * len(inputs)
     tasks, where = [], {}
     for i, (inp, out) in enumerate(zip(inputs, outputs, strict=True)):
-        if not force and inp.is_file() and out.is_file() and _up_to_date(inp, out):
-            row = dict(previous.get((str(inp), str(out))) or _empty_row(str(inp), str(out), ""))
-            row["status"] = "skipped"
-            rows[i] = row
-            continue
-        where[(str(inp), str(out))] = i
-        tasks.append(
-            {
-                "path": str(inp),
-                "output": str(out),
-                "options": dict(options),
-                "quantities": list(quantities) if quantities else None,
-                "weld_stl": weld_stl,
-                "weld": weld,
-                "orient": orient,
-                "relative_radius": relative_radius,
-                "threads": threads,
-            }
-        )
+        decision = _plan(inp, out, previous, stamp, force, overwrite)
+        if decision == "skip":
+            rows[i] = {**previous[(str(inp), str(out))], "status": "skipped"}
+        elif decision != "compute":
+            rows[i] = _empty_row(str(inp), str(out), f"failed: {decision}")
+        else:
+            where[(str(inp), str(out))] = i
+            tasks.append(
+                {"path": str(inp), "output": str(out), **settings, "threads": threads,
+                 "fingerprint": stamp}
+            )  # fmt: skip
+    journal = SummaryJournal(out_dir, [r for r in rows if r is not None])
     try:
         for row in _run(client, tasks, progress):
             rows[where[(row["path"], row["output"])]] = row
+            journal.add(row)
     finally:
+        journal.close()
         for out in outputs:
             _remove_partial(out)
     done = [r for r in rows if r is not None]
-    _write_summary(out_dir, done)
+    _write_summary(out_dir, done)  # the final one, in input order
     return done
 
 
@@ -466,6 +590,46 @@ def _require_distributed():
             "--workers and --scheduler need Dask: pip install 'meshcurv[dask]'"
         ) from None
     return distributed
+
+
+#: Seconds to wait for a scheduler to accept the connection *and* answer (a port that accepts
+#: TCP but never answers would otherwise hold the client for minutes).
+SCHEDULER_TIMEOUT = 10.0
+
+
+def connect(address: str, timeout: float = SCHEDULER_TIMEOUT):
+    """A :class:`distributed.Client` of the scheduler at ``address``, or a clear error.
+
+    The connection is made in a helper thread that is given ``timeout`` seconds for the TCP
+    connection, Dask's handshake and a first answer to ``scheduler_info()``; a scheduler that
+    does not answer in time gives ``TimeoutError`` naming the address.
+    """
+    import threading
+
+    distributed = _require_distributed()
+    result: dict = {}
+
+    def attempt():
+        try:
+            client = distributed.Client(address, timeout=f"{timeout}s")
+            client.scheduler_info()
+            result["client"] = client
+        except Exception as exc:  # noqa: BLE001 - reported below, in the caller's thread
+            result["error"] = exc
+
+    worker = threading.Thread(target=attempt, name="meshcurv-connect", daemon=True)
+    worker.start()
+    worker.join(timeout + 2.0)
+    if "client" in result:
+        return result["client"]
+    if "error" in result:
+        raise OSError(
+            f"could not connect to the scheduler at {address}: {_one_line(result['error'])}"
+        )
+    raise TimeoutError(
+        f"the scheduler at {address} did not answer within {timeout:g} s (is it a Dask "
+        "scheduler, and does it run?)"
+    )
 
 
 def local_cluster(n_workers: int, **kwargs: Any):
@@ -535,8 +699,64 @@ def _cli_options(args) -> dict:
     return options
 
 
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP during a batch: unwinds it so that its clean-up runs (not an error)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_terminated(signum, frame) -> None:
+    raise Terminated(signum)
+
+
+def _trap_termination() -> dict:
+    """SIGTERM and SIGHUP raise :class:`Terminated` (main thread only); the previous handlers."""
+    import signal
+    import threading
+
+    previous = {}
+    if threading.current_thread() is not threading.main_thread():
+        return previous
+    for name in ("SIGTERM", "SIGHUP"):
+        signum = getattr(signal, name, None)
+        if signum is not None:
+            previous[signum] = signal.signal(signum, _raise_terminated)
+    return previous
+
+
+def _restore_handlers(previous: dict) -> None:
+    import signal
+
+    for signum, handler in previous.items():
+        signal.signal(signum, handler)
+
+
 def run_cli(args, reporter) -> int:
-    """``meshcurv compute`` with ``--workers`` or ``--scheduler`` (called by meshcurv.cli.main)."""
+    """``meshcurv compute`` with ``--workers`` or ``--scheduler``; SIGTERM leaves a clean folder.
+
+    A SIGTERM or SIGHUP stops the batch after its clean-up: the cluster is closed, no
+    temporary file is left, and ``summary.csv`` lists every file finished before the signal.
+    """
+    import signal
+
+    previous = _trap_termination()
+    try:
+        return _run_cli(args, reporter)
+    except Terminated as stop:
+        name = signal.Signals(stop.signum).name
+        reporter.say(
+            f"meshcurv: terminated by {name}; the files finished before it are in "
+            f"{Path(args.output) / 'summary.csv'}, no partial output left",
+            err=True,
+        )
+        raise SystemExit(128 + stop.signum) from None
+    finally:
+        _restore_handlers(previous)
+
+
+def _run_cli(args, reporter) -> int:
     workers, scheduler = args.workers, args.scheduler
     if workers is None and scheduler is None:
         raise ValueError(
@@ -556,7 +776,7 @@ def run_cli(args, reporter) -> int:
     client = cluster = None
     threads = None
     if scheduler is not None:
-        client = _require_distributed().Client(scheduler, timeout="10s")
+        client = connect(scheduler)
     elif workers > 0:
         cluster = local_cluster(workers)
         client = _require_distributed().Client(cluster)
@@ -569,6 +789,7 @@ def run_cli(args, reporter) -> int:
             format=args.format or "ply",
             quantities=quantities,
             force=args.force,
+            overwrite=getattr(args, "overwrite", False),
             weld_stl=not args.no_weld_stl,
             weld=args.weld or 0.0,
             orient=args.orient,
@@ -581,6 +802,9 @@ def run_cli(args, reporter) -> int:
             client.close()
         if cluster is not None:
             cluster.close()
+        # the workers are gone: no writer is left, remove what a killed one left behind
+        for out in output_paths(args.inputs, out_dir, args.format or "ply"):
+            _remove_partial(out)
     counts = {"ok": 0, "skipped": 0, "failed": 0}
     for row in rows:
         kind = row["status"].split(":")[0]
