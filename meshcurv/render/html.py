@@ -204,7 +204,14 @@ def render_html(
         "notes": notes,
         "fields": [_field_payload(s, keep, Vk, sub_faces) for s in styles],
     }
-    payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    # inside <script>, "<!--", "<script" and "</script" change how the page is parsed: no "<"
+    # (nor ">", "&") reaches the page unescaped; the JSON value is the same
+    payload = (
+        json.dumps(data, separators=(",", ":"))
+        .replace("<", "\\u003c")
+        .replace(">", "\\u003e")
+        .replace("&", "\\u0026")
+    )
     options = "\n".join(
         f'<option value="{i}"{" selected" if i == 0 else ""}>{_html.escape(s.name)} — '
         f"{_html.escape(s.label)}</option>"

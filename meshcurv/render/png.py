@@ -385,8 +385,9 @@ def _figure(
     fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
     FigureCanvasAgg(fig)
     heading = title or f"{style.label} on {V.shape[0]} vertices, {F.shape[0]} faces"
+    # parse_math=False: a "$" in a file name is a dollar sign, not TeX
     fig.text(0.5, 1 - 0.55 * title_h / height, heading, ha="center", va="center",
-             fontsize=small + 3)  # fmt: skip
+             fontsize=small + 3, parse_math=False)  # fmt: skip
 
     def axes(x0, top, w, h):  # pixel box (left, top, width, height) -> axes
         return fig.add_axes([x0 / width, 1 - (top + h) / height, w / width, h / height])
@@ -466,7 +467,7 @@ def _figure(
     for t in notes:
         wrapped.extend(textwrap.wrap(t, int(width / (small * 0.62))))
     fig.text(0.01, 0.3 * line / height, "\n".join(wrapped), fontsize=small, color="0.25",
-             va="bottom", ha="left", linespacing=1.3)  # fmt: skip
+             va="bottom", ha="left", linespacing=1.3, parse_math=False)  # fmt: skip
     return fig
 
 
