@@ -294,6 +294,8 @@ def read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         except plyfile.PlyElementParseError as exc:
             if attempt:
                 continue  # polygons of other sizes: read again without the fast path
+            if header.format == "ascii" and "expected end-of-line" in str(exc):
+                return read_ascii_rows(path, header)  # rows longer than declared (MeshLab)
             raise _element_error(exc, name) from None
         except (plyfile.PlyParseError, ValueError, TypeError, OverflowError, MemoryError) as exc:
             raise ValueError(f"could not read {name} as PLY: {exc}") from None
@@ -345,6 +347,78 @@ def _first_list_length(path: Path, header: PlyHeader, element: PlyElement) -> in
             return int(np.frombuffer(raw, dtype=order + code)[0])
         offset += _SIZES[t]
     return None
+
+
+def _ascii_record(tokens: list[str], element: PlyElement, where: str):
+    """The declared properties of one ASCII record: ``({name: value}, surplus tokens)``."""
+    values, k = {}, 0
+    try:
+        for prop, kind in element.properties:
+            if kind.startswith("list"):
+                size = int(tokens[k])
+                values[prop] = tokens[k + 1 : k + 1 + size]
+                if len(values[prop]) < size:
+                    raise IndexError
+                k += 1 + size
+            else:
+                values[prop] = tokens[k]
+                k += 1
+    except (IndexError, ValueError):
+        raise ValueError(f"{where}: fewer values than the header declares") from None
+    return values, len(tokens) - k
+
+
+def read_ascii_rows(path: Path, header: PlyHeader) -> tuple[np.ndarray, np.ndarray]:
+    """Read an ASCII PLY whose rows carry values beyond the declared properties.
+
+    In ASCII PLY every record is one line, so the declared properties are read from the start
+    of each line and the rest is ignored (MeshLab writes such files, and MeshLab and trimesh
+    read them). A :class:`~meshcurv.io.MeshConversionWarning` says how many rows had surplus
+    values. Only the vertex coordinates and the face index lists are kept.
+    """
+    from .convert import MeshConversionWarning
+
+    name = path.name
+    with open(path, "rb") as fh:
+        fh.seek(header.length)
+        lines = (line.split() for line in fh.read().decode("latin-1").splitlines())
+        lines = (t for t in lines if t)
+        columns, surplus = {}, {}
+        for element in header.elements:
+            rows, extra = [], 0
+            for r in range(element.count):
+                tokens = next(lines, None)
+                if tokens is None:
+                    raise ValueError(
+                        f"{name}: the header announces {element.count} {element.name} records "
+                        f"but the file ends after {r} (file cut off?)"
+                    )
+                values, more = _ascii_record(tokens, element, f"{name}: {element.name} {r}")
+                extra += more > 0
+                rows.append(values)
+            columns[element.name], surplus[element.name] = rows, extra
+    try:
+        V = np.array([[float(v[c]) for c in "xyz"] for v in columns.get("vertex", [])])
+    except (KeyError, ValueError) as exc:
+        raise ValueError(f"could not read {name} as PLY: vertex coordinates ({exc})") from None
+    V = V.reshape(-1, 3)
+    face = header.element("face")
+    index = _index_list_name(face) if face is not None else None
+    sizes = np.array([len(f[index]) for f in columns.get("face", [])], dtype=np.int64)
+    flat = np.array([int(i) for f in columns.get("face", []) for i in f[index]], dtype=np.int64)
+    if sizes.size and sizes.min() < 3:
+        k = int(np.argmax(sizes < 3))
+        raise ValueError(f"{name}: face {k} has {sizes[k]} corners; a face needs at least 3")
+    F = polygons_to_triangles(sizes, flat, name) if sizes.size else np.zeros((0, 3), np.int64)
+    for element, count in surplus.items():
+        if count:
+            warnings.warn(
+                f"{name}: {count} row(s) of element '{element}' carry more values than the "
+                "header declares; the surplus values were ignored",
+                MeshConversionWarning,
+                stacklevel=2,
+            )
+    return V, F
 
 
 def _element_error(exc, name: str) -> ValueError:
