@@ -65,6 +65,11 @@ SIGNED_FIELDS = frozenset(
 #: Curvature fields: vertices with :data:`EXCLUDED_FLAGS` are excluded. Other continuous fields
 #: (areas, angle sums) exclude only vertices whose values may be NaN.
 _CURVATURE_FIELDS = SIGNED_FIELDS | {"curvedness", "dir1", "dir2"}
+#: Fields computed from the principal curvatures: only they are undefined where the principal
+#: fit failed (``FIT_FALLBACK``); ``K``, ``H`` and the angle defect are finite there.
+PRINCIPAL_FIELDS = frozenset(
+    {"k1", "k2", "dir1", "dir2", "shape_index", "curvedness", "gaussian_fit", "mean_fit"}
+)
 #: Vector fields drawn as direction ticks, and the scalar field that colours the ticks.
 DIRECTION_FIELDS = {"dir1": "k1", "dir2": "k2"}
 _CATEGORICAL_FIELDS = ("shape_class", "flags", "is_boundary")
@@ -224,6 +229,18 @@ class FieldStyle:
         return self.values[self.status == VALUE]
 
 
+def ordinal(x: float) -> str:
+    """``1st``, ``2nd``, ``3rd``, ``4th``, ``11th``, ``22nd``, ``2.5th`` (English ordinals).
+
+    >>> [ordinal(x) for x in (1, 2, 3, 4, 11, 12, 13, 21, 22, 98, 2.5)]
+    ['1st', '2nd', '3rd', '4th', '11th', '12th', '13th', '21st', '22nd', '98th', '2.5th']
+    """
+    text = f"{x:g}"
+    if float(x) != int(x) or 10 <= int(x) % 100 <= 20:
+        return text + "th"
+    return text + {1: "st", 2: "nd", 3: "rd"}.get(int(x) % 10, "th")
+
+
 def _robust_limits(values: np.ndarray, signed: bool, clip: float) -> tuple[float, float, str]:
     finite = values[np.isfinite(values)]
     if finite.size == 0:
@@ -232,11 +249,15 @@ def _robust_limits(values: np.ndarray, signed: bool, clip: float) -> tuple[float
         a = float(np.percentile(np.abs(finite), 100.0 - clip))
         if not a > 0:
             a = float(np.max(np.abs(finite))) or 1.0
-        return -a, a, f"limits ±{a:.3g} = {100 - clip:g}th percentile of |value|"
+        return -a, a, f"limits ±{a:.3g} = {ordinal(100 - clip)} percentile of |value|"
     lo, hi = (float(x) for x in np.percentile(finite, [clip, 100.0 - clip]))
     if not hi > lo:
         lo, hi = lo - 0.5, hi + 0.5
-    return lo, hi, f"limits {lo:.3g} … {hi:.3g} = {clip:g}th … {100 - clip:g}th percentiles"
+    return (
+        lo,
+        hi,
+        f"limits {lo:.3g} … {hi:.3g} = {ordinal(clip)} … {ordinal(100 - clip)} percentiles",
+    )
 
 
 def _flag_words(bits: int) -> str:
@@ -407,6 +428,8 @@ def curvature_style(curvatures: Any, name: str, *, clip: float = 2.0) -> FieldSt
             cats = {int(v): _flag_words(int(v)) for v in np.unique(flags)}
         return field_style(name, np.asarray(fields[name]).astype(np.float64), categories=cats)
     excl_bits = EXCLUDED_FLAGS if name in _CURVATURE_FIELDS else _flags.NAN_FLAGS
+    if name not in PRINCIPAL_FIELDS:  # a failed principal fit leaves K and H as they are
+        excl_bits &= ~_flags.FIT_FALLBACK
     excluded = (flags & excl_bits) != 0
     present = int(np.bitwise_or.reduce(flags[excluded])) if excluded.any() else 0
     exc_reason = "boundary/flagged: " + _flag_words(present & excl_bits) if present else ""
