@@ -173,6 +173,29 @@ def _with_radius(options: dict, relative_radius: float | None, V, F) -> dict:
     return {**options, "radius": relative_radius * h}
 
 
+def warm_kernels(options: dict, threads: int | None = None) -> float:
+    """Load (or compile) the kernels a batch's files will use; the seconds it took.
+
+    Run once on every worker when a batch starts (``client.run``), so that a worker's first
+    file costs what its later files cost: one call on a small mesh (the serial kernels) and one
+    on a mesh of :data:`meshcurv._jit.SERIAL_BELOW` vertices (the parallel ones), with the
+    batch's options.
+    """
+    import warnings
+
+    import meshcurv
+    from meshcurv._jit import SERIAL_BELOW, limit_threads
+    from meshcurv.reference.meshes import torus
+
+    t0 = time.perf_counter()
+    side = int(math.ceil(math.sqrt(SERIAL_BELOW / 2)))
+    with warnings.catch_warnings(), limit_threads(threads):
+        warnings.simplefilter("ignore")
+        for mesh in (torus(12, 6), torus(2 * side, side)):
+            meshcurv.compute_curvatures(mesh.vertices, mesh.faces, **options)
+    return time.perf_counter() - t0
+
+
 def stopping(exc: BaseException) -> BaseException | None:
     """The interrupt (Ctrl-C, :class:`Terminated`) behind ``exc``, or None.
 
@@ -561,6 +584,9 @@ def compute_files(
                 {"path": str(inp), "output": str(out), **settings, "threads": threads,
                  "fingerprint": stamp}
             )  # fmt: skip
+    if client is not None and tasks:
+        radius = {"radius": 1.0} if relative_radius is not None else {}
+        client.run(warm_kernels, {**options, **radius}, threads)  # every worker, once
     journal = SummaryJournal(out_dir, [r for r in rows if r is not None])
     try:
         for row in _run(client, tasks, progress):

@@ -216,3 +216,8 @@ def test_an_interrupt_wrapped_by_numba_stops_the_batch():
     loop = ValueError("a")
     loop.__context__ = loop
     assert batch.stopping(loop) is None
+
+
+def test_warm_kernels_runs_the_batch_options_on_both_kernel_kinds():
+    assert batch.warm_kernels({"estimator": "lsq"}, threads=1) >= 0.0
+    assert batch.warm_kernels({}, threads=None) >= 0.0
