@@ -31,6 +31,7 @@ SMOKE = {
     "extensions": "bench_extensions.py --sizes 1k --repeats 1 --out OUT/e.json",
     "accuracy": "accuracy.py --quick --repeats 1 --md OUT/a.md --out OUT/a.json",
     "compat": "compat_differences.py",
+    "like": "bench_like.py --smoke --out OUT/l.json",
 }
 
 
