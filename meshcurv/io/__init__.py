@@ -65,7 +65,7 @@ from .convert import (
     cells_to_triangles,
     mesh_arrays,
 )
-from .plan import OutputPlanError, plan_outputs, sweep_temporaries
+from .plan import OutputPlanError, plan_output, plan_outputs, sweep_temporaries
 from .read import ReadInfo, input_format, read_mesh, read_mesh_info
 from .welding import Welded, weld
 from .write import (
@@ -92,6 +92,7 @@ __all__ = [
     "input_format",
     "mesh_arrays",
     "output_format",
+    "plan_output",
     "plan_outputs",
     "read_mesh",
     "read_mesh_info",

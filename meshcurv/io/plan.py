@@ -28,7 +28,7 @@ from pathlib import Path
 
 from .write import OUTPUT_FORMATS, check_writable_target, output_format, remove_stale_temporaries
 
-__all__ = ["OutputPlanError", "plan_outputs", "sweep_temporaries"]
+__all__ = ["OutputPlanError", "plan_output", "plan_outputs", "sweep_temporaries"]
 
 #: Added to the input's name for an output written beside it.
 BESIDE_SUFFIX = ".curvatures"
@@ -136,39 +136,17 @@ def plan_outputs(
 
     folder = None if output is None else _output_folder(str(output), len(paths), ext, fmt)
     if output is not None and folder is None:  # one explicit file
-        target = Path(output)
-        ident = _target_identity(target)
-        if ident in input_ids:
-            raise OutputPlanError(
-                f"-o {output} is the input file {input_ids[ident]}; meshcurv never overwrites "
-                "an input: name another output file"
-            )
-        targets = [target]
+        _refuse_input(Path(output), input_ids)
+        targets = [Path(output)]
     else:
         if folder is not None and folder.exists() and not folder.is_dir():
             raise OutputPlanError(f"-o {output} is a file, not a folder")
         targets = _generated_names(paths, folder, ext, set(input_ids))
 
     problems: list[str] = []
-    for target in targets:
-        if folder is not None and not folder.exists():
-            continue  # a folder still to be created holds no files
-        try:
-            check_writable_target(target, overwrite=overwrite)
-        except OSError as exc:
-            problems.append(str(exc))
-    if folder is None:
-        for parent in dict.fromkeys(t.parent for t in targets):
-            where = parent if str(parent) else Path(".")
-            if where.is_dir() and not os.access(where, os.W_OK | os.X_OK):
-                problems.append(f"cannot write into the folder {where}: permission denied")
-    elif folder.is_dir() and not os.access(folder, os.W_OK | os.X_OK):
-        problems.append(f"cannot write into the folder {folder}: permission denied")
-    if problems:
-        more = (
-            f" (and {len(problems) - 1} more output(s) with a problem)" if len(problems) > 1 else ""
-        )
-        raise OutputPlanError(problems[0] + more)
+    if folder is None or folder.exists():  # a folder still to be created holds no files
+        problems = _target_problems(targets, overwrite)
+    _raise_problems(problems)
     if folder is not None and create_folder:
         try:
             folder.mkdir(parents=True, exist_ok=True)
@@ -177,6 +155,70 @@ def plan_outputs(
                 f"cannot create the output folder {folder}: {exc.strerror or exc}"
             ) from None
     return targets
+
+
+def plan_output(
+    target: str | os.PathLike,
+    inputs: Sequence[str | os.PathLike] = (),
+    *,
+    overwrite: bool = False,
+) -> Path:
+    """Check the one output file of a command, of any format; return it as a Path.
+
+    The checks of :func:`plan_outputs` for an explicit ``-o FILE``, for commands whose output
+    is not a curvature file (a picture, feature lines, a moved mesh, a generated mesh).
+
+    Parameters
+    ----------
+    target : path-like
+        The file to write.
+    inputs : sequence of path-like
+        The files the command reads: the target may be none of them (compared as files).
+    overwrite : bool, default False
+        Allow replacing an existing file (never an input, a link, a folder or a read-only file).
+
+    Raises
+    ------
+    OutputPlanError
+        (a ValueError) naming the problem.
+    """
+    target = Path(target)
+    input_ids = {_file_identity(Path(p)): Path(p) for p in inputs}
+    _refuse_input(target, input_ids)
+    _raise_problems(_target_problems([target], overwrite))
+    return target
+
+
+def _refuse_input(target: Path, input_ids: dict[tuple, Path]) -> None:
+    ident = _target_identity(target)
+    if ident in input_ids:
+        raise OutputPlanError(
+            f"-o {target} is the input file {input_ids[ident]}; meshcurv never overwrites "
+            "an input: name another output file"
+        )
+
+
+def _target_problems(targets: list[Path], overwrite: bool) -> list[str]:
+    """What stops each target from being written, and folders that cannot be written into."""
+    problems: list[str] = []
+    for target in targets:
+        try:
+            check_writable_target(target, overwrite=overwrite)
+        except OSError as exc:
+            problems.append(str(exc))
+    for parent in dict.fromkeys(t.parent for t in targets):
+        where = parent if str(parent) else Path(".")
+        if where.is_dir() and not os.access(where, os.W_OK | os.X_OK):
+            problems.append(f"cannot write into the folder {where}: permission denied")
+    return problems
+
+
+def _raise_problems(problems: list[str]) -> None:
+    if problems:
+        more = (
+            f" (and {len(problems) - 1} more output(s) with a problem)" if len(problems) > 1 else ""
+        )
+        raise OutputPlanError(problems[0] + more)
 
 
 def _generated_names(
