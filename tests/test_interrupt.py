@@ -63,7 +63,7 @@ def _context_only_interrupt() -> RuntimeError:
     "exc", [KeyboardInterrupt(), _numba_style_interrupt(), _context_only_interrupt()]
 )
 def test_an_interrupt_in_any_wrapping_exits_130(monkeypatch, capsys, sphere_file, exc, command):
-    monkeypatch.setattr(cli, "_compute", _raising(exc))
+    monkeypatch.setattr(cli.common, "compute", _raising(exc))
     out = sphere_file.with_name("out.npz")
     argv = (
         ["info", str(sphere_file)]
@@ -83,7 +83,7 @@ def test_other_errors_are_still_reported_as_errors(monkeypatch, capsys, sphere_f
     looped.__context__ = RuntimeError("inner")
     looped.__context__.__context__ = looped
     for error in (exc, looped):
-        monkeypatch.setattr(cli, "_compute", _raising(error))
+        monkeypatch.setattr(cli.common, "compute", _raising(error))
         assert cli.main(["info", str(sphere_file)]) == 1
         err = capsys.readouterr().err
         assert "interrupted" not in err and "internal error" in err

@@ -1,66 +1,54 @@
-"""Command-line verbs built on the curvature stages: geodesic, flow, features, segment.
+"""The verbs built on curvature: ``geodesic``, ``flow``, ``features``, ``segment``.
 
 ``meshcurv geodesic IN --source 0 [-o OUT]``
     geodesic distance from the source vertices (heat method, or ``--method edges``), written as
     the vertex field ``distance``.
 ``meshcurv flow IN --time-step 0.001 --steps 10 [-o OUT]``
-    the mesh after mean curvature flow, with the field ``displacement`` (distance moved).
+    the mesh after mean curvature flow, with the field ``displacement`` (distance moved);
+    progress on standard error.
 ``meshcurv features IN [-o lines.vtp] [--threshold T]``
     ridge and valley lines as VTK PolyData lines (``.vtp``).
 ``meshcurv segment IN [-o OUT] [--by shape_class] [--min-region N]``
     connected regions of one shape class or curvature sign, as the vertex fields ``region`` and
     ``region_class``; prints the region table.
 
-Mesh outputs follow the suffix of ``-o`` like ``meshcurv compute`` (``.ply``, ``.vtu``,
-``.vtk``, ``.npz``, ``.csv``); the default is ``NAME.<verb>.ply`` beside the input (``.npz``
-for ``.npz`` inputs). An output is never the input file.
+Mesh outputs follow the suffix of ``-o`` like ``meshcurv compute`` (``.vtp``, ``.ply``,
+``.vtu``, ``.vtk``, ``.npz``, ``.csv``); the default is ``NAME.<verb>.ply`` beside the input
+(``.npz`` for ``.npz`` inputs). Outputs are planned as for every verb
+(:func:`meshcurv.cli.common.plan_output`): never an input, an existing file only with
+``--overwrite``.
 """
 
 from __future__ import annotations
 
-import argparse
+import sys
 import time
 from pathlib import Path
 
-__all__ = ["add_commands"]
+import numpy as np
+
+from ..io import OUTPUT_FORMATS, write_fields
+from . import common
+from .common import MESH_OUTPUTS, Reporter
+
+#: Seconds between two progress lines of ``flow`` when tqdm is not installed.
+PROGRESS_SECONDS = 5.0
 
 
-def _output(args, suffix_name: str, default_suffix: str | None = None) -> Path:
+def _mesh_output(args, reporter: Reporter, verb: str) -> Path:
     src = Path(args.input)
-    if args.output:
-        out = Path(args.output)
-        if out.is_dir():
-            out = out / f"{src.stem}.{suffix_name}{default_suffix or '.ply'}"
-    else:
-        suffix = default_suffix or (".npz" if src.suffix.lower() == ".npz" else ".ply")
-        out = src.with_name(f"{src.stem}.{suffix_name}{suffix}")
-    if out.exists() and out.resolve() == src.resolve():
-        raise ValueError(f"output {out} is the input file; choose another -o")
-    return out
+    suffix = ".npz" if src.suffix.lower() == ".npz" and args.output is None else ".ply"
+    return common.plan_output(
+        args, reporter, f"{src.stem}.{verb}{suffix}", tuple(OUTPUT_FORMATS), verb
+    )
 
 
-def _read(args, reporter):
-    import warnings
-
-    from ..io import MeshConversionWarning, read_mesh
-
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", MeshConversionWarning)
-        V, F = read_mesh(args.input)
-    for w in caught:
-        if issubclass(w.category, MeshConversionWarning):
-            reporter.say(f"meshcurv: note: {w.message}", err=True)
-    return V, F
-
-
-def _cmd_geodesic(args, reporter) -> int:
-    import numpy as np
-
+def run_geodesic(args, reporter: Reporter) -> int:
+    """Distance from the source vertices."""
     from ..applications.geodesic import HeatGeodesics, edge_distance
-    from ..io import write_fields
 
-    out = _output(args, "geodesic")
-    V, F = _read(args, reporter)
+    out = _mesh_output(args, reporter, "geodesic")
+    V, F = common.read(Path(args.input), reporter)
     sources = np.array(args.source, dtype=np.int64)
     t0 = time.perf_counter()
     if args.method == "heat":
@@ -68,7 +56,7 @@ def _cmd_geodesic(args, reporter) -> int:
     else:
         d = edge_distance(V, F, sources, max_distance=args.max_distance)
     seconds = time.perf_counter() - t0
-    write_fields(out, V, F, {"distance": d})
+    write_fields(out, V, F, {"distance": d}, overwrite=args.overwrite)
     finite = d[np.isfinite(d)]
     reporter.say(
         f"distance from {sources.size} source(s) on {V.shape[0]} vertices ({args.method}, "
@@ -78,19 +66,57 @@ def _cmd_geodesic(args, reporter) -> int:
     return 0
 
 
-def _cmd_flow(args, reporter) -> int:
-    import numpy as np
+class FlowProgress:
+    """``progress(done, steps)`` of the flow: a tqdm bar, or a line every few seconds.
 
+    tqdm shows its bar only on a terminal; without tqdm a line ``flow: step 40 of 100`` goes
+    to standard error every :data:`PROGRESS_SECONDS` seconds (none for a run shorter than that).
+    """
+
+    def __init__(self, steps: int, enabled: bool) -> None:
+        self.bar = None
+        self.enabled = enabled and steps > 1
+        self.last = time.monotonic()
+        if not self.enabled:
+            return
+        try:
+            from tqdm import tqdm
+        except ImportError:  # optional: pip install "meshcurv[cli]"
+            return
+        self.bar = tqdm(total=steps, desc="flow", unit="step", file=sys.stderr, disable=None)
+
+    def __call__(self, done: int, steps: int) -> None:
+        """Called by the flow after each step."""
+        if self.bar is not None:
+            self.bar.update(done - self.bar.n)
+        elif self.enabled and time.monotonic() - self.last >= PROGRESS_SECONDS:
+            self.last = time.monotonic()
+            print(f"flow: step {done} of {steps} ({done / steps:.0%})", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        """Close the bar, if one is showing."""
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+def run_flow(args, reporter: Reporter) -> int:
+    """The mesh after mean curvature flow."""
     from ..applications.flow import mean_curvature_flow
-    from ..io import write_fields
 
-    out = _output(args, "flow")
-    V, F = _read(args, reporter)
+    out = _mesh_output(args, reporter, "flow")
+    V, F = common.read(Path(args.input), reporter)
     t0 = time.perf_counter()
-    W = mean_curvature_flow(V, F, args.time_step, args.steps, method=args.method)
+    progress = FlowProgress(args.steps, not args.no_progress)
+    try:
+        W = mean_curvature_flow(
+            V, F, args.time_step, args.steps, method=args.method, progress=progress
+        )
+    finally:
+        progress.close()
     seconds = time.perf_counter() - t0
     moved = np.linalg.norm(W - V, axis=1)
-    write_fields(out, W, F, {"displacement": moved})
+    write_fields(out, W, F, {"displacement": moved}, overwrite=args.overwrite)
     reporter.say(
         f"{args.method} mean curvature flow to t = {args.time_step * args.steps:.6g} "
         f"({args.steps} steps, {seconds:.2f} s): vertices moved up to {moved.max():.6g}"
@@ -99,14 +125,14 @@ def _cmd_flow(args, reporter) -> int:
     return 0
 
 
-def _cmd_features(args, reporter) -> int:
+def run_features(args, reporter: Reporter) -> int:
+    """Ridge and valley lines."""
     from ..api import compute_curvatures
     from ..applications.features import ridges, valleys, write_vtp
 
-    out = _output(args, "features", ".vtp")
-    if out.suffix.lower() != ".vtp":
-        raise ValueError(f"feature lines are written as .vtp; got -o {out.name}")
-    V, F = _read(args, reporter)
+    src = Path(args.input)
+    out = common.plan_output(args, reporter, f"{src.stem}.features.vtp", (".vtp",), "features")
+    V, F = common.read(src, reporter)
     c = compute_curvatures(V, F, estimator=args.estimator)
     lines = []
     if "ridges" in args.kind:
@@ -120,107 +146,99 @@ def _cmd_features(args, reporter) -> int:
     return 0
 
 
-def _cmd_segment(args, reporter) -> int:
+def run_segment(args, reporter: Reporter) -> int:
+    """Regions of one shape class or curvature sign."""
     from ..api import compute_curvatures
     from ..applications.segment import by_curvature_sign, by_shape_class
-    from ..io import write_fields
 
-    out = _output(args, "segment")
-    V, F = _read(args, reporter)
+    out = _mesh_output(args, reporter, "segment")
+    V, F = common.read(Path(args.input), reporter)
     c = compute_curvatures(V, F)
     if args.by == "shape_class":
         s = by_shape_class(c, F, min_region=args.min_region)
     else:
         s = by_curvature_sign(c, F, quantity=args.by, min_region=args.min_region)
-    write_fields(out, V, F, s.fields())
+    write_fields(out, V, F, s.fields(), overwrite=args.overwrite)
     reporter.say(s.table())
     reporter.say(f"wrote {out}")
     return 0
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number; got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"expected a positive number; got {text!r}")
-    return value
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number; got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a number >= 0; got {text!r}")
-    return value
-
-
-def add_commands(subparsers, common_parents) -> None:
-    """Add the ``geodesic``, ``flow``, ``features`` and ``segment`` verbs to the CLI parser.
-
-    Parameters
-    ----------
-    subparsers : argparse._SubParsersAction
-        From ``parser.add_subparsers()``.
-    common_parents : list of argparse.ArgumentParser
-        Parents every verb shares (e.g. the one holding ``--verbose``).
-    """
-    parents = list(common_parents)
-    out_help = "output file (format by suffix: .ply .vtu .vtk .npz .csv); default NAME.{}.ply"
-
-    p = subparsers.add_parser(
-        "geodesic",
-        parents=parents,
-        help="geodesic distance from source vertices (heat method)",
-        description="Geodesic distance from the source vertices by the heat method (Crane et "
-        "al. 2013), or along mesh edges (Dijkstra), written as the vertex field 'distance'.",
-    )
+def _verb(subparsers, parents, name: str, help: str, description: str, out_help: str):
+    """A verb reading one mesh and writing one file: IN, -o, --overwrite."""
+    p = subparsers.add_parser(name, parents=parents, help=help, description=description)
     p.add_argument("input", metavar="IN", help="mesh file")
+    p.add_argument("-o", "--output", metavar="OUT", help=out_help)
+    common.add_overwrite(p)
+    return p
+
+
+def _mesh_out_help(verb: str) -> str:
+    return (
+        f"output file or folder (format by suffix: {MESH_OUTPUTS}); default: NAME.{verb}.ply "
+        "beside the input (.npz for .npz inputs)"
+    )
+
+
+def _add_geodesic(subparsers, parents) -> None:
+    p = _verb(
+        subparsers,
+        parents,
+        "geodesic",
+        "geodesic distance from source vertices (heat method)",
+        "Geodesic distance from the source vertices by the heat method (Crane et al. 2013), "
+        "or along mesh edges (Dijkstra), written as the vertex field 'distance'.",
+        _mesh_out_help("geodesic"),
+    )
     p.add_argument(
-        "-s", "--source", type=_count, action="append", required=True, metavar="VERTEX",
+        "-s", "--source", type=common.count, action="append", required=True, metavar="VERTEX",
         help="source vertex index (repeat for several)",
     )  # fmt: skip
-    p.add_argument("-o", "--output", metavar="OUT", help=out_help.format("geodesic"))
     p.add_argument("--method", choices=("heat", "edges"), default="heat")
     p.add_argument(
-        "--time-factor", type=_positive_float, default=1.0,
+        "--time-factor", type=common.positive_float, default=1.0,
         help="heat time t = FACTOR * h^2 (default 1)",
     )  # fmt: skip
     p.add_argument(
-        "--max-distance", type=_positive_float, default=float("inf"),
+        "--max-distance", type=common.positive_float, default=float("inf"),
         help="--method edges: stop the search at this distance",
     )  # fmt: skip
-    p.set_defaults(func=_cmd_geodesic)
+    p.set_defaults(func=run_geodesic)
 
-    p = subparsers.add_parser(
+
+def _add_flow(subparsers, parents) -> None:
+    p = _verb(
+        subparsers,
+        parents,
         "flow",
-        parents=parents,
-        help="smooth the mesh by mean curvature flow",
-        description="Mean curvature flow dp/dt = -2 H n (a sphere shrinks as sqrt(r0^2 - 4t)); "
-        "writes the moved mesh with the field 'displacement'.",
+        "smooth the mesh by mean curvature flow",
+        "Mean curvature flow dp/dt = -2 H n (a sphere shrinks as sqrt(r0^2 - 4t)); writes "
+        "the moved mesh with the field 'displacement'. Progress goes to standard error.",
+        _mesh_out_help("flow"),
     )
-    p.add_argument("input", metavar="IN", help="mesh file")
-    p.add_argument("-o", "--output", metavar="OUT", help=out_help.format("flow"))
-    p.add_argument("--time-step", type=_positive_float, required=True, help="step tau")
-    p.add_argument("--steps", type=_count, default=1, help="number of steps (default 1)")
+    p.add_argument("--time-step", type=common.positive_float, required=True, help="step tau")
+    p.add_argument(
+        "--steps", type=common.count, default=1,
+        help="number of steps (default 1; at most 100,000: take a larger --time-step instead)",
+    )  # fmt: skip
     p.add_argument(
         "--method", choices=("implicit", "conformal", "explicit"), default="implicit",
         help="backward Euler (default), conformalized (initial Laplacian), or forward Euler",
     )  # fmt: skip
-    p.set_defaults(func=_cmd_flow)
+    p.add_argument("--no-progress", action="store_true", help="no progress on standard error")
+    p.set_defaults(func=run_flow)
 
-    p = subparsers.add_parser(
+
+def _add_features(subparsers, parents) -> None:
+    p = _verb(
+        subparsers,
+        parents,
         "features",
-        parents=parents,
-        help="ridge and valley lines (.vtp)",
-        description="Ridges (maxima of k1 along its direction) and valleys (minima of k2), "
-        "Ohtake et al. 2004, written as VTK PolyData lines with the strength per segment.",
+        "ridge and valley lines (.vtp)",
+        "Ridges (maxima of k1 along its direction) and valleys (minima of k2), Ohtake et "
+        "al. 2004, written as VTK PolyData lines (.vtp) with the strength per segment.",
+        "lines file or folder (.vtp; default NAME.features.vtp beside the input)",
     )
-    p.add_argument("input", metavar="IN", help="mesh file")
-    p.add_argument("-o", "--output", metavar="VTP", help="lines file (default NAME.features.vtp)")
     p.add_argument(
         "--threshold", type=float, default=0.0,
         help="keep segments whose mean |k| is at least this (1/length; default 0)",
@@ -232,23 +250,34 @@ def add_commands(subparsers, common_parents) -> None:
         "--estimator", default="quadric",
         help="principal-curvature estimator (default quadric: smooth enough to differentiate)",
     )  # fmt: skip
-    p.set_defaults(func=_cmd_features)
+    p.set_defaults(func=run_features)
 
-    p = subparsers.add_parser(
+
+def _add_segment(subparsers, parents) -> None:
+    p = _verb(
+        subparsers,
+        parents,
         "segment",
-        parents=parents,
-        help="regions of one shape class or curvature sign",
-        description="Connected regions of vertices of one shape class (or sign of K or H), "
-        "written as the vertex fields 'region' and 'region_class'; prints the region table.",
+        "regions of one shape class or curvature sign",
+        "Connected regions of vertices of one shape class (or sign of K or H), written as "
+        "the vertex fields 'region' and 'region_class'; prints the region table.",
+        _mesh_out_help("segment"),
     )
-    p.add_argument("input", metavar="IN", help="mesh file")
-    p.add_argument("-o", "--output", metavar="OUT", help=out_help.format("segment"))
     p.add_argument(
         "--by", choices=("shape_class", "gaussian", "mean"), default="shape_class",
         help="classify by shape class (default) or by the sign of K or H",
     )  # fmt: skip
     p.add_argument(
-        "--min-region", type=_count, default=0,
+        "--min-region", type=common.count, default=0,
         help="merge regions with fewer vertices into a neighbour (default 0)",
     )  # fmt: skip
-    p.set_defaults(func=_cmd_segment)
+    p.set_defaults(func=run_segment)
+
+
+def add_arguments(subparsers, parents) -> None:
+    """Add ``geodesic``, ``flow``, ``features`` and ``segment`` to the parser.
+
+    ``parents``: the shared options and those of reading a mesh.
+    """
+    for add in (_add_geodesic, _add_flow, _add_features, _add_segment):
+        add(subparsers, parents)

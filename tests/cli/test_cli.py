@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from meshcurv import compute_curvatures
-from meshcurv.cli.main import _quantity_names, main
+from meshcurv.cli.common import quantity_names as _quantity_names
+from meshcurv.cli.main import main
 from meshcurv.io import curvature_fields
 from meshcurv.reference import meshes
 
@@ -340,9 +341,9 @@ def test_subprocess_no_arguments_runs_the_demo(tmp_path):
 
 
 def test_demo_without_matplotlib_or_meshio_says_how_to_get_a_picture(tmp_path, monkeypatch, capsys):
-    import meshcurv.cli.main as cli
+    import meshcurv.cli.demo as cli
 
-    monkeypatch.setattr(cli, "_demo_mesh", _small_demo_mesh)
+    monkeypatch.setattr(cli, "demo_mesh", _small_demo_mesh)
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     monkeypatch.setitem(sys.modules, "meshio", None)
     monkeypatch.setitem(sys.modules, "plotly", None)
@@ -646,7 +647,7 @@ def test_sigterm_during_a_write_leaves_no_temporary_and_exits_143(tmp_path):
 def test_decoder_errors_of_a_damaged_file_are_user_errors(npz, tmp_path, monkeypatch, capsys):
     import zipfile
 
-    import meshcurv.cli.main as cli
+    import meshcurv.cli.common as cli
 
     def damaged(path, **kwargs):
         raise zipfile.BadZipFile("File is not a zip file")
@@ -688,7 +689,7 @@ def test_several_files_without_tqdm_have_no_bar_but_every_line(npz, tmp_path, mo
 
 
 def test_os_errors_are_one_line_with_the_file_name(npz, tmp_path, monkeypatch, capsys):
-    import meshcurv.cli.main as cli
+    import meshcurv.cli.compute as cli
 
     def disk_full(path, *args, **kwargs):
         raise OSError(28, "No space left on device", str(path))
@@ -786,7 +787,7 @@ def test_info_of_a_mesh_without_usable_vertices(tmp_path, capsys):
 
 
 def test_json_values_are_plain_json():
-    from meshcurv.cli.main import _jsonable
+    from meshcurv.cli.info import jsonable as _jsonable
 
     value = {1: (np.float32(1.5), np.int64(3)), "x": [float("nan"), -math.inf], "p": Path("a")}
     assert _jsonable(value) == {"1": [1.5, 3], "x": [None, None], "p": "a"}
@@ -796,7 +797,8 @@ def test_json_values_are_plain_json():
 def test_size_and_count_arguments(capsys):
     import argparse
 
-    from meshcurv.cli.main import _parse_size, _read_options
+    from meshcurv.cli.common import read_options as _read_options
+    from meshcurv.cli.render import parse_size as _parse_size
 
     assert _read_options(None) == {}  # no command-line options: read_mesh's defaults
 
@@ -843,7 +845,7 @@ def _small_demo_mesh(name):
 
 
 def test_demo_mesh_is_the_documented_torus():
-    from meshcurv.cli.main import _demo_mesh
+    from meshcurv.cli.demo import demo_mesh as _demo_mesh
 
     t = _demo_mesh("torus")
     assert t.vertices.shape == (96 * 48, 3)
@@ -857,7 +859,7 @@ def test_demo_mesh_is_the_documented_torus():
 def test_demo_writes_a_picture_and_a_view_or_only_prints(tmp_path, monkeypatch, capsys):
     pytest.importorskip("matplotlib")
     pytest.importorskip("plotly")
-    import meshcurv.cli.main as cli
+    import meshcurv.cli.demo as cli
     import meshcurv.render
 
     real_render = meshcurv.render.render_curvatures
@@ -866,7 +868,7 @@ def test_demo_writes_a_picture_and_a_view_or_only_prints(tmp_path, monkeypatch, 
         return real_render(*args, size=(300, None), **kwargs)
 
     monkeypatch.setattr(meshcurv.render, "render_curvatures", small_picture)
-    monkeypatch.setattr(cli, "_demo_mesh", _small_demo_mesh)
+    monkeypatch.setattr(cli, "demo_mesh", _small_demo_mesh)
     monkeypatch.chdir(tmp_path)
     assert main(["demo", "--mesh", "torus", "--no-picture"]) == 0
     out = capsys.readouterr().out
@@ -892,18 +894,20 @@ def test_a_parser_bug_is_an_internal_error(monkeypatch, capsys):
 
 
 def test_ctrl_c_exits_130_with_one_line(npz, tmp_path, monkeypatch, capsys):
-    import meshcurv.cli.main as cli
+    import meshcurv.cli.common as cli
 
     def interrupted(*args):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_compute", interrupted)
+    monkeypatch.setattr(cli, "compute", interrupted)
     assert main(["compute", str(npz), "-o", str(tmp_path / "o.npz")]) == 130
     assert capsys.readouterr().err == "meshcurv: interrupted\n"
     assert not (tmp_path / "o.npz").exists()
 
 
-def test_a_closed_pipe_exits_1_quietly(npz, monkeypatch, capsys):
+def test_a_closed_pipe_exits_0_quietly(npz, monkeypatch, capsys):
+    """``meshcurv info X | head``: the reader stopped reading; nothing to report."""
+    import meshcurv.cli.common as common
     import meshcurv.cli.main as cli
 
     redirected = []
@@ -911,10 +915,10 @@ def test_a_closed_pipe_exits_1_quietly(npz, monkeypatch, capsys):
     def closed(*args):
         raise BrokenPipeError(32, "Broken pipe")
 
-    monkeypatch.setattr(cli, "_compute", closed)
+    monkeypatch.setattr(common, "compute", closed)
     monkeypatch.setattr(cli.os, "dup2", lambda fd, to: redirected.append(to))
     monkeypatch.setattr(sys.stdout, "fileno", lambda: 1, raising=False)
-    assert main(["info", str(npz)]) == 1
+    assert main(["info", str(npz)]) == 0
     assert redirected == [1]  # stdout now goes to /dev/null: no second error at exit
     assert capsys.readouterr().err == ""
 

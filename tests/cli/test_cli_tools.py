@@ -116,7 +116,7 @@ def test_output_into_a_folder_and_conversion_notes(tmp_path, capsys):
     folder.mkdir()
     assert main(["geodesic", str(path), "-s", "0", "--method", "edges", "-o", str(folder)]) == 0
     out, err = capsys.readouterr()
-    assert err.startswith("meshcurv: note: square.obj: triangulated 1 quad(s) into 2 triangles")
+    assert err.startswith("meshcurv: warning: square.obj: triangulated 1 quad(s) into 2 triangles")
     assert f"wrote {folder / 'square.geodesic.ply'}" in out
     assert (folder / "square.geodesic.ply").stat().st_size > 0
 
