@@ -103,21 +103,27 @@ class Reporter:
         else:
             print(message, file=stream, flush=True)
 
-    def _where(self, message: str = "") -> str:
-        """The file-name prefix, unless the message already starts with the file's name."""
-        if not self.current or message.startswith(f"{self.current}: "):
-            return ""
-        return f"{self.current}: "
+    def _named(self, message: str) -> str:
+        """``message`` with the file being processed in front, once.
+
+        The readers start their messages with the file's name (``a.obj: triangulated ...``);
+        in a batch that name becomes the path given, so the file is named once, as given.
+        """
+        if not self.current:
+            return message
+        for prefix in (f"{self.current}: ", f"{Path(self.current).name}: "):
+            if message.startswith(prefix):
+                message = message[len(prefix) :]
+                break
+        return f"{self.current}: {message}"
 
     def note(self, message: str) -> None:
         """Print ``meshcurv: note: ...`` on standard error."""
-        text = one_line(message)
-        self.say(f"meshcurv: note: {self._where(text)}{text}", err=True)
+        self.say(f"meshcurv: note: {self._named(one_line(message))}", err=True)
 
     def warning(self, message, category=None, filename=None, lineno=None, file=None, line=None):
         """A ``warnings.showwarning`` replacement: one line, no source line, CLI advice."""
-        text = cli_advice(one_line(message))
-        self.say(f"meshcurv: warning: {self._where(text)}{text}", err=True)
+        self.say(f"meshcurv: warning: {self._named(cli_advice(one_line(message)))}", err=True)
 
     def error(self, exc: BaseException, verbose: bool, context: str = "") -> int:
         """Report ``exc`` in one line (after the traceback with ``verbose``); return the status.

@@ -16,6 +16,25 @@ from ..io import OUTPUT_FORMATS, curvature_fields, plan_outputs, write_fields
 from . import common
 from .common import INPUT_FORMATS, Reporter, quantity_names
 
+#: Said when most vertices are on a boundary: a CAD export whose facets do not share corners.
+WELD_HINT = (
+    "most vertices are on a boundary: the surface may be cut open along unwelded seams "
+    "(corners at nearly the same position, common in CAD STL files); rerun with --weld 1e-6 "
+    "to join them (meshcurv info shows the seams)"
+)
+
+
+def _unwelded(V: np.ndarray, is_boundary: np.ndarray) -> bool:
+    """Most vertices on a boundary, and boundary vertices within 1e-6 diagonals of another."""
+    if not 0 < len(V) <= 2 * np.count_nonzero(is_boundary):
+        return False
+    B = V[is_boundary]
+    diagonal = float(np.linalg.norm(np.ptp(B, axis=0)))
+    if not (np.isfinite(diagonal) and diagonal > 0):
+        return False
+    cells = np.floor(B / (1e-6 * diagonal))
+    return len(np.unique(cells, axis=0)) < len(B)
+
 
 def _split_names(values) -> list[str] | None:
     if not values:
@@ -80,6 +99,8 @@ def compute_file(inp: Path, out: Path, args, reporter: Reporter, quantities) -> 
     t0 = time.perf_counter()
     V, F = common.read(inp, reporter)
     c = common.compute(V, F, args)
+    if getattr(args, "weld", None) is None and _unwelded(V, c.is_boundary):
+        reporter.note(WELD_HINT)
     fields = curvature_fields(c, quantities)
     write_fields(out, V, F, fields, overwrite=args.overwrite)
     return _summary(inp, out, V, F, c, fields, time.perf_counter() - t0)

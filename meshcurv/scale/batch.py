@@ -171,9 +171,10 @@ def process_file(task: dict) -> dict:
 
     t0 = time.perf_counter()
     row = _empty_row(task["path"], task["output"], "ok")
+    caught: list = []
     try:
-        with warnings.catch_warnings(), limit_threads(task.get("threads")):
-            warnings.simplefilter("ignore")  # conversion and orientation notes: see the flags
+        with warnings.catch_warnings(record=True) as caught, limit_threads(task.get("threads")):
+            warnings.simplefilter("always")  # conversion and orientation notes: row["warnings"]
             V, F = meshcurv.read_mesh(
                 task["path"], weld=task.get("weld") or 0.0, weld_stl=task.get("weld_stl", True)
             )
@@ -190,6 +191,7 @@ def process_file(task: dict) -> dict:
     except Exception as exc:  # a bad file is a failed row, never a stopped batch
         row = _empty_row(task["path"], task["output"], f"failed: {_one_line(exc)}")
     row["seconds"] = time.perf_counter() - t0
+    row["warnings"] = [str(w.message) for w in caught]  # not a column of summary.csv
     return row
 
 
@@ -582,6 +584,11 @@ def run_cli(args, reporter) -> int:
         if cluster is not None:
             cluster.close()
     counts = {"ok": 0, "skipped": 0, "failed": 0}
+    for row in rows:  # the warnings of the files, as without --workers
+        reporter.current = row["path"] if len(rows) > 1 else None
+        for message in row.get("warnings", ()):
+            reporter.warning(message)
+        reporter.current = None
     for row in rows:
         kind = row["status"].split(":")[0]
         counts[kind] = counts.get(kind, 0) + 1
