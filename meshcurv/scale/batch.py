@@ -191,7 +191,7 @@ def process_file(task: dict) -> dict:
     except Exception as exc:  # a bad file is a failed row, never a stopped batch
         row = _empty_row(task["path"], task["output"], f"failed: {_one_line(exc)}")
     row["seconds"] = time.perf_counter() - t0
-    row["warnings"] = [str(w.message) for w in caught]  # not a column of summary.csv
+    row["warnings"] = [(w.category, str(w.message)) for w in caught]  # see _warn_again
     return row
 
 
@@ -294,11 +294,30 @@ def _progress(iterable, total: int, enabled: bool):
     return tqdm(iterable, total=total, desc="compute", unit="file", file=sys.stderr, disable=None)
 
 
+def _warn_again(row: dict, several: bool) -> dict:
+    """Issue the warnings a task recorded (in a worker, maybe) here; return the row without them.
+
+    With several files each message starts with the file's path, once (the readers' messages
+    start with the file's name, which the path replaces).
+    """
+    for category, message in row.pop("warnings", ()):
+        if several:
+            path = str(row["path"])
+            for prefix in (f"{path}: ", f"{Path(path).name}: "):
+                if message.startswith(prefix):
+                    message = message[len(prefix) :]
+                    break
+            message = f"{path}: {message}"
+        warnings.warn(message, category, stacklevel=2)
+    return row
+
+
 def _run(client, tasks: list[dict], progress: bool) -> Iterable[dict]:
     """Yield the row of every task as it completes."""
+    several = len(tasks) > 1
     if client is None:
         for task in _progress(tasks, len(tasks), progress):
-            yield process_file(task)
+            yield _warn_again(process_file(task), several)
         return
     from distributed import as_completed
 
@@ -309,13 +328,15 @@ def _run(client, tasks: list[dict], progress: bool) -> Iterable[dict]:
     task_of = {f.key: t for f, t in zip(futures, tasks, strict=True)}
     for future in _progress(as_completed(futures), len(tasks), progress):
         try:
-            yield future.result()
+            row = future.result()
         except Exception as exc:  # the worker died on this file too often (KilledWorker), ...
             task = task_of[future.key]
             reason = _one_line(exc)
             if type(exc).__name__ == "KilledWorker":
                 reason = "worker processes died while computing this file (out of memory?)"
             yield _empty_row(task["path"], task["output"], f"failed: {reason}")
+        else:
+            yield _warn_again(row, several)
         finally:
             future.release()
 
@@ -584,11 +605,6 @@ def run_cli(args, reporter) -> int:
         if cluster is not None:
             cluster.close()
     counts = {"ok": 0, "skipped": 0, "failed": 0}
-    for row in rows:  # the warnings of the files, as without --workers
-        reporter.current = row["path"] if len(rows) > 1 else None
-        for message in row.get("warnings", ()):
-            reporter.warning(message)
-        reporter.current = None
     for row in rows:
         kind = row["status"].split(":")[0]
         counts[kind] = counts.get(kind, 0) + 1
