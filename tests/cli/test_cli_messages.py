@@ -91,6 +91,8 @@ def test_an_unwelded_stl_gets_a_hint_to_weld(tmp_path, capsys):
     argv = ["compute", str(stl), "-o", str(tmp_path / "w.npz"), "-q", "mean", "--weld", "1e-6"]
     assert main(argv) == 0
     assert "rerun with --weld" not in capsys.readouterr().err
+    assert main(["info", str(stl), "--no-principal", "--weld", "1e-6"]) == 0
+    assert "rerun with --weld" not in capsys.readouterr().err
 
 
 def test_a_clean_mesh_gets_no_weld_hint(tmp_path, capsys):
@@ -187,3 +189,14 @@ def test_the_documented_commands_run_from_an_empty_folder(tmp_path, monkeypatch,
         argv = shlex.split(line)
         assert argv[0] == "meshcurv", line
         assert main(argv[1:]) == 0, (line, capsys.readouterr().err)
+
+
+def test_a_closed_pipe_without_a_file_descriptor(tmp_path, monkeypatch, capsys):
+    import meshcurv.cli.common as common
+
+    def closed(*args):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(common, "compute", closed)  # captured stdout has no fileno()
+    assert main(["info", str(_sphere(tmp_path))]) == 0
+    assert capsys.readouterr().err == ""

@@ -175,3 +175,14 @@ def test_main_help_says_what_each_format_needs(capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert ".stl .obj .off .npz (nothing extra), .ply (plyfile)" in text
     assert "(meshio)" in text
+
+
+def test_temporaries_of_a_killed_run_are_removed_by_the_next_verb(mesh, tmp_path, capsys):
+    stale = tmp_path / ".out.npz.meshcurv-999999999-0123abcd.part"  # no such process
+    stale.write_bytes(b"half a file")
+    argv = ["segment", str(mesh), "-o", str(tmp_path / "out.npz")]
+    assert main(argv) == 0
+    assert "removed 1 temporary file(s) left by an interrupted meshcurv run" in (
+        capsys.readouterr().err
+    )
+    assert not stale.exists()

@@ -81,6 +81,11 @@ def test_errors_are_one_line(argv, message, tmp_path, monkeypatch, capsys):
     assert not (tmp_path / "x.ply").exists()
 
 
+def test_make_sample_names_the_surfaces():
+    with pytest.raises(ValueError, match="unknown surface 'cube'; choose from: sphere"):
+        make_sample("cube")
+
+
 def test_default_name_is_beside(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     assert main(["sample", "bowl", "-n", "5"]) == 0
