@@ -222,9 +222,10 @@ def process_file(task: dict) -> dict:
 
     t0 = time.perf_counter()
     row = _empty_row(task["path"], task["output"], "ok")
+    caught: list = []
     try:
-        with warnings.catch_warnings(), limit_threads(task.get("threads")):
-            warnings.simplefilter("ignore")  # conversion and orientation notes: see the flags
+        with warnings.catch_warnings(record=True) as caught, limit_threads(task.get("threads")):
+            warnings.simplefilter("always")  # conversion and orientation notes: row["warnings"]
             V, F = meshcurv.read_mesh(
                 task["path"], weld=task.get("weld") or 0.0, weld_stl=task.get("weld_stl", True)
             )
@@ -246,6 +247,7 @@ def process_file(task: dict) -> dict:
             raise stop from None
         row = _empty_row(task["path"], task["output"], f"failed: {_one_line(exc)}")
     row["seconds"] = time.perf_counter() - t0
+    row["warnings"] = [(w.category, str(w.message)) for w in caught]  # see _warn_again
     return row
 
 
@@ -419,11 +421,30 @@ def _progress(iterable, total: int, enabled: bool):
     return tqdm(iterable, total=total, desc="compute", unit="file", file=sys.stderr, disable=None)
 
 
+def _warn_again(row: dict, several: bool) -> dict:
+    """Issue the warnings a task recorded (in a worker, maybe) here; return the row without them.
+
+    With several files each message starts with the file's path, once (the readers' messages
+    start with the file's name, which the path replaces).
+    """
+    for category, message in row.pop("warnings", ()):
+        if several:
+            path = str(row["path"])
+            for prefix in (f"{path}: ", f"{Path(path).name}: "):
+                if message.startswith(prefix):
+                    message = message[len(prefix) :]
+                    break
+            message = f"{path}: {message}"
+        warnings.warn(message, category, stacklevel=2)
+    return row
+
+
 def _run(client, tasks: list[dict], progress: bool) -> Iterable[dict]:
     """Yield the row of every task as it completes."""
+    several = len(tasks) > 1
     if client is None:
         for task in _progress(tasks, len(tasks), progress):
-            yield process_file(task)
+            yield _warn_again(process_file(task), several)
         return
     from distributed import as_completed
 
@@ -435,24 +456,28 @@ def _run(client, tasks: list[dict], progress: bool) -> Iterable[dict]:
     killed = []
     for future in _progress(as_completed(futures), len(tasks), progress):
         try:
-            yield future.result()
+            row = future.result()
         except Exception as exc:  # the worker died on this file too often (KilledWorker), ...
             task = task_of[future.key]
             if type(exc).__name__ == "KilledWorker":
                 killed.append(task)  # perhaps only beside the file that killed the worker
                 continue
             yield _empty_row(task["path"], task["output"], f"failed: {_one_line(exc)}")
+        else:
+            yield _warn_again(row, several)
         finally:
             future.release()
     for task in killed:  # one at a time: a file that kills workers now fails on its own
         future = client.submit(process_file, task, key=f"meshcurv-retry-{uuid.uuid4().hex}")
         try:
-            yield future.result()
+            row = future.result()
         except Exception as exc:
             reason = _one_line(exc)
             if type(exc).__name__ == "KilledWorker":
                 reason = "worker processes died while computing this file (out of memory?)"
             yield _empty_row(task["path"], task["output"], f"failed: {reason}")
+        else:
+            yield _warn_again(row, several)
         finally:
             future.release()
 
