@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -85,6 +86,10 @@ def _pictures(args, mesh, c, out: Path, html_out: Path, say) -> None:
     )
 
 
+#: The picture of a plain ``meshcurv demo`` (and of ``python -m meshcurv`` without arguments).
+DEFAULT_PICTURE = "meshcurv_demo.png"
+
+
 def _plan(args) -> tuple[Path | None, Path | None, Path | None]:
     """The mesh, picture and view the demo writes, each checked (None: not written)."""
     from ..io import plan_output
@@ -103,6 +108,14 @@ def _plan(args) -> tuple[Path | None, Path | None, Path | None]:
         return mesh, None, None
     out = Path(args.output)
     html_out = Path(args.html) if args.html else out.with_suffix(".html")
+    default_names = args.output == DEFAULT_PICTURE and not args.html
+    if default_names and not overwrite and (out.exists() or html_out.exists()):
+        print(
+            f"meshcurv: note: {out} / {html_out} exist and are kept (meshcurv demo --overwrite "
+            "draws them again)",
+            file=sys.stderr,
+        )  # a second plain run of the demo keeps the first one's pictures, and says so
+        return mesh, None, None
     for target in (out, html_out):
         plan_output(target, [mesh] if mesh else [], overwrite=overwrite)
     return mesh, out, html_out
@@ -141,7 +154,7 @@ def add_arguments(subparsers, parents) -> None:
     )  # fmt: skip
     p.add_argument("--mesh", choices=("torus", "sphere"), default="torus")
     p.add_argument(
-        "-o", "--output", default="meshcurv_demo.png", metavar="PNG",
+        "-o", "--output", default=DEFAULT_PICTURE, metavar="PNG",
         help="picture to write (default: meshcurv_demo.png)",
     )  # fmt: skip
     p.add_argument(

@@ -152,9 +152,11 @@ def test_demo_refuses_to_replace_its_picture_and_saves_its_mesh(tmp_path, monkey
     assert main(["demo", "--no-picture", "--save-mesh", "t.obj"]) == 2
     assert "--save-mesh writes .ply" in capsys.readouterr().err
     (tmp_path / "meshcurv_demo.png").write_bytes(b"old")
-    assert main(["demo"]) == 2  # refused before any computation
-    assert "meshcurv_demo.png exists; pass --overwrite" in capsys.readouterr().err
+    assert main(["demo"]) == 0  # the default pictures of an earlier run are kept, and it says so
+    assert "meshcurv_demo.png / meshcurv_demo.html exist and are kept" in capsys.readouterr().err
     assert (tmp_path / "meshcurv_demo.png").read_bytes() == b"old"
+    assert main(["demo", "-o", "meshcurv_demo.png", "--html", "v.html"]) == 2  # names given
+    assert "meshcurv_demo.png exists; pass --overwrite" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("verb", ["compute", "render", "demo", "sample", "geodesic", "flow",
@@ -186,3 +188,16 @@ def test_temporaries_of_a_killed_run_are_removed_by_the_next_verb(mesh, tmp_path
         capsys.readouterr().err
     )
     assert not stale.exists()
+
+
+def test_a_second_plain_demo_keeps_the_first_pictures_and_says_so(tmp_path, monkeypatch, capsys):
+    from meshcurv.cli.main import main
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "meshcurv_demo.png").write_bytes(b"first run")
+    assert main(["demo", "--mesh", "sphere"]) == 0
+    assert (tmp_path / "meshcurv_demo.png").read_bytes() == b"first run"
+    assert "are kept (meshcurv demo --overwrite" in capsys.readouterr().err
+    (tmp_path / "mine.png").write_bytes(b"mine")  # a name the user gave: the usual refusal
+    assert main(["demo", "--mesh", "sphere", "-o", "mine.png"]) == 2
+    assert (tmp_path / "mine.png").read_bytes() == b"mine"
