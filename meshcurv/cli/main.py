@@ -551,13 +551,13 @@ def _cmd_render(args, reporter: _Reporter) -> int:
         out = out / f"{path.stem}_{args.field}.png"
     html = out.suffix.lower() in (".html", ".htm")
     if html:
-        from ..render.html import DEFAULT_HTML_FACES, _plotly_js
+        from ..render.html import DEFAULT_HTML_FACES, plotly_js
 
-        _plotly_js()  # fail before the computation if plotly is missing
+        plotly_js()  # fail before the computation if plotly is missing
     else:
-        from ..render import _import_matplotlib
+        from ..render import import_matplotlib
 
-        _import_matplotlib()  # fail before the computation if matplotlib is missing
+        import_matplotlib()  # fail before the computation if matplotlib is missing
     V, F = _read(path, reporter, weld_stl=not args.no_weld_stl)
     c = _compute(V, F, args)
     _field_values(c, args.field)
@@ -644,9 +644,9 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
     html_out = Path(args.html) if args.html else out.with_suffix(".html")
     title = f"meshcurv demo: mean curvature H on a {args.mesh}"
     try:
-        from ..render import _import_matplotlib, render_curvatures
+        from ..render import import_matplotlib, render_curvatures
 
-        _import_matplotlib()
+        import_matplotlib()
     except MissingDependencyError:
         say(
             "\nno picture: matplotlib is not installed. Get it with "
@@ -656,9 +656,9 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
         render_curvatures(V, F, c, out, field="mean", title=title)
         say(f"\nwrote {out}  (meshcurv render FILE -o picture.png does this for a file)")
     try:
-        from ..render.html import _plotly_js, render_html
+        from ..render.html import plotly_js, render_html
 
-        _plotly_js()
+        plotly_js()
     except MissingDependencyError:
         say(
             "no interactive view: plotly is not installed. Get it with "

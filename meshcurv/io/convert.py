@@ -25,7 +25,8 @@ class MissingDependencyError(ImportError):
     """An optional dependency (an extra of meshcurv) is needed for this file."""
 
 
-def _require_meshio(what: str):
+def require_meshio(what: str):
+    """The meshio module, or :class:`MissingDependencyError` naming ``what`` without it."""
     try:
         import meshio
     except ImportError:
@@ -283,7 +284,8 @@ def polygons_to_triangles(
     return np.ascontiguousarray(F, dtype=np.int64)
 
 
-def _points3(points: Any, source: str) -> np.ndarray:
+def points_as_3d(points: Any, source: str) -> np.ndarray:
+    """A file's points as an array; 2-D points get z = 0 (with a warning), none is an error."""
     P = np.asarray(points)
     if P.ndim == 2 and P.shape[1] == 2:
         warnings.warn(f"{source}: points are 2-D; using z = 0", MeshConversionWarning, stacklevel=3)
@@ -375,7 +377,7 @@ def mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
                 f"{name} has a flat VTK cell array (a pyvista UnstructuredGrid?); convert it with "
                 "mesh.extract_surface().triangulate() and pass that PolyData"
             )
-        V = _points3(mesh.points, name)
+        V = points_as_3d(mesh.points, name)
         F = cells_to_triangles(mesh.cells, name)
     elif hasattr(mesh, "points") and hasattr(mesh, "faces"):
         V = np.asarray(mesh.points)

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .convert import _require_meshio, cells_to_triangles, conversion_notes, polygons_to_triangles
+from .convert import cells_to_triangles, conversion_notes, polygons_to_triangles, require_meshio
 
 #: Longest header :func:`read_header` reads before giving up (real headers are < 4 KB).
 MAX_HEADER_BYTES = 1 << 20
@@ -369,7 +369,7 @@ def read_ply_meshio(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     name = path.name
     header = read_header(path)
     _check_faces_declared(header, name)
-    meshio = _require_meshio(f"reading {name}")
+    meshio = require_meshio(f"reading {name}")
     chatter = io.StringIO()
     try:
         with (

@@ -33,9 +33,9 @@ from .._validate import check_mesh
 from .convert import (
     MeshConversionWarning,
     MissingDependencyError,
-    _points3,
-    _require_meshio,
     cells_to_triangles,
+    points_as_3d,
+    require_meshio,
 )
 from .welding import check_tolerance, weld
 
@@ -163,12 +163,12 @@ def _read_npz(path: Path):
 
 
 def _meshio_version() -> str:
-    meshio = _require_meshio("reading this file")
+    meshio = require_meshio("reading this file")
     return f"meshio {getattr(meshio, '__version__', '')}".strip()
 
 
 def _read_meshio(path: Path, fmt: str | None = None):
-    meshio = _require_meshio(f"reading {path.name}")
+    meshio = require_meshio(f"reading {path.name}")
     # meshio.read prints a ReadError and calls sys.exit(1) on a file it cannot parse; its other
     # parsers raise all sorts of exceptions on malformed input. Turn both into one ValueError.
     chatter = io.StringIO()
@@ -192,7 +192,7 @@ def _read_meshio(path: Path, fmt: str | None = None):
         ).__name__
         detail = " ".join(detail.split())[:200]
         raise ValueError(f"could not read {path} as {fmt or path.suffix}: {detail}") from None
-    V = _points3(mesh.points, str(path))
+    V = points_as_3d(mesh.points, str(path))
     return V, cells_to_triangles(mesh.cells, str(path))
 
 
@@ -237,7 +237,7 @@ def input_format(path: str | os.PathLike) -> str:
     for fmt in (*NATIVE_FORMATS, "stl"):
         if name.endswith("." + fmt):
             return fmt
-    meshio = _require_meshio(f"reading {Path(path).name}")
+    meshio = require_meshio(f"reading {Path(path).name}")
     matches = [ext for ext in meshio.extension_to_filetypes if name.endswith(ext)]
     if not matches:
         suffix = Path(path).suffix or "(no suffix)"

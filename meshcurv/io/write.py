@@ -23,7 +23,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from .._validate import check_mesh
-from .convert import _require_meshio
+from .convert import require_meshio
 
 #: Output suffix -> format name understood by :func:`write_fields`.
 OUTPUT_FORMATS: dict[str, str] = {
@@ -588,7 +588,7 @@ def write_fields(
             f"field name(s) {sorted(clash)} clash with the mesh's own "
             f"{'arrays' if fmt == 'npz' else 'columns'}; rename them"
         )
-    meshio = _require_meshio(f"writing {path.name}") if fmt in ("vtu", "vtk") else None
+    meshio = require_meshio(f"writing {path.name}") if fmt in ("vtu", "vtk") else None
     check_writable_target(path, overwrite=overwrite)
     with atomic_path(path, overwrite=overwrite) as tmp:
         if fmt == "npz":

@@ -18,7 +18,7 @@ Functions
 from __future__ import annotations
 
 from .html import render_html
-from .png import _import_matplotlib, render_curvatures, render_field
+from .png import import_matplotlib, render_curvatures, render_field
 from .style import FIELD_LABELS, SIGNED_FIELDS
 from .view import UP_AXES, VIEWS
 
@@ -27,7 +27,7 @@ __all__ = [
     "SIGNED_FIELDS",
     "UP_AXES",
     "VIEWS",
-    "_import_matplotlib",
+    "import_matplotlib",
     "render_curvatures",
     "render_field",
     "render_html",

@@ -37,7 +37,8 @@ DEFAULT_HTML_FACES = 200_000
 _MAX_TICKS = 4000
 
 
-def _plotly_js() -> str:
+def plotly_js() -> str:
+    """The plotly.js source (:class:`~meshcurv.io.MissingDependencyError` without plotly)."""
     try:
         import plotly  # noqa: F401
         from plotly.offline import get_plotlyjs
@@ -174,7 +175,7 @@ def render_html(
         raise ValueError(
             f"curvatures has {styles[0].values.shape[0]} vertices but the mesh has {V.shape[0]}"
         )
-    plotly_js = _plotly_js()
+    plotly_source = plotly_js()
     up_axis, up_reason = choose_up(V, F, up, up_fallback)
     cull, topology = closed_outward(V, F)
     keep, sub_faces, cell = cluster_decimate(V, F, int(max_faces))
@@ -219,7 +220,7 @@ def render_html(
     path = Path(path)
     with atomic_path(path) as tmp:
         with open(tmp, "w", encoding="utf-8") as fh:
-            for part in (head, plotly_js, middle, payload, tail):
+            for part in (head, plotly_source, middle, payload, tail):
                 fh.write(part)
     return path
 

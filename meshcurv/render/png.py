@@ -41,7 +41,8 @@ __all__ = ["render_curvatures", "render_field"]
 _SUPERSAMPLE = 2
 
 
-def _import_matplotlib():
+def import_matplotlib():
+    """Matplotlib's Figure and Agg canvas classes (:class:`~meshcurv.io.MissingDependencyError`)."""
     try:
         import matplotlib  # noqa: F401
     except ImportError:
@@ -345,7 +346,7 @@ def _figure(
         raise ValueError(f"size must be at least 200 x 200 pixels; got {width} x {height}")
     if up not in ("auto", "x", "y", "z"):
         raise ValueError(f"up must be one of auto, x, y, z; got {up!r}")
-    Figure, FigureCanvasAgg = _import_matplotlib()
+    Figure, FigureCanvasAgg = import_matplotlib()
     from matplotlib.colors import LinearSegmentedColormap, Normalize
     from matplotlib.patches import Patch
 
