@@ -36,8 +36,8 @@ MORTON_BITS = 21
 
 
 def _spread_bits(x: np.ndarray) -> np.ndarray:
-    """Two zero bits after each of the 21 low bits of ``x`` (uint64): ``b2b1b0 -> b200b100b0``."""
-    x = x & np.uint64(0x1FFFFF)
+    """Two zero bits after each of the 21 low bits of ``x``: ``b2b1b0 -> b200b100b0`` (uint64)."""
+    x = x.astype(np.uint64) & np.uint64(0x1FFFFF)
     x = (x | (x << np.uint64(32))) & np.uint64(0x1F00000000FFFF)
     x = (x | (x << np.uint64(16))) & np.uint64(0x1F0000FF0000FF)
     x = (x | (x << np.uint64(8))) & np.uint64(0x100F00F00F00F00F)
@@ -46,16 +46,24 @@ def _spread_bits(x: np.ndarray) -> np.ndarray:
     return x
 
 
-def morton_codes(points: np.ndarray) -> np.ndarray:
+def morton_codes(
+    points: np.ndarray, lo: np.ndarray | None = None, hi: np.ndarray | None = None
+) -> np.ndarray:
     """Morton (Z-order) key of each point: its coordinates quantised to 21 bits, interleaved.
 
-    The bounding box is mapped to ``[0, 2^21 - 1]`` on every axis with one common scale, so the
-    curve does not depend on the aspect ratio of the box.
+    Without a box, the points' own bounding box is mapped to ``[0, 2^21 - 1]`` on every axis
+    with one common scale, so the curve does not depend on the aspect ratio of the box. With a
+    box ``[lo, hi]`` (points read block by block, keyed in the box of all of them) every axis is
+    mapped to ``[0, 2^21 - 1]`` on its own; an axis with ``hi == lo`` maps to 0.
     """
-    lo = points.min(axis=0)
-    extent = float((points.max(axis=0) - lo).max())
-    scale = (2**MORTON_BITS - 1) / extent if extent > 0.0 else 0.0
-    q = ((points - lo) * scale).astype(np.uint64)
+    points = np.asarray(points, np.float64)
+    if lo is None:
+        lo = points.min(axis=0)
+        extent = float((points.max(axis=0) - lo).max())
+        scale = (2**MORTON_BITS - 1) / extent if extent > 0.0 else 0.0
+    else:
+        scale = (2**MORTON_BITS - 1) / np.where(hi > lo, hi - lo, 1.0)
+    q = np.clip(((points - lo) * scale).astype(np.int64), 0, None)
     return (
         _spread_bits(q[:, 0])
         | (_spread_bits(q[:, 1]) << np.uint64(1))

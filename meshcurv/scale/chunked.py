@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 
 from .._jit import threads_per_task
+from ..mesh.reorder import morton_codes
 
 __all__ = [
     "CurvatureStore",
@@ -73,7 +74,6 @@ SUPPORT_OPTIONS = frozenset({"estimator", "rings", "radius", "smooth_iterations"
 
 #: Rows per block when reading inputs and writing outputs (about 6 MB of (n, 3) float64).
 BLOCK_ROWS = 1 << 18
-_MORTON_BITS = 21
 
 
 # --------------------------------------------------------------------------------------------
@@ -368,27 +368,6 @@ def _check_inputs(V: _Rows, F: _Rows) -> None:
 # --------------------------------------------------------------------------------------------
 # partition along a space-filling curve
 # --------------------------------------------------------------------------------------------
-
-
-def _spread_bits(x: np.ndarray) -> np.ndarray:
-    """Put the 21 low bits of ``x`` at every third bit position (for Morton codes)."""
-    x = x.astype(np.uint64) & np.uint64(0x1FFFFF)
-    for shift, mask in (
-        (32, 0x1F00000000FFFF),
-        (16, 0x1F0000FF0000FF),
-        (8, 0x100F00F00F00F00F),
-        (4, 0x10C30C30C30C30C3),
-        (2, 0x1249249249249249),
-    ):
-        x = (x | (x << np.uint64(shift))) & np.uint64(mask)
-    return x
-
-
-def morton_codes(points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Z-order keys of points in the box ``[lo, hi]``: 21 bits per axis, interleaved."""
-    scale = (2**_MORTON_BITS - 1) / np.where(hi > lo, hi - lo, 1.0)
-    q = np.clip(((np.asarray(points, np.float64) - lo) * scale).astype(np.int64), 0, None)
-    return _spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << 1) | (_spread_bits(q[:, 2]) << 2)
 
 
 def partition_vertices(vertices: Any, n_chunks: int) -> list[np.ndarray]:
