@@ -224,9 +224,18 @@ def _index_text(value) -> str:
 
 
 def check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
-    """Validate a mesh and return ``(V, F)`` as float64 ``(n, 3)`` and fresh int64 ``(m, 3)``.
+    """The arrays every function here computes with: ``(V, F)``, float64 and int64, validated.
 
-    See :func:`check_vertices` and :func:`check_faces` for the errors raised.
+    Raises the same ``ValueError``/``TypeError`` as :func:`meshcurv.compute_curvatures` for a
+    bad mesh (shape, dtype, index range, non-finite or out-of-range coordinates). ``V`` is the
+    input itself when it already is a C-contiguous native float64 array; ``F`` is always a new
+    array.
+
+    Examples
+    --------
+    >>> V, F = check_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    >>> V.dtype, F.dtype
+    (dtype('float64'), dtype('int64'))
     """
     V = check_vertices(vertices)
     F = check_faces(faces, V.shape[0])

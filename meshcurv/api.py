@@ -15,7 +15,7 @@ import numpy as np
 
 from . import estimators as _estimators
 from ._jit import threads_for
-from ._validate import check_faces, check_vertices
+from ._validate import check_faces, check_mesh, check_vertices
 from .config import DEFAULT_FLAT_TOLERANCE
 from .mesh import flags as _flags
 from .mesh.adjacency import MeshAdjacency, adjacency_from_checked_faces
@@ -296,23 +296,6 @@ def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     off = off + off.T
     diagonal = -np.asarray(off.sum(axis=1)).ravel()
     return (off + scipy.sparse.diags(diagonal)).tocsr()
-
-
-def check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
-    """The arrays every function here computes with: ``(V, F)``, float64 and int64, validated.
-
-    Raises the same ``ValueError``/``TypeError`` as :func:`compute_curvatures` for a bad mesh
-    (shape, dtype, index range, non-finite or out-of-range coordinates). ``V`` is the input
-    itself when it already is a C-contiguous native float64 array; ``F`` is always a new array.
-
-    Examples
-    --------
-    >>> V, F = check_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
-    >>> V.dtype, F.dtype
-    (dtype('float64'), dtype('int64'))
-    """
-    V = check_vertices(vertices)
-    return V, check_faces(faces, V.shape[0])
 
 
 def mean_edge_length(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> float:
