@@ -26,13 +26,14 @@ import math
 import os
 import sys
 import time
-import uuid
 import warnings
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from ._dask import completed_on_client, progress_bar
 
 __all__ = ["SUMMARY_COLUMNS", "compute_files", "output_paths", "read_summary"]
 
@@ -283,13 +284,8 @@ def _remove_partial(out: Path) -> None:
 
 
 def _progress(iterable, total: int, enabled: bool):
-    if not enabled or total < 2:
-        return iterable
-    try:
-        from tqdm import tqdm
-    except ImportError:  # optional: pip install "meshcurv[cli]"
-        return iterable
-    return tqdm(iterable, total=total, desc="compute", unit="file", file=sys.stderr, disable=None)
+    """A bar over the files on stderr, when there are two or more."""
+    return progress_bar(iterable, total, enabled and total >= 2, "compute", "file", file=sys.stderr)
 
 
 def _run(client, tasks: list[dict], progress: bool) -> Iterable[dict]:
@@ -298,18 +294,12 @@ def _run(client, tasks: list[dict], progress: bool) -> Iterable[dict]:
         for task in _progress(tasks, len(tasks), progress):
             yield process_file(task)
         return
-    from distributed import as_completed
-
-    token = uuid.uuid4().hex[:8]
-    futures = client.map(
-        process_file, tasks, key=[f"meshcurv-file-{token}-{i}" for i in range(len(tasks))]
-    )
-    task_of = {f.key: t for f, t in zip(futures, tasks, strict=True)}
-    for future in _progress(as_completed(futures), len(tasks), progress):
+    completed = completed_on_client(client, process_file, tasks, "file")
+    for i, future in _progress(completed, len(tasks), progress):
         try:
             yield future.result()
         except Exception as exc:  # the worker died on this file too often (KilledWorker), ...
-            task = task_of[future.key]
+            task = tasks[i]
             reason = _one_line(exc)
             if type(exc).__name__ == "KilledWorker":
                 reason = "worker processes died while computing this file (out of memory?)"

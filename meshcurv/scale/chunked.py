@@ -53,6 +53,7 @@ import numpy as np
 
 from .._jit import threads_per_task
 from ..mesh.reorder import morton_codes
+from ._dask import completed_on_client, progress_bar
 
 __all__ = [
     "CurvatureStore",
@@ -732,16 +733,6 @@ def _validate_options(options: dict) -> None:
         whole(V, F, **options)
 
 
-def _progress(iterable, total: int, enabled: bool, desc: str):
-    if not enabled:
-        return iterable
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return iterable
-    return tqdm(iterable, total=total, desc=desc, unit="chunk", disable=None)
-
-
 def _as_worker_source(rows: _Rows, scratch: Path, name: str) -> str:
     """A ``.npy`` path workers can read: the input's own file, or a block-wise copy."""
     if rows.path is not None:
@@ -758,16 +749,11 @@ def _as_worker_source(rows: _Rows, scratch: Path, name: str) -> str:
 def _run(client, func, items: list, progress: bool, desc: str) -> list:
     """``[func(item) for item in items]``, on the Dask client if there is one."""
     if client is None:
-        return [func(item) for item in _progress(items, len(items), progress, desc)]
-    from distributed import as_completed
-
-    token = uuid.uuid4().hex[:8]
-    keys = [f"meshcurv-{desc}-{token}-{i}" for i in range(len(items))]
-    futures = client.map(func, items, key=keys, pure=False)
-    position = {f.key: i for i, f in enumerate(futures)}
+        return [func(item) for item in progress_bar(items, len(items), progress, desc, "chunk")]
     results: list = [None] * len(items)
-    for future in _progress(as_completed(futures), len(items), progress, desc):
-        results[position[future.key]] = future.result()
+    completed = completed_on_client(client, func, items, desc)
+    for i, future in progress_bar(completed, len(items), progress, desc, "chunk"):
+        results[i] = future.result()
     return results
 
 
