@@ -849,103 +849,151 @@ def compute_curvatures(
     >>> bool(np.array_equal(c.k1, whole.k1) and np.array_equal(c.flags, whole.flags))
     True
     """
-    stats_out = stats
     V = _Rows(vertices, "vertices")
     F = _Rows(faces, "faces")
     _check_inputs(V, F)
     _validate_options(options)
     threads = threads_per_task(threads, client is not None)
     n = len(V)
-    # a default neighbourhood that grows with the mesh is sized on the whole mesh; a ball needs
-    # its mean edge length (first pass below)
+    options, support, ball_default = _pin_what_the_mesh_size_sets(options, n)
+    n_chunks = _checked_n_chunks(n_chunks, n)
+    fmt = None
+    if out is not None:
+        out = Path(out)
+        fmt = _prepare_out(out, overwrite, (V, F))
+    base = Path(scratch_dir) if scratch_dir is not None else (out.parent if out else None)
+    scratch = Path(tempfile.mkdtemp(prefix=".meshcurv-chunks-", dir=base))
+    try:
+        specs = _chunk_specs(V, F, n_chunks, client, scratch, support, options, threads)
+        if ball_default or _jet_degree_needs_the_whole_mesh(options):
+            options, specs = _pin_what_the_edge_length_sets(
+                client, specs, options, support, n, ball_default
+            )
+        metas = _run(client, _compute_chunk, specs, progress, "chunks")
+        mel = _combined_mean_edge_length(metas)
+        scalars = metas[0]["scalars"]
+        _warn_once_each(metas)
+        chunk_stats = _chunk_stats(metas)
+        if out is None:
+            arrays = _gather_rows(scratch, metas, 0, n)
+            result = _result(arrays, mel, scalars)
+        else:
+            result = _store(
+                out, fmt, overwrite, scratch, metas, n, mel, scalars, chunk_stats, client
+            )
+            result.attrs["options"] = {k: _jsonable(v) for k, v in options.items()}
+        _warn_orientation(result)
+        if stats is not None:
+            stats.update(chunk_stats)
+        return result
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _pin_what_the_mesh_size_sets(options: dict, n: int) -> tuple[dict, Support, bool]:
+    """Options with the default neighbourhood pinned for ``n`` vertices, and their halo.
+
+    The third value says whether the default is a ball, which also needs the mean edge length
+    (:func:`_pin_what_the_edge_length_sets`).
+    """
     ball_default = _default_grows_with_the_mesh(options) and (
         pin_default_neighbourhood(options, n, 1.0).get("radius") is not None
     )
     if not ball_default:
         options = pin_default_neighbourhood(options, n)
     support = halo_support({**options, "principal": False} if ball_default else options)
+    return options, support, ball_default
+
+
+def _checked_n_chunks(n_chunks: Any, n: int) -> int:
+    """``n_chunks``, by default one chunk per 250,000 vertices; a positive integer."""
     if n_chunks is None:
         n_chunks = max(1, math.ceil(n / 250_000))
     if isinstance(n_chunks, bool) or not isinstance(n_chunks, (int, np.integer)) or n_chunks < 1:
         raise ValueError(f"n_chunks must be a positive integer; got {n_chunks!r}")
-    fmt = None
-    if out is not None:
-        out = Path(out)
-        fmt = _store_format(out)
-        if out.exists() and not overwrite:
-            raise ValueError(f"out={out} exists; pass overwrite=True to replace it")
-        for rows in (V, F):
-            if rows.path is not None and Path(rows.path).resolve().is_relative_to(out.resolve()):
-                raise ValueError(f"out={out} would overwrite the input {rows.path}")
-        out.parent.mkdir(parents=True, exist_ok=True)
-    base = Path(scratch_dir) if scratch_dir is not None else (out.parent if out else None)
-    scratch = Path(tempfile.mkdtemp(prefix=".meshcurv-chunks-", dir=base))
-    try:
-        parts = partition_vertices(V, n_chunks)
-        for i, own in enumerate(parts):
-            np.save(scratch / f"own{i:05d}.npy", own)
-        del parts
-        if client is None:
-            v_src, f_src = V.source(), F.source()
-        else:
-            v_src = _as_worker_source(V, scratch, "vertices")
-            f_src = _as_worker_source(F, scratch, "faces")
-        specs = [
-            {
-                "vertices": v_src,
-                "faces": f_src,
-                "scratch": str(scratch),
-                "index": i,
-                "support": support,
-                "options": options,
-                "threads": threads,
-            }
-            for i in range(min(n_chunks, n))
-        ]
-        if ball_default or _jet_degree_needs_the_whole_mesh(options):
-            # the default ball and the jet's degree for a radius follow the mesh's mean edge
-            # length: a first pass without the principal stage gives the global value, which is
-            # then pinned
-            pre = [{**s, "options": {**options, "principal": False}} for s in specs]
-            pre_mel = _combined_mean_edge_length(_run(client, _compute_chunk, pre, False, "chunks"))
-            if ball_default:
-                options = pin_default_neighbourhood(options, n, pre_mel)
-                support = halo_support(options)
-            if _jet_degree_needs_the_whole_mesh(options):
-                from ..estimators import jet_degree
+    return n_chunks
 
-                degree = jet_degree(options.get("rings"), options["radius"], pre_mel)
-                options = {**options, "jet_degree": degree}
-            specs = [{**s, "support": support, "options": options} for s in specs]
-        metas = _run(client, _compute_chunk, specs, progress, "chunks")
-        mel = _combined_mean_edge_length(metas)
-        scalars = metas[0]["scalars"]
-        seen = set()
-        for meta in metas:
-            for category, message in meta["warnings"]:
-                if (category, message) not in seen:
-                    seen.add((category, message))
-                    warnings.warn(message, category, stacklevel=2)
-        stats = {
-            "n_chunks": len(metas),
-            "halo_vertices": sum(m["n_core"] - m["n_own"] for m in metas),
-            "submesh_vertices": sum(m["n_sub_vertices"] for m in metas),
-            "max_submesh_vertices": max(m["n_sub_vertices"] for m in metas),
-            "peak_rss_mb": max(m["peak_rss_mb"] for m in metas),
-            "chunk_seconds": [m["seconds"] for m in metas],
+
+def _prepare_out(out: Path, overwrite: bool, inputs: tuple[_Rows, ...]) -> str:
+    """The store format of ``out``, after checking that it may be written; makes its folder."""
+    fmt = _store_format(out)
+    if out.exists() and not overwrite:
+        raise ValueError(f"out={out} exists; pass overwrite=True to replace it")
+    for rows in inputs:
+        if rows.path is not None and Path(rows.path).resolve().is_relative_to(out.resolve()):
+            raise ValueError(f"out={out} would overwrite the input {rows.path}")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    return fmt
+
+
+def _chunk_specs(
+    V: _Rows, F: _Rows, n_chunks: int, client, scratch: Path, support, options, threads
+) -> list[dict]:
+    """Partition the vertices (each chunk's own vertices saved in ``scratch``): one task a chunk."""
+    parts = partition_vertices(V, n_chunks)
+    for i, own in enumerate(parts):
+        np.save(scratch / f"own{i:05d}.npy", own)
+    del parts
+    if client is None:
+        v_src, f_src = V.source(), F.source()
+    else:
+        v_src = _as_worker_source(V, scratch, "vertices")
+        f_src = _as_worker_source(F, scratch, "faces")
+    return [
+        {
+            "vertices": v_src,
+            "faces": f_src,
+            "scratch": str(scratch),
+            "index": i,
+            "support": support,
+            "options": options,
+            "threads": threads,
         }
-        if out is None:
-            arrays = _gather_rows(scratch, metas, 0, n)
-            result = _result(arrays, mel, scalars)
-        else:
-            result = _store(out, fmt, overwrite, scratch, metas, n, mel, scalars, stats, client)
-            result.attrs["options"] = {k: _jsonable(v) for k, v in options.items()}
-        _warn_orientation(result)
-        if stats_out is not None:
-            stats_out.update(stats)
-        return result
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+        for i in range(min(n_chunks, len(V)))
+    ]
+
+
+def _pin_what_the_edge_length_sets(
+    client, specs: list[dict], options: dict, support, n: int, ball_default: bool
+) -> tuple[dict, list[dict]]:
+    """Options and tasks with the default ball and the jet's degree pinned for the whole mesh.
+
+    Both follow the mesh's mean edge length: a first pass without the principal stage gives the
+    global value, which is then pinned.
+    """
+    pre = [{**s, "options": {**options, "principal": False}} for s in specs]
+    pre_mel = _combined_mean_edge_length(_run(client, _compute_chunk, pre, False, "chunks"))
+    if ball_default:
+        options = pin_default_neighbourhood(options, n, pre_mel)
+        support = halo_support(options)
+    if _jet_degree_needs_the_whole_mesh(options):
+        from ..estimators import jet_degree
+
+        degree = jet_degree(options.get("rings"), options["radius"], pre_mel)
+        options = {**options, "jet_degree": degree}
+    return options, [{**s, "support": support, "options": options} for s in specs]
+
+
+def _warn_once_each(metas: list[dict]) -> None:
+    """Raise every warning of the chunks once, for the caller of :func:`compute_curvatures`."""
+    seen = set()
+    for meta in metas:
+        for category, message in meta["warnings"]:
+            if (category, message) not in seen:
+                seen.add((category, message))
+                warnings.warn(message, category, stacklevel=3)
+
+
+def _chunk_stats(metas: list[dict]) -> dict:
+    """What the chunks cost: their number, halo and submesh sizes, peak memory and times."""
+    return {
+        "n_chunks": len(metas),
+        "halo_vertices": sum(m["n_core"] - m["n_own"] for m in metas),
+        "submesh_vertices": sum(m["n_sub_vertices"] for m in metas),
+        "max_submesh_vertices": max(m["n_sub_vertices"] for m in metas),
+        "peak_rss_mb": max(m["peak_rss_mb"] for m in metas),
+        "chunk_seconds": [m["seconds"] for m in metas],
+    }
 
 
 def _jsonable(value: Any) -> Any:
