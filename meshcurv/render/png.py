@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import textwrap
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -336,6 +337,39 @@ def _figure(
     max_faces=None, size=(1500, None), dpi=100,
 ):  # fmt: skip
     """Lay out the picture; return the matplotlib figure (not saved)."""
+    views, width, height = _check_figure_options(views, max_faces, size, up)
+    Figure, FigureCanvasAgg = import_matplotlib()
+    from matplotlib.colors import LinearSegmentedColormap
+
+    scene = _Scene(V, F, style, up, max_faces, up_fallback)
+    lay = _layout(scene, style, views, width, height, dpi)
+    fig = Figure(figsize=(width / dpi, lay.height / dpi), dpi=dpi)
+    FigureCanvasAgg(fig)
+    heading = title or f"{style.label} on {V.shape[0]} vertices, {F.shape[0]} faces"
+    fig.text(0.5, 1 - 0.55 * lay.title_h / lay.height, heading, ha="center", va="center",
+             fontsize=lay.small + 3)  # fmt: skip
+    cmap_mpl = None
+    if style.cmap is not None:
+        cmap_mpl = LinearSegmentedColormap.from_list(style.cmap.name, style.cmap.table)
+    _draw_views(fig, lay, scene, style, views)
+    if style.kind == "categorical":
+        _draw_category_legend(fig, lay, style)
+    else:
+        _draw_colour_bar(fig, lay, style, cmap_mpl)
+    top = lay.title_h + lay.view_title_h + lay.views_h + lay.legend_h + 1.3 * lay.line
+    hax = lay.axes(fig, 0.07 * width, top, 0.9 * width, lay.hist_h - 3.0 * lay.line)
+    hax.set_gid("histogram")
+    _histogram(hax, style, cmap_mpl, lay.small)
+    wrapped = []
+    for t in lay.notes:
+        wrapped.extend(textwrap.wrap(t, int(width / (lay.small * 0.62))))
+    fig.text(0.01, 0.3 * lay.line / lay.height, "\n".join(wrapped), fontsize=lay.small,
+             color="0.25", va="bottom", ha="left", linespacing=1.3)  # fmt: skip
+    return fig
+
+
+def _check_figure_options(views, max_faces, size, up) -> tuple[list[str], int, int | None]:
+    """The views, width and height (None: as tall as the content) of a picture, checked."""
     views = _check_views(views)
     if max_faces is not None and int(max_faces) < 1:
         raise ValueError(f"max_faces must be at least 1; got {max_faces}")
@@ -346,13 +380,38 @@ def _figure(
         raise ValueError(f"size must be at least 200 x 200 pixels; got {width} x {height}")
     if up not in ("auto", "x", "y", "z"):
         raise ValueError(f"up must be one of auto, x, y, z; got {up!r}")
-    Figure, FigureCanvasAgg = import_matplotlib()
-    from matplotlib.colors import LinearSegmentedColormap, Normalize
-    from matplotlib.patches import Patch
+    return views, width, height
 
-    scene = _Scene(V, F, style, up, max_faces, up_fallback)
 
-    # ---- layout in pixels -------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Layout:
+    """Where the parts of a picture go, in pixels from the top left; text sizes in points."""
+
+    width: int
+    height: int
+    small: float  # text size (points)
+    line: float  # pixels per text line
+    boxes: list  # (xmin, xmax, ymin, ymax) of each view, in world units
+    ext_x: np.ndarray  # width of each view, in world units
+    margin: float
+    gap: float  # between two views
+    scale: float  # pixels per world unit, common to all views
+    title_h: float
+    view_title_h: float
+    legend_h: float
+    views_h: float
+    hist_h: float
+    notes: list
+
+    def axes(self, fig, x0, top, w, h):
+        """New axes in the pixel box ``(left, top, width, height)``."""
+        return fig.add_axes(
+            [x0 / self.width, 1 - (top + h) / self.height, w / self.width, h / self.height]
+        )
+
+
+def _layout(scene: _Scene, style, views: list[str], width: int, height: int | None, dpi) -> _Layout:
+    """Sizes of the title, views, legend, histogram and notes; the common scale of the views."""
     small = float(np.clip(width / 150, 7, 10))  # points
     line = small * dpi / 72.0 * 1.45  # pixels per text line
     boxes = []
@@ -382,33 +441,26 @@ def _figure(
         scale = min(s_width, max(height - fixed - hist_min, 20.0) / ext_y)
         views_h = scale * ext_y
         hist_h = height - fixed - views_h
+    return _Layout(width, height, small, line, boxes, ext_x, margin, gap, scale, title_h,
+                   view_title_h, legend_h, views_h, hist_h, notes)  # fmt: skip
 
-    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
-    FigureCanvasAgg(fig)
-    heading = title or f"{style.label} on {V.shape[0]} vertices, {F.shape[0]} faces"
-    fig.text(0.5, 1 - 0.55 * title_h / height, heading, ha="center", va="center",
-             fontsize=small + 3)  # fmt: skip
 
-    def axes(x0, top, w, h):  # pixel box (left, top, width, height) -> axes
-        return fig.add_axes([x0 / width, 1 - (top + h) / height, w / width, h / height])
-
-    row_w = scale * ext_x.sum() + gap * (len(views) - 1)
-    x = 0.5 * (width - row_w)
-    top = title_h + view_title_h
-    cmap_mpl = None
-    if style.cmap is not None:
-        cmap_mpl = LinearSegmentedColormap.from_list(style.cmap.name, style.cmap.table)
-    for name, box, ex in zip(views, boxes, ext_x, strict=True):
-        image, raster = _shade_view(scene, style, name, scale, box)
+def _draw_views(fig, lay: _Layout, scene: _Scene, style, views: list[str]) -> None:
+    """The shaded views side by side, each under its name (with ticks for a direction field)."""
+    row_w = lay.scale * lay.ext_x.sum() + lay.gap * (len(views) - 1)
+    x = 0.5 * (lay.width - row_w)
+    top = lay.title_h + lay.view_title_h
+    for name, box, ex in zip(views, lay.boxes, lay.ext_x, strict=True):
+        image, raster = _shade_view(scene, style, name, lay.scale, box)
         h_img, w_img = image.shape[:2]
-        ax = axes(x, top + 0.5 * (views_h - h_img), w_img, h_img)
+        ax = lay.axes(fig, x, top + 0.5 * (lay.views_h - h_img), w_img, h_img)
         ax.set_gid(f"view:{name}")
         ax.imshow(image, extent=(0, w_img, h_img, 0), interpolation="nearest")
         ax.set_xlim(0, w_img)
         ax.set_ylim(h_img, 0)
         ax.set_axis_off()
-        fig.text((x + 0.5 * w_img) / width, 1 - (top - 0.3 * line) / height, f"{name} view",
-                 ha="center", va="bottom", fontsize=small + 1)  # fmt: skip
+        fig.text((x + 0.5 * w_img) / lay.width, 1 - (top - 0.3 * lay.line) / lay.height,
+                 f"{name} view", ha="center", va="bottom", fontsize=lay.small + 1)  # fmt: skip
         if style.kind == "directions":
             segs, tick_values = _ticks(scene, style, raster, (h_img, w_img))
             from matplotlib.collections import LineCollection
@@ -416,59 +468,63 @@ def _figure(
             colours = style.value_rgb(tick_values)
             ax.add_collection(LineCollection(segs, colors="0.1", linewidths=2.4))
             ax.add_collection(LineCollection(segs, colors=colours, linewidths=1.3))
-        x += scale * ex + gap
+        x += lay.scale * ex + lay.gap
 
-    # ---- colour bar / legend ----------------------------------------------------------------
-    top = title_h + view_title_h + views_h + 0.3 * line
-    handles = [Patch(facecolor=c, edgecolor="0.4", label=t) for c, t in style.legend]
-    if style.kind == "categorical":
-        handles = [
-            Patch(facecolor=c, edgecolor="0.4", label=f"{n} ({count})")
-            for _code, n, c, count in style.categories
-        ] + handles
-        lax = axes(margin, top, width - 2 * margin, legend_h - 0.6 * line)
+
+def _legend_handles(style) -> list:
+    """Patches of the style's legend (the grey statuses)."""
+    from matplotlib.patches import Patch
+
+    return [Patch(facecolor=c, edgecolor="0.4", label=t) for c, t in style.legend]
+
+
+def _draw_category_legend(fig, lay: _Layout, style) -> None:
+    """One patch per category with its vertex count, then the grey statuses, below the views."""
+    from matplotlib.patches import Patch
+
+    top = lay.title_h + lay.view_title_h + lay.views_h + 0.3 * lay.line
+    handles = [
+        Patch(facecolor=c, edgecolor="0.4", label=f"{n} ({count})")
+        for _code, n, c, count in style.categories
+    ] + _legend_handles(style)
+    lax = lay.axes(fig, lay.margin, top, lay.width - 2 * lay.margin, lay.legend_h - 0.6 * lay.line)
+    lax.set_gid("legend")
+    lax.set_axis_off()
+    lax.legend(handles=handles, loc="center", ncol=min(len(handles), 5), frameon=False,
+               fontsize=lay.small, title=style.label, title_fontsize=lay.small)  # fmt: skip
+
+
+def _draw_colour_bar(fig, lay: _Layout, style, cmap_mpl) -> None:
+    """The colour bar with its limits and how many values lie beyond them; the grey legend."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+
+    width, small, line, margin = lay.width, lay.small, lay.line, lay.margin
+    top = lay.title_h + lay.view_title_h + lay.views_h + 0.3 * line
+    handles = _legend_handles(style)
+    bar_w = 0.58 * width if handles else width - 2 * margin
+    cax = lay.axes(fig, margin, top + 0.3 * line, bar_w, 0.9 * line)
+    cax.set_gid("colourbar")
+    norm = Normalize(style.lo, style.hi)
+    usable = style.usable_values()
+    usable = usable[np.isfinite(usable)]
+    bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap_mpl), cax=cax,
+                       orientation="horizontal",
+                       extend="neither" if style.bounded else "both")  # fmt: skip
+    n_low = int(np.count_nonzero(usable < style.lo))
+    n_high = int(np.count_nonzero(usable > style.hi))
+    bar_label = FIELD_BAR.get(style.name, style.label)
+    bar.set_label(f"{bar_label}   ({style.limit_text}; {n_low} below, {n_high} above)",
+                  fontsize=small, labelpad=2)  # fmt: skip
+    cax.tick_params(labelsize=small - 1)
+    if handles:
+        left = margin + bar_w + 0.02 * width
+        lax = lay.axes(
+            fig, left, top, width - bar_w - 0.02 * width - margin, lay.legend_h - 0.6 * line
+        )
         lax.set_gid("legend")
         lax.set_axis_off()
-        lax.legend(handles=handles, loc="center", ncol=min(len(handles), 5), frameon=False,
-                   fontsize=small, title=style.label, title_fontsize=small)  # fmt: skip
-    else:
-        bar_w = 0.58 * width if handles else width - 2 * margin
-        cax = axes(margin, top + 0.3 * line, bar_w, 0.9 * line)
-        cax.set_gid("colourbar")
-        from matplotlib.cm import ScalarMappable
-
-        norm = Normalize(style.lo, style.hi)
-        usable = style.usable_values()
-        usable = usable[np.isfinite(usable)]
-        bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap_mpl), cax=cax,
-                           orientation="horizontal",
-                           extend="neither" if style.bounded else "both")  # fmt: skip
-        n_low = int(np.count_nonzero(usable < style.lo))
-        n_high = int(np.count_nonzero(usable > style.hi))
-        bar_label = FIELD_BAR.get(style.name, style.label)
-        bar.set_label(f"{bar_label}   ({style.limit_text}; {n_low} below, {n_high} above)",
-                      fontsize=small, labelpad=2)  # fmt: skip
-        cax.tick_params(labelsize=small - 1)
-        if handles:
-            lax = axes(margin + bar_w + 0.02 * width, top, width - bar_w - 0.02 * width - margin,
-                       legend_h - 0.6 * line)  # fmt: skip
-            lax.set_gid("legend")
-            lax.set_axis_off()
-            lax.legend(handles=handles, loc="center left", frameon=False, fontsize=small)
-
-    # ---- histogram --------------------------------------------------------------------------
-    top = title_h + view_title_h + views_h + legend_h + 1.3 * line
-    hax = axes(0.07 * width, top, 0.9 * width, hist_h - 3.0 * line)
-    hax.set_gid("histogram")
-    _histogram(hax, style, cmap_mpl, small)
-
-    # ---- notes ------------------------------------------------------------------------------
-    wrapped = []
-    for t in notes:
-        wrapped.extend(textwrap.wrap(t, int(width / (small * 0.62))))
-    fig.text(0.01, 0.3 * line / height, "\n".join(wrapped), fontsize=small, color="0.25",
-             va="bottom", ha="left", linespacing=1.3)  # fmt: skip
-    return fig
+        lax.legend(handles=handles, loc="center left", frameon=False, fontsize=small)
 
 
 FIELD_BAR = {"dir1": "k1 (tick colour)", "dir2": "k2 (tick colour)"}
