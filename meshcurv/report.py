@@ -583,94 +583,41 @@ def inspect_mesh(vertices, faces) -> MeshReport:
     adj = adjacency_from_checked_faces(F, n)
     degenerate = face_geometry_kernel(V, F)[4]
     t = _topology(V, F, adj)
-    ignored, edges, count, used = t.ignored, t.edges, t.count, t.used
-    k, vertex_component, b_edges, on_boundary = t.k, t.vertex_component, t.b_edges, t.on_boundary
-    boundary, nonmanifold_edge, comp_open = t.boundary, t.nonmanifold_edge, t.comp_open
-    comp_manifold, orientation, n_loops = t.comp_manifold, t.orientation, t.n_loops
-    comp_v, comp_f, comp_euler, comp_loops = t.comp_v, t.comp_f, t.comp_euler, t.comp_loops
-    comp_orientable, comp_genus = t.comp_orientable, t.comp_genus
+    edges, count, used, k = t.edges, t.count, t.used, t.k
+    orientation = t.orientation
 
     d = V[edges[:, 0]] - V[edges[:, 1]]
     zero_length = int(np.count_nonzero(np.einsum("ij,ij->i", d, d) < TINY_EDGE_LENGTH_SQ))
-    order = np.lexsort((V[:, 2], V[:, 1], V[:, 0]))
-    same_as_next = (V[order[1:]] == V[order[:-1]]).all(axis=1)
-    shared_sorted = np.zeros(n, dtype=bool)
-    shared_sorted[1:] |= same_as_next
-    shared_sorted[:-1] |= same_as_next
-    coincident = int(np.count_nonzero(shared_sorted))
-    position = np.empty(n, dtype=np.int64)  # same id for vertices at the same position
-    position[order] = np.concatenate([[0], np.cumsum(~same_as_next)])
+    order, same_as_next, position = _positions(V)
+    coincident = _count_coincident(same_as_next, n)
     extent = V[used].max(axis=0) - V[used].min(axis=0) if used.any() else np.zeros(3)
     diagonal = float(np.linalg.norm(extent))
-
-    # near-coincident: distinct positions closer than the tolerance
-    near = 0
-    if diagonal > 0.0 and n > 1:
-        first = order[np.concatenate([[True], ~same_as_next])]  # one vertex per position
-        import scipy.spatial  # here: importing SciPy costs more than the rest of meshcurv
-
-        tree = scipy.spatial.cKDTree(V[first], balanced_tree=False, compact_nodes=False)
-        pairs = tree.query_pairs(NEAR_COINCIDENT_RTOL * diagonal, output_type="ndarray")
-        if pairs.size:
-            close = np.zeros(first.size, dtype=bool)
-            close[pairs.ravel()] = True
-            near = int(np.count_nonzero(np.isin(position, np.flatnonzero(close))))
-
-    # seams: boundary edges whose end positions repeat among the boundary edges
-    seam = 0
-    if b_edges.size:
-        ends = np.sort(position[b_edges], axis=1)
-        key = ends[:, 0] * (int(position.max()) + 1) + ends[:, 1]
-        _, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
-        seam = int(np.count_nonzero((counts[inverse] >= 2) & (ends[:, 0] != ends[:, 1])))
-
-    duplicates = np.flatnonzero(adj.duplicate_of >= 0)
-    reversed_duplicates = 0
-    if duplicates.size:
-        original = adj.duplicate_of[duplicates]
-        same_winding = np.zeros(duplicates.size, dtype=bool)
-        for shift in range(3):
-            same_winding |= (np.roll(F[duplicates], shift, axis=1) == F[original]).all(axis=1)
-        reversed_duplicates = int(np.count_nonzero(~same_winding))
-
-    # inside out: closed, manifold, consistent components with negative signed volume
-    inconsistent = adj.on_inconsistent_edge
-    weights = inconsistent[used]
-    comp_consistent = np.bincount(vertex_component[used], weights=weights, minlength=k) == 0
-    judged = ~comp_open & comp_manifold & comp_consistent
-    if k:
-        label = np.where(used, vertex_component, -1)
-        volume, magnitude = component_volume_kernel(V, F, ignored, label, k)
-    else:
-        volume = magnitude = np.zeros(0)
-    negative = judged & (volume < -VOLUME_RTOL * magnitude)
-    enclosed = np.zeros(k, dtype=bool)
-    if negative.any():
-        lo, hi = component_boxes(V, label, k)
-        outward = judged & (volume > VOLUME_RTOL * magnitude)
-        enclosed = enclosed_components(lo, hi, negative, outward)
+    near = _count_near_coincident(V, order, same_as_next, position, diagonal)
+    seam = _count_seam_edges(position, t.b_edges)
+    n_duplicates, reversed_duplicates = _count_duplicates(F, adj)
+    judged, volume, negative, enclosed = _inside_out(V, F, adj, t)
 
     # Gauss-Bonnet: sum of defects = 2 pi chi + pi (sum_boundary (b_v/2 - 1) - sum_nm (f_e - 2))
-    fan_excess = b_edges.shape[0] - int(np.count_nonzero(on_boundary))  # sum (b_v / 2 - 1)
-    sheet_excess = int((count[nonmanifold_edge].astype(np.int64) - 2).sum())
+    fan_excess = t.b_edges.shape[0] - int(np.count_nonzero(t.on_boundary))  # sum (b_v / 2 - 1)
+    sheet_excess = int((count[t.nonmanifold_edge].astype(np.int64) - 2).sum())
 
     return MeshReport(
         n_vertices=n,
         n_faces=m,
         n_edges=int(edges.shape[0]),
         n_isolated_vertices=int(np.count_nonzero(adj.is_isolated)),
-        n_degenerate_faces=int(np.count_nonzero(degenerate & ~ignored)),
+        n_degenerate_faces=int(np.count_nonzero(degenerate & ~t.ignored)),
         n_repeated_index_faces=int(np.count_nonzero(adj.face_repeated)),
-        n_duplicate_faces=int(duplicates.size),
+        n_duplicate_faces=n_duplicates,
         n_reversed_duplicate_faces=reversed_duplicates,
         n_zero_length_edges=zero_length,
         n_coincident_vertices=coincident,
         n_near_coincident_vertices=near,
         n_seam_edges=seam,
-        n_boundary_edges=int(np.count_nonzero(boundary)),
+        n_boundary_edges=int(np.count_nonzero(t.boundary)),
         n_boundary_vertices=int(np.count_nonzero(adj.is_boundary)),
-        n_boundary_loops=n_loops,
-        n_nonmanifold_edges=int(np.count_nonzero(nonmanifold_edge)),
+        n_boundary_loops=t.n_loops,
+        n_nonmanifold_edges=int(np.count_nonzero(t.nonmanifold_edge)),
         n_nonmanifold_vertices=int(np.count_nonzero(adj.is_bowtie)),
         n_inconsistent_edges=adj.n_inconsistent_edges,
         orientable=orientation.orientable,
@@ -679,17 +626,101 @@ def inspect_mesh(vertices, faces) -> MeshReport:
         n_patches=orientation.n_components,
         n_inside_out_components=int(np.count_nonzero(negative & ~enclosed)),
         n_enclosed_negative_components=int(np.count_nonzero(enclosed)),
-        euler_characteristic=int(comp_euler.sum()),
-        component_vertices=comp_v,
-        component_faces=comp_f,
-        component_euler=comp_euler,
-        component_boundary_loops=comp_loops,
-        component_closed=~comp_open,
-        component_manifold=comp_manifold,
-        component_orientable=comp_orientable,
-        component_genus=comp_genus,
+        euler_characteristic=int(t.comp_euler.sum()),
+        component_vertices=t.comp_v,
+        component_faces=t.comp_f,
+        component_euler=t.comp_euler,
+        component_boundary_loops=t.comp_loops,
+        component_closed=~t.comp_open,
+        component_manifold=t.comp_manifold,
+        component_orientable=t.comp_orientable,
+        component_genus=t.comp_genus,
         component_volume=np.where(judged, volume, np.nan),
         gauss_bonnet_excess=fan_excess - sheet_excess,
         mean_edge_length=float(mean_edge_length_kernel(V, adj.vv_indptr, adj.vv_indices)),
         bounding_box_diagonal=diagonal,
     )
+
+
+def _positions(V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vertices sorted by position, whether each sorted one equals the next, a position id each.
+
+    Returns ``(order, same_as_next, position)``: ``position[v] == position[w]`` exactly when
+    ``V[v] == V[w]``.
+    """
+    order = np.lexsort((V[:, 2], V[:, 1], V[:, 0]))
+    same_as_next = (V[order[1:]] == V[order[:-1]]).all(axis=1)
+    position = np.empty(V.shape[0], dtype=np.int64)  # same id for vertices at the same position
+    position[order] = np.concatenate([[0], np.cumsum(~same_as_next)])
+    return order, same_as_next, position
+
+
+def _count_coincident(same_as_next: np.ndarray, n: int) -> int:
+    """Vertices that share their position with another vertex."""
+    shared_sorted = np.zeros(n, dtype=bool)
+    shared_sorted[1:] |= same_as_next
+    shared_sorted[:-1] |= same_as_next
+    return int(np.count_nonzero(shared_sorted))
+
+
+def _count_near_coincident(V, order, same_as_next, position, diagonal: float) -> int:
+    """Vertices at distinct positions closer than the tolerance (relative to ``diagonal``)."""
+    if not (diagonal > 0.0 and V.shape[0] > 1):
+        return 0
+    first = order[np.concatenate([[True], ~same_as_next])]  # one vertex per position
+    import scipy.spatial  # here: importing SciPy costs more than the rest of meshcurv
+
+    tree = scipy.spatial.cKDTree(V[first], balanced_tree=False, compact_nodes=False)
+    pairs = tree.query_pairs(NEAR_COINCIDENT_RTOL * diagonal, output_type="ndarray")
+    if not pairs.size:
+        return 0
+    close = np.zeros(first.size, dtype=bool)
+    close[pairs.ravel()] = True
+    return int(np.count_nonzero(np.isin(position, np.flatnonzero(close))))
+
+
+def _count_seam_edges(position: np.ndarray, b_edges: np.ndarray) -> int:
+    """Boundary edges whose end positions repeat among the boundary edges."""
+    if not b_edges.size:
+        return 0
+    ends = np.sort(position[b_edges], axis=1)
+    key = ends[:, 0] * (int(position.max()) + 1) + ends[:, 1]
+    _, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
+    return int(np.count_nonzero((counts[inverse] >= 2) & (ends[:, 0] != ends[:, 1])))
+
+
+def _count_duplicates(F: np.ndarray, adj) -> tuple[int, int]:
+    """Duplicate faces, and how many of them have the opposite winding of their original."""
+    duplicates = np.flatnonzero(adj.duplicate_of >= 0)
+    if not duplicates.size:
+        return 0, 0
+    original = adj.duplicate_of[duplicates]
+    same_winding = np.zeros(duplicates.size, dtype=bool)
+    for shift in range(3):
+        same_winding |= (np.roll(F[duplicates], shift, axis=1) == F[original]).all(axis=1)
+    return int(duplicates.size), int(np.count_nonzero(~same_winding))
+
+
+def _inside_out(V: np.ndarray, F: np.ndarray, adj, t: SimpleNamespace):
+    """Closed, manifold, consistent components with negative signed volume.
+
+    Returns ``(judged, volume, negative, enclosed)`` per component: whether its volume is
+    meaningful, the volume, whether it is negative, and whether such a component lies inside an
+    outward one (a cavity, not inside out).
+    """
+    k, used, vertex_component = t.k, t.used, t.vertex_component
+    weights = adj.on_inconsistent_edge[used]
+    comp_consistent = np.bincount(vertex_component[used], weights=weights, minlength=k) == 0
+    judged = ~t.comp_open & t.comp_manifold & comp_consistent
+    if k:
+        label = np.where(used, vertex_component, -1)
+        volume, magnitude = component_volume_kernel(V, F, t.ignored, label, k)
+    else:
+        volume = magnitude = np.zeros(0)
+    negative = judged & (volume < -VOLUME_RTOL * magnitude)
+    enclosed = np.zeros(k, dtype=bool)
+    if negative.any():
+        lo, hi = component_boxes(V, label, k)
+        outward = judged & (volume > VOLUME_RTOL * magnitude)
+        enclosed = enclosed_components(lo, hi, negative, outward)
+    return judged, volume, negative, enclosed
