@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -119,13 +120,44 @@ def _read_fast(data: bytes):
     return V, sizes, flat, {k: n for k, n in skipped.items() if n}
 
 
+class _Records(NamedTuple):
+    """The ``v`` and ``f`` lines of a file with their line numbers; counts of ``l`` and ``p``."""
+
+    v_lines: list[bytes]
+    v_nos: list[int]
+    f_lines: list[bytes]  # comments cut off
+    f_nos: list[int]
+    f_seen: list[int]  # vertices defined above each face (for relative indices)
+    n_lines: int
+    n_points: int
+
+
 def _read_slow(path: Path, data: bytes):
     """Line by line, with the line number of the first bad record in the error."""
+    rec = _split_records(data)
+    if not rec.v_lines:
+        raise ValueError(f"{path.name} has no vertex ('v') records: not an OBJ mesh?")
+    V = _parse_vertices(path, rec)
+    if not rec.f_lines:
+        skipped = {"line": rec.n_lines, "point": rec.n_points}
+        found = ", ".join(f"{n} {k} record(s)" for k, n in skipped.items() if n)
+        raise ValueError(
+            f"{path.name} has no triangles or polygons ('f' records), only {len(V)} vertices"
+            + (f" and {found}" if found else "")
+            + ": a surface is needed"
+        )
+    sizes, flat = _parse_faces(path, rec, len(V))
+    skipped = {k: n for k, n in (("line", rec.n_lines), ("point", rec.n_points)) if n}
+    return V, polygons_to_triangles(sizes, flat, path.name, skipped=skipped)
+
+
+def _split_records(data: bytes) -> _Records:
+    """The records that matter, in one pass over the lines."""
     v_lines: list[bytes] = []
     v_nos: list[int] = []
     f_lines: list[bytes] = []
     f_nos: list[int] = []
-    f_seen: list[int] = []  # vertices defined above each face (for relative indices)
+    f_seen: list[int] = []
     n_lines = n_points = 0
     for lineno, line in enumerate(data.split(b"\n"), 1):
         if len(line) < 2:
@@ -142,29 +174,27 @@ def _read_slow(path: Path, data: bytes):
             n_lines += 1
         elif head == b"p " or head == b"p\t":
             n_points += 1
-    if not v_lines:
-        raise ValueError(f"{path.name} has no vertex ('v') records: not an OBJ mesh?")
-    # vertices: the three numbers after 'v' (a w coordinate or colours after them are ignored)
+    return _Records(v_lines, v_nos, f_lines, f_nos, f_seen, n_lines, n_points)
+
+
+def _parse_vertices(path: Path, rec: _Records) -> np.ndarray:
+    """The three numbers after each 'v' (a w coordinate or colours after them are ignored)."""
     try:
-        rows = [ln.split(b"#", 1)[0].split()[1:4] for ln in v_lines]
+        rows = [ln.split(b"#", 1)[0].split()[1:4] for ln in rec.v_lines]
         widths = set(map(len, rows))
         if widths != {3}:
             k = next(i for i, r in enumerate(rows) if len(r) != 3)
-            raise _fail(path, v_nos[k], v_lines[k], "a vertex needs three coordinates")
-        V = np.array(rows, dtype=np.bytes_).astype(np.float64)
+            raise _fail(path, rec.v_nos[k], rec.v_lines[k], "a vertex needs three coordinates")
+        return np.array(rows, dtype=np.bytes_).astype(np.float64)
     except ValueError as exc:
         if str(exc).startswith(path.name):
             raise
-        raise _bad_number_line(path, v_lines, v_nos, "v", slice(1, 4)) from None
-    if not f_lines:
-        skipped = {"line": n_lines, "point": n_points}
-        found = ", ".join(f"{n} {k} record(s)" for k, n in skipped.items() if n)
-        raise ValueError(
-            f"{path.name} has no triangles or polygons ('f' records), only {len(V)} vertices"
-            + (f" and {found}" if found else "")
-            + ": a surface is needed"
-        )
-    # faces: keep the part of each corner before the first '/'
+        raise _bad_number_line(path, rec.v_lines, rec.v_nos, "v", slice(1, 4)) from None
+
+
+def _parse_faces(path: Path, rec: _Records, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Corner counts and 0-based corners of the faces (the part of a corner before any '/')."""
+    f_lines, f_nos = rec.f_lines, rec.f_nos
     corners = [_CORNER_TAIL.sub(b"", ln).split()[1:] for ln in f_lines]
     sizes = np.fromiter(map(len, corners), dtype=np.int64, count=len(corners))
     if sizes.min() < 3:
@@ -184,24 +214,8 @@ def _read_slow(path: Path, data: bytes):
             "vertex index 0: OBJ indices start at 1 (negative indices count back from the "
             "last vertex defined above the face)",
         )
-    neg = flat < 0
-    if neg.any():
-        seen = np.asarray(f_seen, dtype=np.int64)[face_of]
-        below = neg & (-flat > seen)
-        if below.any():
-            j = int(np.argmax(below))
-            k = int(face_of[j])
-            raise _fail(
-                path,
-                f_nos[k],
-                f_lines[k],
-                f"relative vertex index {int(flat[j])} but only {int(seen[j])} vertices are "
-                "defined above this face",
-            )
-        flat = np.where(neg, flat + seen, flat - 1)
-    else:
-        flat -= 1
-    too_big = flat >= len(V)
+    flat = _zero_based(path, rec, flat, face_of)
+    too_big = flat >= n
     if too_big.any():
         j = int(np.argmax(too_big))
         k = int(face_of[j])
@@ -209,8 +223,27 @@ def _read_slow(path: Path, data: bytes):
             path,
             f_nos[k],
             f_lines[k],
-            f"vertex index {int(flat[j]) + 1} but the file has {len(V)} vertices "
-            f"(indices 1 .. {len(V)}, or -1 .. -{len(V)})",
+            f"vertex index {int(flat[j]) + 1} but the file has {n} vertices "
+            f"(indices 1 .. {n}, or -1 .. -{n})",
         )
-    skipped = {k: n for k, n in (("line", n_lines), ("point", n_points)) if n}
-    return V, polygons_to_triangles(sizes, flat, path.name, skipped=skipped)
+    return sizes, flat
+
+
+def _zero_based(path: Path, rec: _Records, flat: np.ndarray, face_of: np.ndarray) -> np.ndarray:
+    """1-based and relative (negative) corner indices as 0-based indices."""
+    neg = flat < 0
+    if not neg.any():
+        return flat - 1
+    seen = np.asarray(rec.f_seen, dtype=np.int64)[face_of]
+    below = neg & (-flat > seen)
+    if below.any():
+        j = int(np.argmax(below))
+        k = int(face_of[j])
+        raise _fail(
+            path,
+            rec.f_nos[k],
+            rec.f_lines[k],
+            f"relative vertex index {int(flat[j])} but only {int(seen[j])} vertices are "
+            "defined above this face",
+        )
+    return np.where(neg, flat + seen, flat - 1)
