@@ -19,7 +19,8 @@ from meshcurv.applications.geodesic import HeatGeodesics
 from meshcurv.applications.multiscale import multiscale
 from meshcurv.applications.segment import by_shape_class
 from meshcurv.reference import meshes
-from meshcurv.render import _camera, render_field
+from meshcurv.render import render_field
+from meshcurv.render.view import camera
 
 OUT = Path(__file__).resolve().parent / "_static"
 SIZE = (900, 580)
@@ -111,7 +112,7 @@ def features():
     fig = Figure(figsize=(SIZE[0] / 100, SIZE[1] / 100), dpi=100)
     FigureCanvasAgg(fig)
     ax = fig.add_axes([0, 0, 1, 0.92])
-    right, up, toward = _camera(-60.0, 30.0)
+    right, up, toward = camera("iso")  # azimuth -60, elevation 30, z up
     centre = 0.5 * (V.min(0) + V.max(0))
     tri = V[F] - centre
     xy = np.stack([tri @ right, tri @ up], -1)

@@ -237,13 +237,16 @@ def vertex_normals(
 
 @_threads_by_size
 def mixed_area(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
-    """Mixed Voronoi area of every vertex, ``(n,)`` (Meyer et al. 2003; :mod:`.areas`)."""
+    """Mixed Voronoi area of every vertex, ``(n,)`` (Meyer et al. 2003).
+
+    See :mod:`meshcurv.stages.areas`.
+    """
     return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).mixed_area
 
 
 @_threads_by_size
 def angle_sum(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
-    """Sum of the corner angles at every vertex, ``(n,)`` (:mod:`.gaussian`)."""
+    """Sum of the corner angles at every vertex, ``(n,)`` (:mod:`meshcurv.stages.gaussian`)."""
     return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).angle_sum
 
 
@@ -255,7 +258,10 @@ def angle_defect(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> 
 
 @_threads_by_size
 def gaussian_curvature(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
-    """Gaussian curvature ``K = angle_defect / mixed_area``, ``(n,)`` (:mod:`.gaussian`)."""
+    """Gaussian curvature ``K = angle_defect / mixed_area``, ``(n,)``.
+
+    See :mod:`meshcurv.stages.gaussian`.
+    """
     return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).gaussian[1]
 
 
@@ -267,7 +273,7 @@ def mean_curvature(
     normal_weighting: str = "angle",
     adjacency: MeshAdjacency | None = None,
 ) -> np.ndarray:
-    """Mean curvature ``H = <-Delta p / (2 A), n>``, ``(n,)`` (:mod:`.mean`)."""
+    """Mean curvature ``H = <-Delta p / (2 A), n>``, ``(n,)`` (:mod:`meshcurv.stages.mean`)."""
     return MeshPipeline(vertices, faces, adjacency, normal_weighting, fused=False).mean[1]
 
 

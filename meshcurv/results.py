@@ -22,7 +22,7 @@ __all__ = ["Curvatures", "FaceGeometry"]
 
 @dataclass(frozen=True, eq=False)
 class Curvatures:
-    """Per-vertex curvature of a triangle mesh, as returned by :func:`compute_curvatures`.
+    """Per-vertex curvature of a triangle mesh, as returned by :func:`meshcurv.compute_curvatures`.
 
     Attributes
     ----------

@@ -15,13 +15,15 @@ from .._jit import reduction_kernel
 
 @reduction_kernel
 def quartic_moments(xs, ys, zs, count, mom, rhs):
-    """:func:`height_moments` for ``order = 4``, written out: the same sums, about 1.5x faster.
+    """The moment sums for ``order = 4``, written out: the same sums, about 1.5x faster.
+
+    The loop form is :func:`~meshcurv.estimators.jet.height_moments`.
 
     Each of the 45 moments ``sum x^i y^j`` (``i + j <= 8``) and the 15 ``sum z x^i y^j``
     (``i + j <= 4``) is a running sum in a local variable, updated once per sample, so the
     default jet's moments take one pass over the samples with no inner loops (it is the
     costliest step of the default estimator). ``tests/test_quadric.py`` checks it against
-    :func:`height_moments`.
+    :func:`~meshcurv.estimators.jet.height_moments`.
     """
     m00 = m01 = m02 = m03 = m04 = m05 = m06 = m07 = m08 = m10 = m11 = m12 = m13 = m14 = m15 = 0.0
     m16 = m17 = m20 = m21 = m22 = m23 = m24 = m25 = m26 = m30 = m31 = m32 = m33 = m34 = m35 = 0.0
@@ -161,7 +163,9 @@ def quartic_moments(xs, ys, zs, count, mom, rhs):
 
 @reduction_kernel
 def quadratic_moments(xs, ys, zs, count, mom, rhs):
-    """:func:`height_moments` for ``order = 2``, written out like :func:`quartic_moments`.
+    """The moment sums for ``order = 2``, written out like :func:`quartic_moments`.
+
+    The loop form is :func:`~meshcurv.estimators.jet.height_moments`.
 
     The 15 moments ``sum x^i y^j`` (``i + j <= 4``) and the 6 ``sum z x^i y^j`` (``i + j <= 2``)
     of the quadric and of the jets over large neighbourhoods, as independent running sums.

@@ -59,9 +59,10 @@ Neighbourhood, creases and planar patches
 The patch of ``v`` is gathered here, vertex by vertex, by a breadth-first search over the
 one-ring CSR arrays (no neighbourhood table is stored): the closed ``k``-ring (``rings=k``), or
 the vertices connected to ``v`` inside the ball ``|p - p_v| <= r`` (``radius=r``). The search
-neither keeps nor expands a vertex whose normal is more than :data:`CREASE_ANGLE_DEGREES` away
-from ``n_v`` (or undefined), so the patch of a vertex on one side of a sharp crease contains no
-point of the other side -- vertices *on* the crease lie on both sides and are kept. Hence:
+neither keeps nor expands a vertex whose normal is more than
+:data:`~meshcurv.config.CREASE_ANGLE_DEGREES` away from ``n_v`` (or undefined), so the patch of
+a vertex on one side of a sharp crease contains no point of the other side -- vertices *on* the
+crease lie on both sides and are kept. Hence:
 
 * a vertex whose patch is planar gets ``k1 = k2 = 0`` to rounding, even beside a crease
   (its patch then contains the crease line but nothing beyond it);

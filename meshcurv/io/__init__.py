@@ -1,8 +1,9 @@
 """Mesh files in, per-vertex fields out, and arrays from other libraries' mesh objects.
 
-OBJ, OFF and STL are read by meshcurv's own parsers (:mod:`meshcurv.io.obj`, :mod:`~.off`,
-:mod:`~.stl`), PLY by `plyfile <https://github.com/dranjan/python-plyfile>`_ after a header check
-of our own (:mod:`meshcurv.io.ply`), every other format (VTK/VTU, Gmsh, ...) by
+OBJ, OFF and STL are read by meshcurv's own parsers (:mod:`meshcurv.io.obj`,
+:mod:`meshcurv.io.off`, :mod:`meshcurv.io.stl`), PLY by
+`plyfile <https://github.com/dranjan/python-plyfile>`_ after a header check of our own
+(:mod:`meshcurv.io.ply`), every other format (VTK/VTU, Gmsh, ...) by
 `meshio <https://github.com/nschloe/meshio>`_ (the optional ``io`` extra installs both:
 ``pip install "meshcurv[io]"``); :func:`read_mesh_info` says which reader read a file, and
 :func:`weld` joins near-coincident vertices (``read_mesh(path, weld=1e-9)``). ``.npz`` is handled

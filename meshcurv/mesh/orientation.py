@@ -155,8 +155,9 @@ class Orientation:
     def n_components(self) -> int:
         """Number of patches: faces connected through manifold edges (``MeshReport.n_patches``).
 
-        Not :attr:`MeshReport.n_components`, which joins faces through shared vertices: a
-        non-manifold edge or a bow-tie vertex splits one such component into several patches.
+        Not :attr:`~meshcurv.report.MeshReport.n_components`, which joins faces through shared
+        vertices: a non-manifold edge or a bow-tie vertex splits one such component into several
+        patches.
         """
         return int(self.component_orientable.shape[0])
 
@@ -396,7 +397,8 @@ def enclosed_components(lo, hi, candidates: np.ndarray, outward: np.ndarray) -> 
 def inside_out_counts(V: np.ndarray, adj: MeshAdjacency) -> tuple[int, int, int]:
     """Closed components whose faces, as given, are inside out (negative signed volume).
 
-    A component is a set of vertices connected through edges (:attr:`MeshReport.n_components`).
+    A component is a set of vertices connected through edges
+    (:attr:`~meshcurv.report.MeshReport.n_components`).
     Its sign is meaningful when it is closed (every edge has two faces), manifold (no bow-tie)
     and consistently oriented: then a positive signed volume means the normals point outward.
     A negative component inside the bounding box of a positive one may be the wall of a cavity,

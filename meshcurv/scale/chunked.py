@@ -185,11 +185,11 @@ def halo_support(options: Mapping[str, Any] | None = None) -> Support:
     the principal curvatures reads only the star of a vertex (its faces and their corners).
     The principal-curvature estimators read, around a vertex,
 
-    * ``rings=k`` (or the estimator's fixed default ring count, :data:`meshcurv.estimators.
-      DEFAULT_RINGS`; a default that grows with the mesh must be written out first,
-      :func:`pin_default_neighbourhood`): the closed k-ring and the normals of its vertices,
-      so the stars of the k-ring must be complete (edge and face neighbourhoods use the
-      ``(k - 1)``-ring, inside);
+    * ``rings=k`` (or the estimator's fixed default ring count,
+      :data:`meshcurv.estimators.DEFAULT_RINGS`; a default that grows with the mesh must be
+      written out first, :func:`pin_default_neighbourhood`): the closed k-ring and the normals
+      of its vertices, so the stars of the k-ring must be complete (edge and face
+      neighbourhoods use the ``(k - 1)``-ring, inside);
     * ``radius=r``: the part of the mesh connected to the vertex inside the ball of radius
       ``r``, and the stars of its vertices;
     * ``smooth_iterations=s``: the tensors of the s-ring, so the neighbourhoods grow by ``s``

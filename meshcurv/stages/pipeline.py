@@ -58,19 +58,23 @@ def curvature_pass_kernel(
     """Every per-vertex stage in one pass: angle sums, mixed areas, normals, ``K``, ``H``, flags.
 
     For vertex ``v`` and each incident face ``f`` (``v`` at corner ``c``, then ``q``, ``r`` in
-    winding order) the face's cross product and corner dot products (:func:`.face_frame`) give
+    winding order) the face's cross product and corner dot products
+    (:func:`~meshcurv.stages.geometry.face_frame`) give
 
-    * the corner angle ``theta = atan2(2A, u . w)`` (:func:`.corner_angle`), summed into
-      ``Theta_v`` (degenerate faces too, with their limit angles);
+    * the corner angle ``theta = atan2(2A, u . w)``
+      (:func:`~meshcurv.stages.geometry.corner_angle`), summed into ``Theta_v`` (degenerate
+      faces too, with their limit angles);
     * and, for non-degenerate faces, with ``cot_i = dot_i / 2A``: Meyer's mixed-area share
-      (:func:`.mixed_area_part`), the cotangent-Laplacian share
-      (:func:`.laplacian_part`) and the weighted face normal ``w_f c / 2A`` of the reported and
-      of the fitted normal field (:func:`.normal_weight`);
+      (:func:`~meshcurv.stages.areas.mixed_area_part`), the cotangent-Laplacian share
+      (:func:`~meshcurv.stages.mean.laplacian_part`) and the weighted face normal
+      ``w_f c / 2A`` of the reported and of the fitted normal field
+      (:func:`~meshcurv.stages.normals.normal_weight`);
 
-    then, per vertex: the unit normals (:func:`.unit_normal`), ``delta_v`` and ``K``
-    (:func:`.gaussian_at`), ``Hn`` and ``H`` (:func:`.mean_curvature_at`), the edge lengths and
-    coincident neighbours over the one-ring (:func:`.edge_length_sum_at`) and the flag bits
-    (:func:`meshcurv.mesh.flags.flags_at`).
+    then, per vertex: the unit normals (:func:`~meshcurv.stages.normals.unit_normal`),
+    ``delta_v`` and ``K`` (:func:`~meshcurv.stages.gaussian.gaussian_at`), ``Hn`` and ``H``
+    (:func:`~meshcurv.stages.mean.mean_curvature_at`), the edge lengths and coincident
+    neighbours over the one-ring (:func:`~meshcurv.stages.geometry.edge_length_sum_at`) and the
+    flag bits (:func:`meshcurv.mesh.flags.flags_at`).
 
     Returns
     -------
@@ -196,7 +200,7 @@ class MeshPipeline:
     adjacency : MeshAdjacency or None
         Connectivity to reuse (must have been built from ``faces``).
     normal_weighting : str, default "angle"
-        Weights of the vertex normals (``normal_weighting`` of :func:`compute_curvatures`).
+        Weights of the vertex normals (``normal_weighting`` of :func:`meshcurv.compute_curvatures`).
     fit_normal_weighting : str, default "max"
         Weights of the normal field the fit differentiates.
     fused : bool, default True
