@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import warnings
 from collections.abc import Mapping
 from typing import Any
@@ -35,6 +37,19 @@ def require_meshio(what: str):
             "(or use .npz files, which need only NumPy)"
         ) from None
     return meshio
+
+
+@contextlib.contextmanager
+def silenced(chatter: io.StringIO):
+    """Run a third-party reader quietly: its prints into ``chatter``, no warnings, no FP errors."""
+    with (
+        warnings.catch_warnings(),
+        np.errstate(all="ignore"),
+        contextlib.redirect_stdout(chatter),
+        contextlib.redirect_stderr(chatter),
+    ):
+        warnings.simplefilter("ignore")  # meshio's binary-STL size probe and the like
+        yield
 
 
 # --------------------------------------------------------------------------------------------

@@ -18,7 +18,6 @@ A file with fewer records than its header announces is an error naming both coun
 
 from __future__ import annotations
 
-import contextlib
 import io
 import re
 import warnings
@@ -27,7 +26,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .convert import cells_to_triangles, conversion_notes, polygons_to_triangles, require_meshio
+from .convert import (
+    cells_to_triangles,
+    conversion_notes,
+    polygons_to_triangles,
+    require_meshio,
+    silenced,
+)
 
 #: Longest header :func:`read_header` reads before giving up (real headers are < 4 KB).
 MAX_HEADER_BYTES = 1 << 20
@@ -370,15 +375,8 @@ def read_ply_meshio(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     header = read_header(path)
     _check_faces_declared(header, name)
     meshio = require_meshio(f"reading {name}")
-    chatter = io.StringIO()
     try:
-        with (
-            warnings.catch_warnings(),
-            np.errstate(all="ignore"),
-            contextlib.redirect_stdout(chatter),
-            contextlib.redirect_stderr(chatter),
-        ):
-            warnings.simplefilter("ignore")
+        with silenced(io.StringIO()):
             mesh = meshio.read(path, file_format="ply")
     except (Exception, SystemExit) as exc:
         raise ValueError(f"could not read {name} as PLY: {exc or type(exc).__name__}") from None

@@ -17,7 +17,6 @@ others      meshio (VTK, VTU, Gmsh, Medit, ...)
 
 from __future__ import annotations
 
-import contextlib
 import io
 import os
 import warnings
@@ -36,6 +35,7 @@ from .convert import (
     cells_to_triangles,
     points_as_3d,
     require_meshio,
+    silenced,
 )
 from .welding import check_tolerance, weld
 
@@ -173,13 +173,7 @@ def _read_meshio(path: Path, fmt: str | None = None):
     # parsers raise all sorts of exceptions on malformed input. Turn both into one ValueError.
     chatter = io.StringIO()
     try:
-        with (
-            warnings.catch_warnings(),
-            np.errstate(all="ignore"),
-            contextlib.redirect_stdout(chatter),
-            contextlib.redirect_stderr(chatter),
-        ):
-            warnings.simplefilter("ignore")  # meshio's binary-STL size probe and the like
+        with silenced(chatter):
             mesh = meshio.read(path, file_format=fmt)
     except MemoryError:
         raise ValueError(
