@@ -168,6 +168,18 @@ class Orientation:
 
 
 @kernel
+def tetrahedron_volume(V, i, j, q, rx, ry, rz):
+    r"""Signed volume of the tetrahedron of face ``(i, j, q)`` and the point ``r``.
+
+    .. math:: \frac{1}{6} (p_i - r) \cdot ((p_j - r) \times (p_q - r))
+    """
+    ax, ay, az = V[i, 0] - rx, V[i, 1] - ry, V[i, 2] - rz
+    bx, by, bz = V[j, 0] - rx, V[j, 1] - ry, V[j, 2] - rz
+    cx, cy, cz = V[q, 0] - rx, V[q, 1] - ry, V[q, 2] - rz
+    return (ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)) / 6
+
+
+@kernel
 def signed_volume_kernel(V, F, label, k):
     """Signed volume of each labelled group of faces about the group's mean corner.
 
@@ -202,11 +214,7 @@ def signed_volume_kernel(V, F, label, k):
     magnitude = np.zeros(k)
     for f in range(m):
         g = label[f]
-        i, j, q = F[f, 0], F[f, 1], F[f, 2]
-        ax, ay, az = V[i, 0] - ref[g, 0], V[i, 1] - ref[g, 1], V[i, 2] - ref[g, 2]
-        bx, by, bz = V[j, 0] - ref[g, 0], V[j, 1] - ref[g, 1], V[j, 2] - ref[g, 2]
-        cx, cy, cz = V[q, 0] - ref[g, 0], V[q, 1] - ref[g, 1], V[q, 2] - ref[g, 2]
-        part = (ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)) / 6
+        part = tetrahedron_volume(V, F[f, 0], F[f, 1], F[f, 2], ref[g, 0], ref[g, 1], ref[g, 2])
         volume[g] += part
         magnitude[g] += abs(part)
     return volume, magnitude
@@ -366,10 +374,7 @@ def component_volume_kernel(V, F, ignored, label, k):
         i, j, q = F[f, 0], F[f, 1], F[f, 2]
         g = label[i]
         r = ref[g]
-        ax, ay, az = V[i, 0] - V[r, 0], V[i, 1] - V[r, 1], V[i, 2] - V[r, 2]
-        bx, by, bz = V[j, 0] - V[r, 0], V[j, 1] - V[r, 1], V[j, 2] - V[r, 2]
-        cx, cy, cz = V[q, 0] - V[r, 0], V[q, 1] - V[r, 1], V[q, 2] - V[r, 2]
-        part = (ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)) / 6
+        part = tetrahedron_volume(V, i, j, q, V[r, 0], V[r, 1], V[r, 2])
         volume[g] += part
         magnitude[g] += abs(part)
     return volume, magnitude
