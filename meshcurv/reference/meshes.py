@@ -271,6 +271,39 @@ def _rng_offsets(rng: np.random.Generator, shape, jitter: float) -> np.ndarray:
     return rng.uniform(-jitter, jitter, size=shape)
 
 
+def _from_principal(name, vertices, faces, k1, k2, dir1, dir2, *, interior, params):
+    """An :class:`ExampleMesh` whose ``K = k1 k2`` and ``H = (k1 + k2) / 2``."""
+    return ExampleMesh(
+        name=name,
+        vertices=vertices,
+        faces=faces,
+        gaussian=k1 * k2,
+        mean=0.5 * (k1 + k2),
+        k1=k1,
+        k2=k2,
+        dir1=dir1,
+        dir2=dir2,
+        interior=interior,
+        params=params,
+    )
+
+
+def _at_least(value, name: str, least: int) -> int:
+    """``value`` as an integer, checked to be ``>= least``."""
+    value = int(value)
+    if value < least:
+        raise ValueError(f"{name} must be >= {least}; got {value}")
+    return value
+
+
+def _positive(value, name: str) -> float:
+    """``value`` as a float, checked to be ``> 0``."""
+    value = float(value)
+    if not value > 0.0:
+        raise ValueError(f"{name} must be positive; got {value}")
+    return value
+
+
 def _check_jitter(jitter: float) -> float:
     jitter = float(jitter)
     if not (0.0 <= jitter < 0.5):
@@ -355,12 +388,8 @@ def icosphere_arrays(subdivisions: int = 5, radius: float = 1.0) -> tuple[np.nda
     F : (20 * 4**s, 3) int64
         Triangles wound counter-clockwise seen from outside.
     """
-    subdivisions = int(subdivisions)
-    if subdivisions < 0:
-        raise ValueError(f"subdivisions must be >= 0; got {subdivisions}")
-    radius = float(radius)
-    if not radius > 0.0:
-        raise ValueError(f"radius must be positive; got {radius}")
+    subdivisions = _at_least(subdivisions, "subdivisions", 0)
+    radius = _positive(radius, "radius")
     V, F = _icosahedron()
     for _ in range(subdivisions):
         n = V.shape[0]
@@ -483,19 +512,11 @@ def ellipsoid(subdivisions: int = 4, axes=(3.0, 2.0, 1.0)) -> ExampleMesh:
     grad = 2.0 * V * inv2
     hess = np.diag(2.0 * inv2)
     k1, k2, d1, d2 = _principal_from_implicit(grad, hess)
-    return ExampleMesh(
-        name="ellipsoid",
-        vertices=np.ascontiguousarray(V),
-        faces=F,
-        gaussian=k1 * k2,
-        mean=0.5 * (k1 + k2),
-        k1=k1,
-        k2=k2,
-        dir1=d1,
-        dir2=d2,
+    return _from_principal(
+        "ellipsoid", np.ascontiguousarray(V), F, k1, k2, d1, d2,
         interior=np.ones(V.shape[0], dtype=bool),
         params=dict(subdivisions=int(subdivisions), axes=(a, b, c)),
-    )
+    )  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------------
@@ -681,9 +702,7 @@ def capsule(
     total = np.pi * r + L  # meridian length, pole to pole
     if n_rings is None:
         n_rings = max(3, int(round(total / (2 * np.pi * r / n_around * np.sqrt(3) / 2))) - 1)
-    n_rings = int(n_rings)
-    if n_rings < 3:
-        raise ValueError(f"n_rings must be >= 3; got {n_rings}")
+    n_rings = _at_least(n_rings, "n_rings", 3)
     s = np.arange(1, n_rings + 1) * total / (n_rings + 1)  # arc length from the south pole
     quarter = 0.5 * np.pi * r
     south, north = s < quarter, s > quarter + L
@@ -723,19 +742,11 @@ def capsule(
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
     k1 = np.full(n, 1.0 / r)
     k2 = np.where(cap, 1.0 / r, 0.0)
-    return ExampleMesh(
-        name="capsule",
-        vertices=V,
-        faces=F,
-        gaussian=k1 * k2,
-        mean=0.5 * (k1 + k2),
-        k1=k1,
-        k2=k2,
-        dir1=around,
-        dir2=np.cross(normal, around),
+    return _from_principal(
+        "capsule", V, F, k1, k2, around, np.cross(normal, around),
         interior=np.ones(n, dtype=bool),
         params=dict(n_around=n_around, radius=r, length=L, n_rings=n_rings),
-    )
+    )  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------------
@@ -790,12 +801,8 @@ def height_field(
     """
     if kind not in _HEIGHT_KINDS:
         raise ValueError(f"kind must be one of {_HEIGHT_KINDS}; got {kind!r}")
-    n = int(n)
-    if n < 3:
-        raise ValueError(f"n must be >= 3; got {n}")
-    extent = float(extent)
-    if not extent > 0:
-        raise ValueError(f"extent must be positive; got {extent}")
+    n = _at_least(n, "n", 3)
+    extent = _positive(extent, "extent")
     jitter = _check_jitter(jitter)
     h = 2 * extent / (n - 1)
     ii, jj = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
