@@ -251,14 +251,18 @@ def by_shape_class(c, faces, *, min_region: int = 0) -> Segmentation:
     >>> sorted(s.class_names[int(k)] for k in s.region_class)
     ['elliptic', 'hyperbolic']
     """
-    classes = c.shape_class
+    return _segment_result(c, faces, c.shape_class, min_region, _shape.SHAPE_CLASS_NAMES)
+
+
+def _segment_result(c, faces, classes, min_region: int, class_names: dict) -> Segmentation:
+    """:func:`segment_classes` of per-vertex ``classes``, weighted by the areas of result ``c``."""
     return segment_classes(
         faces,
         classes.astype(np.int64),
         areas=c.mixed_area,
         mean=c.mean,
         min_region=min_region,
-        class_names=_shape.SHAPE_CLASS_NAMES,
+        class_names=class_names,
     )
 
 
@@ -288,11 +292,4 @@ def by_curvature_sign(c, faces, *, quantity: str = "gaussian", min_region: int =
         tol = tol * tol
     classes = np.where(values > tol, 1, np.where(values < -tol, -1, 0))
     classes[~np.isfinite(values)] = -2
-    return segment_classes(
-        faces,
-        classes.astype(np.int64),
-        areas=c.mixed_area,
-        mean=c.mean,
-        min_region=min_region,
-        class_names=SIGN_NAMES,
-    )
+    return _segment_result(c, faces, classes, min_region, SIGN_NAMES)
