@@ -106,12 +106,7 @@ def read_off(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
             f"{name} line {numbers[body - 1]}: expected the counts 'n_vertices n_faces "
             f"[n_edges]' after the OFF keyword, got {b' '.join(counts)[:60].decode('latin-1')!r}"
         ) from None
-    vrows = lines[body : body + nv]
-    if len(vrows) < nv:
-        raise ValueError(
-            f"{name}: the header announces {nv} vertices but the file has only {len(vrows)} "
-            "vertex lines (file cut off?)"
-        )
+    vrows = _announced_lines(lines, body, nv, name, "vertices", "vertex")
     if nv == 0:
         raise ValueError(f"{name} has no vertices (the header announces 0)")
     parsed = parse_rows(vrows, integer=False, sentinel=b" nan ")
@@ -119,12 +114,7 @@ def read_off(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         V = take_columns(parsed[0], parsed[1], 0, 3)
     else:
         V = _vertices_slow(name, vrows, numbers, body)
-    frows = lines[body + nv : body + nv + nf]
-    if len(frows) < nf:
-        raise ValueError(
-            f"{name}: the header announces {nf} faces but the file has only {len(frows)} "
-            "face lines (file cut off?)"
-        )
+    frows = _announced_lines(lines, body + nv, nf, name, "faces", "face")
     if nf == 0:
         raise ValueError(f"{name} has {nv} vertices but no faces (the header announces 0)")
     fast = _faces_fast(frows, nv)
@@ -215,3 +205,14 @@ def _faces_slow(name, frows, numbers, fbase, nv):
             f"[0, {nv - 1}] (OFF indices are 0-based)"
         )
     return polygons_to_triangles(sizes, flat, name)
+
+
+def _announced_lines(lines: list, start: int, count: int, name: str, what: str, kind: str):
+    """The ``count`` lines from ``start`` the header announces; an error if the file is shorter."""
+    rows = lines[start : start + count]
+    if len(rows) < count:
+        raise ValueError(
+            f"{name}: the header announces {count} {what} but the file has only {len(rows)} "
+            f"{kind} lines (file cut off?)"
+        )
+    return rows
