@@ -122,6 +122,13 @@ def test_near_coincident_vertices_on_both_sides_of_the_tolerance(factor, near):
     assert any("within 1e-10 x the bounding-box diagonal" in p for p in r.problems) is near
 
 
+def test_a_mesh_of_one_point_has_coincident_but_no_near_coincident_vertices():
+    r = meshcurv.inspect_mesh(np.zeros((3, 3)), [[0, 1, 2]])
+    assert r.bounding_box_diagonal == 0.0
+    assert r.n_coincident_vertices == 3
+    assert r.n_near_coincident_vertices == 0
+
+
 def test_double_sided_sheet_is_named_and_its_values_are_usable():
     V, F = mc.grid(6, z=lambda x, y: 0.1 * x * x)
     F2 = np.vstack([F, F[:, ::-1]])
