@@ -15,7 +15,7 @@ import numpy as np
 
 from . import estimators as _estimators
 from ._jit import threads_for
-from ._validate import check_faces, check_vertices
+from ._validate import check_faces, check_mesh, check_vertices
 from .config import DEFAULT_FLAT_TOLERANCE
 from .mesh import flags as _flags
 from .mesh.adjacency import MeshAdjacency, adjacency_from_checked_faces
@@ -237,13 +237,16 @@ def vertex_normals(
 
 @_threads_by_size
 def mixed_area(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
-    """Mixed Voronoi area of every vertex, ``(n,)`` (Meyer et al. 2003; :mod:`.areas`)."""
+    """Mixed Voronoi area of every vertex, ``(n,)`` (Meyer et al. 2003).
+
+    See :mod:`meshcurv.stages.areas`.
+    """
     return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).mixed_area
 
 
 @_threads_by_size
 def angle_sum(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
-    """Sum of the corner angles at every vertex, ``(n,)`` (:mod:`.gaussian`)."""
+    """Sum of the corner angles at every vertex, ``(n,)`` (:mod:`meshcurv.stages.gaussian`)."""
     return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).angle_sum
 
 
@@ -255,7 +258,10 @@ def angle_defect(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> 
 
 @_threads_by_size
 def gaussian_curvature(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> np.ndarray:
-    """Gaussian curvature ``K = angle_defect / mixed_area``, ``(n,)`` (:mod:`.gaussian`)."""
+    """Gaussian curvature ``K = angle_defect / mixed_area``, ``(n,)``.
+
+    See :mod:`meshcurv.stages.gaussian`.
+    """
     return MeshPipeline(vertices, faces, adjacency, "angle", fused=False).gaussian[1]
 
 
@@ -267,7 +273,7 @@ def mean_curvature(
     normal_weighting: str = "angle",
     adjacency: MeshAdjacency | None = None,
 ) -> np.ndarray:
-    """Mean curvature ``H = <-Delta p / (2 A), n>``, ``(n,)`` (:mod:`.mean`)."""
+    """Mean curvature ``H = <-Delta p / (2 A), n>``, ``(n,)`` (:mod:`meshcurv.stages.mean`)."""
     return MeshPipeline(vertices, faces, adjacency, normal_weighting, fused=False).mean[1]
 
 
@@ -296,23 +302,6 @@ def cotangent_laplacian(vertices, faces) -> scipy.sparse.csr_matrix:
     off = off + off.T
     diagonal = -np.asarray(off.sum(axis=1)).ravel()
     return (off + scipy.sparse.diags(diagonal)).tocsr()
-
-
-def check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
-    """The arrays every function here computes with: ``(V, F)``, float64 and int64, validated.
-
-    Raises the same ``ValueError``/``TypeError`` as :func:`compute_curvatures` for a bad mesh
-    (shape, dtype, index range, non-finite or out-of-range coordinates). ``V`` is the input
-    itself when it already is a C-contiguous native float64 array; ``F`` is always a new array.
-
-    Examples
-    --------
-    >>> V, F = check_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
-    >>> V.dtype, F.dtype
-    (dtype('float64'), dtype('int64'))
-    """
-    V = check_vertices(vertices)
-    return V, check_faces(faces, V.shape[0])
 
 
 def mean_edge_length(vertices, faces, *, adjacency: MeshAdjacency | None = None) -> float:

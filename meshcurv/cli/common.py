@@ -509,13 +509,13 @@ def curvature_parent() -> argparse.ArgumentParser:
 
 def require_matplotlib() -> None:
     """Raise :class:`meshcurv.io.MissingDependencyError` unless matplotlib can be imported."""
-    from ..render import _import_matplotlib
+    from ..render import import_matplotlib
 
-    _import_matplotlib()
+    import_matplotlib()
 
 
 def require_plotly() -> None:
     """Raise :class:`meshcurv.io.MissingDependencyError` unless plotly.js can be embedded."""
-    from ..render.html import _plotly_js
+    from ..render.html import plotly_js
 
-    _plotly_js()
+    plotly_js()

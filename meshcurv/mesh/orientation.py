@@ -155,8 +155,9 @@ class Orientation:
     def n_components(self) -> int:
         """Number of patches: faces connected through manifold edges (``MeshReport.n_patches``).
 
-        Not :attr:`MeshReport.n_components`, which joins faces through shared vertices: a
-        non-manifold edge or a bow-tie vertex splits one such component into several patches.
+        Not :attr:`~meshcurv.report.MeshReport.n_components`, which joins faces through shared
+        vertices: a non-manifold edge or a bow-tie vertex splits one such component into several
+        patches.
         """
         return int(self.component_orientable.shape[0])
 
@@ -164,6 +165,18 @@ class Orientation:
     def n_flipped(self) -> int:
         """Number of faces that were reversed."""
         return int(np.count_nonzero(self.flipped))
+
+
+@kernel
+def tetrahedron_volume(V, i, j, q, rx, ry, rz):
+    r"""Signed volume of the tetrahedron of face ``(i, j, q)`` and the point ``r``.
+
+    .. math:: \frac{1}{6} (p_i - r) \cdot ((p_j - r) \times (p_q - r))
+    """
+    ax, ay, az = V[i, 0] - rx, V[i, 1] - ry, V[i, 2] - rz
+    bx, by, bz = V[j, 0] - rx, V[j, 1] - ry, V[j, 2] - rz
+    cx, cy, cz = V[q, 0] - rx, V[q, 1] - ry, V[q, 2] - rz
+    return (ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)) / 6
 
 
 @kernel
@@ -201,11 +214,7 @@ def signed_volume_kernel(V, F, label, k):
     magnitude = np.zeros(k)
     for f in range(m):
         g = label[f]
-        i, j, q = F[f, 0], F[f, 1], F[f, 2]
-        ax, ay, az = V[i, 0] - ref[g, 0], V[i, 1] - ref[g, 1], V[i, 2] - ref[g, 2]
-        bx, by, bz = V[j, 0] - ref[g, 0], V[j, 1] - ref[g, 1], V[j, 2] - ref[g, 2]
-        cx, cy, cz = V[q, 0] - ref[g, 0], V[q, 1] - ref[g, 1], V[q, 2] - ref[g, 2]
-        part = (ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)) / 6
+        part = tetrahedron_volume(V, F[f, 0], F[f, 1], F[f, 2], ref[g, 0], ref[g, 1], ref[g, 2])
         volume[g] += part
         magnitude[g] += abs(part)
     return volume, magnitude
@@ -365,10 +374,7 @@ def component_volume_kernel(V, F, ignored, label, k):
         i, j, q = F[f, 0], F[f, 1], F[f, 2]
         g = label[i]
         r = ref[g]
-        ax, ay, az = V[i, 0] - V[r, 0], V[i, 1] - V[r, 1], V[i, 2] - V[r, 2]
-        bx, by, bz = V[j, 0] - V[r, 0], V[j, 1] - V[r, 1], V[j, 2] - V[r, 2]
-        cx, cy, cz = V[q, 0] - V[r, 0], V[q, 1] - V[r, 1], V[q, 2] - V[r, 2]
-        part = (ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)) / 6
+        part = tetrahedron_volume(V, i, j, q, V[r, 0], V[r, 1], V[r, 2])
         volume[g] += part
         magnitude[g] += abs(part)
     return volume, magnitude
@@ -396,7 +402,8 @@ def enclosed_components(lo, hi, candidates: np.ndarray, outward: np.ndarray) -> 
 def inside_out_counts(V: np.ndarray, adj: MeshAdjacency) -> tuple[int, int, int]:
     """Closed components whose faces, as given, are inside out (negative signed volume).
 
-    A component is a set of vertices connected through edges (:attr:`MeshReport.n_components`).
+    A component is a set of vertices connected through edges
+    (:attr:`~meshcurv.report.MeshReport.n_components`).
     Its sign is meaningful when it is closed (every edge has two faces), manifold (no bow-tie)
     and consistently oriented: then a positive signed volume means the normals point outward.
     A negative component inside the bounding box of a positive one may be the wall of a cavity,

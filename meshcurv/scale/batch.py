@@ -42,6 +42,8 @@ from typing import Any
 
 import numpy as np
 
+from ._dask import completed_on_client, progress_bar
+
 __all__ = ["SUMMARY_COLUMNS", "compute_files", "output_paths", "read_summary"]
 
 #: Percentiles of K, H, k1, k2 in the summary (over interior vertices with finite values).
@@ -412,13 +414,8 @@ def _remove_partial(out: Path) -> None:
 
 
 def _progress(iterable, total: int, enabled: bool):
-    if not enabled or total < 2:
-        return iterable
-    try:
-        from tqdm import tqdm
-    except ImportError:  # optional: pip install "meshcurv[cli]"
-        return iterable
-    return tqdm(iterable, total=total, desc="compute", unit="file", file=sys.stderr, disable=None)
+    """A bar over the files on stderr, when there are two or more."""
+    return progress_bar(iterable, total, enabled and total >= 2, "compute", "file", file=sys.stderr)
 
 
 def _warn_again(row: dict, several: bool) -> dict:
@@ -440,34 +437,31 @@ def _warn_again(row: dict, several: bool) -> dict:
 
 
 def _run(client, tasks: list[dict], progress: bool) -> Iterable[dict]:
-    """Yield the row of every task as it completes."""
+    """Yield the row of every task as it completes.
+
+    Files whose worker died too often (``KilledWorker``) are run again at the end, one at a
+    time: perhaps they were only beside the file that kills workers, which then fails alone.
+    """
     several = len(tasks) > 1
     if client is None:
         for task in _progress(tasks, len(tasks), progress):
             yield _warn_again(process_file(task), several)
         return
-    from distributed import as_completed
-
-    token = uuid.uuid4().hex[:8]
-    futures = client.map(
-        process_file, tasks, key=[f"meshcurv-file-{token}-{i}" for i in range(len(tasks))]
-    )
-    task_of = {f.key: t for f, t in zip(futures, tasks, strict=True)}
     killed = []
-    for future in _progress(as_completed(futures), len(tasks), progress):
+    completed = completed_on_client(client, process_file, tasks, "file")
+    for i, future in _progress(completed, len(tasks), progress):
         try:
             row = future.result()
         except Exception as exc:  # the worker died on this file too often (KilledWorker), ...
-            task = task_of[future.key]
             if type(exc).__name__ == "KilledWorker":
-                killed.append(task)  # perhaps only beside the file that killed the worker
+                killed.append(tasks[i])
                 continue
-            yield _empty_row(task["path"], task["output"], f"failed: {_one_line(exc)}")
+            yield _empty_row(tasks[i]["path"], tasks[i]["output"], f"failed: {_one_line(exc)}")
         else:
             yield _warn_again(row, several)
         finally:
             future.release()
-    for task in killed:  # one at a time: a file that kills workers now fails on its own
+    for task in killed:
         future = client.submit(process_file, task, key=f"meshcurv-retry-{uuid.uuid4().hex}")
         try:
             row = future.result()
