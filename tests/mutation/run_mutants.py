@@ -1,0 +1,125 @@
+"""Mutation testing: apply one hand-written plausible bug at a time and see whether the tests fail.
+
+Run from the repository root (one mutant at a time; kernel mutants recompile their kernels)::
+
+    python tests/mutation/run_mutants.py            # every mutant, then the score
+    python tests/mutation/run_mutants.py --list     # the mutants, one a line
+    python tests/mutation/run_mutants.py --only ID [ID ...]
+
+A mutant is *caught* when its tests fail (or time out), *survived* when they pass, and an
+*error* when its original text does not occur exactly once in its file (the code moved: update
+the mutant). The mutated file is restored in a ``finally`` and checked to be byte-identical.
+The exit status is always 0: this is a report, not a check.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from mutants import MUTANTS  # noqa: E402
+
+TIMEOUT = 240.0  # seconds per mutant; a timeout counts as caught
+PYTEST_ARGS = ["-x", "-q", "-p", "no:cacheprovider", "--no-header"]
+
+
+def _defines_kernels(rel: str) -> bool:
+    """Whether ``rel`` is one of the files the kernel cache key hashes (``_jit.kernel_sources``)."""
+    sys.path.insert(0, str(ROOT))
+    from meshcurv._jit import kernel_sources
+
+    return rel.removeprefix("meshcurv/") in kernel_sources()
+
+
+def run_one(mutant, timeout: float = TIMEOUT) -> tuple[str, float, str]:
+    """Apply ``mutant``, run its tests in a subprocess, restore the file: status, seconds, tail."""
+    path = ROOT / mutant["file"]
+    original = path.read_bytes()
+    text = original.decode()
+    if text.count(mutant["original"]) != 1:
+        return "error", 0.0, f"original text found {text.count(mutant['original'])} times"
+    mutated = text.replace(mutant["original"], mutant["replacement"])
+    tests = [t for t in mutant["tests"] if (ROOT / t).exists()]
+    if not tests:
+        return "error", 0.0, "none of its test paths exists"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    env.pop("NUMBA_DISABLE_JIT", None)
+    scratch = None
+    if _defines_kernels(mutant["file"]):
+        # a mutated kernel source gets a fresh cache folder; keep it out of the user's cache
+        scratch = tempfile.mkdtemp(prefix="meshcurv-mutant-")
+        env["NUMBA_CACHE_DIR"] = scratch
+    cmd = [sys.executable, "-m", "pytest", *PYTEST_ARGS, *tests]
+    start = time.monotonic()
+    try:
+        path.write_text(mutated)
+        try:
+            proc = subprocess.run(
+                cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout
+            )
+        except subprocess.TimeoutExpired:
+            return "caught", time.monotonic() - start, f"timeout after {timeout:.0f} s"
+        tail = (proc.stdout.strip().splitlines() or [""])[-1]
+        if proc.returncode == 0:
+            return "survived", time.monotonic() - start, tail
+        if proc.returncode in (1, 2, 3):  # tests failed, collection failed, internal error
+            return "caught", time.monotonic() - start, tail
+        # 4: usage error, 5: no tests collected -- the mutant's entry is wrong, not caught
+        return "error", time.monotonic() - start, f"pytest exit {proc.returncode}: {tail}"
+    finally:
+        path.write_bytes(original)
+        if path.read_bytes() != original:
+            raise RuntimeError(f"{path} was not restored byte-identically")
+        if scratch is not None:
+            shutil.rmtree(scratch, ignore_errors=True)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="+", metavar="ID", help="run only these mutants")
+    parser.add_argument("--list", action="store_true", help="list the mutants and exit")
+    parser.add_argument("--timeout", type=float, default=TIMEOUT, help="seconds per mutant")
+    args = parser.parse_args(argv)
+    ids = [m["id"] for m in MUTANTS]
+    if len(set(ids)) != len(ids):
+        print("duplicate mutant ids", file=sys.stderr)
+    # the cheap mutants first: a mutant in a file that defines kernels recompiles them
+    chosen = sorted(MUTANTS, key=lambda m: _defines_kernels(m["file"]))
+    if args.only:
+        unknown = sorted(set(args.only) - set(ids))
+        if unknown:
+            print(f"unknown mutant ids: {' '.join(unknown)}", file=sys.stderr)
+        chosen = [m for m in chosen if m["id"] in set(args.only)]
+    if args.list:
+        for m in chosen:
+            print(f"{m['id']:28} {m['file']:40} {m['description']}")
+        return 0
+    results = {}
+    for m in chosen:
+        status, seconds, tail = run_one(m, args.timeout)
+        results[m["id"]] = status
+        print(f"{status:8} {m['id']:28} {seconds:6.1f} s  {m['description']}  [{tail}]", flush=True)
+    caught = sum(s == "caught" for s in results.values())
+    survived = [i for i, s in results.items() if s == "survived"]
+    errors = [i for i, s in results.items() if s == "error"]
+    total = len(results)
+    score = 100.0 * caught / total if total else 0.0
+    print(f"\nscore: {caught}/{total} caught ({score:.1f}%)")
+    if survived:
+        print("survived: " + " ".join(survived))
+    if errors:
+        print("error (original text not found once, or no tests): " + " ".join(errors))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
