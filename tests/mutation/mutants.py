@@ -271,6 +271,7 @@ MUTANTS = [
         'if need >= have + (header.format == "ascii"):',
         "a binary PLY of exactly the announced size refused",
         "tests/io/test_io_ply.py",
+        "tests/io/test_reader_checks.py",
     ),
     _m(
         "off-index-range",
@@ -324,6 +325,7 @@ MUTANTS = [
         "if len(problems) >= 1 else",
         "'(and 0 more ...)' added to a single problem",
         "tests/io/test_output_planner.py",
+        "tests/io/test_plan_messages.py",
     ),
     _m(
         "plan-many-inputs-one-file",
