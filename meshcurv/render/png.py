@@ -403,6 +403,7 @@ class _Layout:
     views_h: float
     hist_h: float
     notes: list
+    legend_columns: int = 5
 
     def axes(self, fig, x0, top, w, h):
         """New axes in the pixel box ``(left, top, width, height)``."""
@@ -427,7 +428,8 @@ def _layout(scene: _Scene, style, views: list[str], width: int, height: int | No
     note_lines = sum(len(textwrap.wrap(t, int(width / (small * 0.62)))) for t in notes)
     title_h = 2.4 * line
     view_title_h = 1.5 * line
-    legend_h = 4.2 * line
+    legend_columns, legend_rows = _legend_grid(style, width - 2 * margin, small * dpi / 72.0)
+    legend_h = (2.9 + 1.3 * legend_rows) * line
     notes_h = (note_lines + 0.6) * line
     hist_min = max(7.5 * line, 0.13 * width)
     fixed = title_h + view_title_h + legend_h + notes_h
@@ -443,7 +445,28 @@ def _layout(scene: _Scene, style, views: list[str], width: int, height: int | No
         views_h = scale * ext_y
         hist_h = height - fixed - views_h
     return _Layout(width, height, small, line, boxes, ext_x, margin, gap, scale, title_h,
-                   view_title_h, legend_h, views_h, hist_h, notes)  # fmt: skip
+                   view_title_h, legend_h, views_h, hist_h, notes, legend_columns)  # fmt: skip
+
+
+def _legend_labels(style) -> list[str]:
+    """The texts of the legend's entries, in order (categories, then the grey statuses)."""
+    labels = [f"{n} ({count})" for _code, n, _c, count in style.categories or ()]
+    return labels + [t for _c, t in style.legend]
+
+
+def _legend_grid(style, width_px: float, font_px: float) -> tuple[int, int]:
+    """Columns and rows of the legend so that its longest entry fits the width (up to 5).
+
+    An entry is about 0.62 em per character plus 3 em for the patch and the gaps (DejaVu Sans,
+    matplotlib's default font): five columns of "NORMAL_UNDEFINED (12)" do not fit a 1500-pixel
+    picture, so they wrap into more rows instead of running off the right edge.
+    """
+    labels = _legend_labels(style) if style.kind == "categorical" else [t for _c, t in style.legend]
+    if not labels:
+        return 1, 1
+    entry = (0.62 * max(len(t) for t in labels) + 3.0) * font_px
+    columns = int(max(1, min(5, len(labels), width_px // max(entry, 1.0))))
+    return columns, -(-len(labels) // columns)
 
 
 def _draw_views(fig, lay: _Layout, scene: _Scene, style, views: list[str]) -> None:
@@ -491,7 +514,7 @@ def _draw_category_legend(fig, lay: _Layout, style) -> None:
     lax = lay.axes(fig, lay.margin, top, lay.width - 2 * lay.margin, lay.legend_h - 0.6 * lay.line)
     lax.set_gid("legend")
     lax.set_axis_off()
-    lax.legend(handles=handles, loc="center", ncol=min(len(handles), 5), frameon=False,
+    lax.legend(handles=handles, loc="center", ncol=lay.legend_columns, frameon=False,
                fontsize=lay.small, title=style.label, title_fontsize=lay.small)  # fmt: skip
 
 

@@ -127,7 +127,7 @@ def test_a_file_beside_a_worker_killer_is_computed_again_alone(monkeypatch, tmp_
     class Client:
         submitted = []
 
-        def map(self, fn, tasks, key):
+        def map(self, fn, tasks, key, pure=True):
             return [FakeFuture(k, error=KilledWorker("died")) for k in key]
 
         def submit(self, fn, task, key):
