@@ -17,6 +17,9 @@ from hypothesis import HealthCheck, settings
 # the shared helpers (naive.py, messy_cases.py, render_meshes.py) import from any test folder
 sys.path.insert(0, str(Path(__file__).parent))
 
+# tests/mutation is a maintainer's tool (run_mutants.py), not tests
+collect_ignore = ["mutation"]
+
 JIT_DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0") == "1"
 
 settings.register_profile(
