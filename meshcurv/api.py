@@ -1,4 +1,4 @@
-"""The public API: :func:`compute_curvatures`, its result type and one function per stage.
+"""The public API: :func:`meshcurv.compute_curvatures`, its result type and one function per stage.
 
 This is the only module that converts and validates input. Every function takes ``vertices``
 ``(n, 3)`` and ``faces`` ``(m, 3)`` (any real / integer dtype, any memory layout; computed in
@@ -76,7 +76,7 @@ def compute_curvatures(
     flat_tolerance : float, default 0.01
         For ``shape_class``: ``|k| * mean_edge_length`` at or below which a curvature is zero.
     estimator : str, default "jet"
-        How ``k1, k2, dir1, dir2`` are estimated: one of :data:`meshcurv.estimators.ESTIMATORS`:
+        How ``k1, k2, dir1, dir2`` are estimated: one of :data:`.ESTIMATORS`:
         ``"jet"`` (polynomial height fit over the 3-ring, degree 4; exact zeros on planar
         patches, never across a crease), ``"quadric"`` (libigl's fit), ``"lsq"`` (the C++
         module's normal-difference least squares over the one-ring), ``"normal_cycle"``,
@@ -86,7 +86,7 @@ def compute_curvatures(
         Neighbourhood of the estimator as a k-ring (default: the estimator's own: 3 for
         ``"jet"``, 2 for ``"quadric"``, 1 for ``"lsq"``; for the edge tensors a k-ring and for
         ``"normal_covariance"`` a ball that grow with the mesh,
-        :func:`meshcurv.estimators.default_neighbourhood`). For noisy scans ``rings=5``.
+        :func:`.default_neighbourhood`). For noisy scans ``rings=5``.
     radius : float, optional
         Neighbourhood as a Euclidean ball of this radius instead (a length, like ``vertices``).
     smooth_iterations : int, default 0
@@ -97,7 +97,7 @@ def compute_curvatures(
         ``"normal_cycle"``, ``"edge_tensor"`` and ``"normal_covariance"``.
     jet_degree : {2, 3, 4}, optional
         Degree of the ``"jet"`` estimator's height polynomial (default: 4 up to three rings or
-        a radius of three mean edge lengths, else 2; :func:`meshcurv.estimators.jet_degree`).
+        a radius of three mean edge lengths, else 2; :func:`.jet_degree`).
 
     Returns
     -------

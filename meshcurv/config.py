@@ -29,7 +29,7 @@ DEGENERATE_FACE_RTOL = 1e-12
 #: to underflow, so area, angles and cotangents cannot be computed; above it every non-degenerate
 #: face has twice its area above 1e-292, so no mixed area is subnormal and no K = defect / A
 #: overflows. Only a tiny feature near the origin of a normal-sized mesh can be this small
-#: (:data:`meshcurv._validate.MIN_EXTENT` rejects tiny meshes as a whole).
+#: (:data:`MIN_EXTENT` rejects tiny meshes as a whole).
 TINY_EDGE_LENGTH = 1e-140
 
 TINY_EDGE_LENGTH_SQ = TINY_EDGE_LENGTH * TINY_EDGE_LENGTH
@@ -82,7 +82,7 @@ COVARIANCE_MIN_SPREAD = 1e-8
 #: ``k = ceil(n ** 0.25 / RING_SCALE_DIVISOR)``: 2 rings up to 6.5k vertices, 4 at 100k, 8 at 1M.
 RING_SCALE_DIVISOR = 4.5
 
-#: Fewest rings of a default that grows with the mesh (see :func:`default_neighbourhood`).
+#: Fewest rings of a default that grows with the mesh (see :func:`.default_neighbourhood`).
 SCALED_MIN_RINGS = 2
 
 #: ``radius = RADIUS_SCALE * h * n ** 0.25``: 1.5 h at 1k vertices, 4.4 h at 100k.

@@ -1,4 +1,4 @@
-r"""What is wrong with a mesh, in numbers: :func:`inspect_mesh` and its :class:`MeshReport`.
+r"""What is wrong with a mesh, in numbers: :func:`.inspect_mesh` and its :class:`MeshReport`.
 
 The report counts every defect that changes how meshcurv treats a vertex (see
 :mod:`meshcurv.mesh.flags`) and the topology that explains them:
@@ -72,7 +72,7 @@ def _count(k: int, word: str, plural: str | None = None) -> str:
 
 @dataclass(frozen=True, eq=False)
 class MeshReport:
-    """Counts of the defects and the topology of a triangle mesh (from :func:`inspect_mesh`).
+    """Counts of the defects and the topology of a triangle mesh (from :func:`.inspect_mesh`).
 
     Attributes
     ----------
@@ -96,7 +96,7 @@ class MeshReport:
     n_coincident_vertices : int
         Vertices whose position is shared by another vertex (unwelded seams, zero-length edges).
     n_near_coincident_vertices : int
-        Vertices closer than :data:`NEAR_COINCIDENT_RTOL` times the bounding-box diagonal to a
+        Vertices closer than :data:`.NEAR_COINCIDENT_RTOL` times the bounding-box diagonal to a
         vertex at a different position (welding with a tolerance would merge them).
     n_seam_edges : int
         Boundary edges whose two end positions are those of another boundary edge: the mesh is
@@ -478,7 +478,7 @@ def _components(n: int, pairs: np.ndarray, used: np.ndarray) -> tuple[int, np.nd
 def _topology(V: np.ndarray, F: np.ndarray, adj, orientation: bool = True) -> SimpleNamespace:
     """Components, boundary loops, orientability and genus per component (part of the report).
 
-    ``V``, ``F`` validated, ``adj`` their adjacency. Returns the arrays :func:`inspect_mesh`
+    ``V``, ``F`` validated, ``adj`` their adjacency. Returns the arrays :func:`.inspect_mesh`
     builds its report from; :func:`component_topology` is the short form. With
     ``orientation=False`` the orientation search (``orientation`` in the result) is skipped
     where it cannot change the genus: a mesh without inconsistently oriented edges is already
@@ -541,7 +541,7 @@ def _topology(V: np.ndarray, F: np.ndarray, adj, orientation: bool = True) -> Si
 def component_topology(V: np.ndarray, F: np.ndarray, adj) -> tuple[int, np.ndarray, int]:
     """``(n_components, component_genus, n_boundary_loops)`` of validated arrays and adjacency.
 
-    The same numbers as :func:`inspect_mesh`'s fields of those names, without its defect checks
+    The same numbers as :func:`.inspect_mesh`'s fields of those names, without its defect checks
     (near-coincident vertices, seams, volumes ...), for callers that already hold the adjacency.
 
     Examples

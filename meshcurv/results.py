@@ -1,4 +1,4 @@
-"""The result types: :class:`Curvatures` (per vertex) and :class:`FaceGeometry` (per face).
+"""The result types: :class:`Curvatures` (per vertex) and :class:`.FaceGeometry` (per face).
 
 Frozen dataclasses of NumPy arrays; the derived descriptors (shape index, curvedness, shape
 class) are computed on first access from ``k1`` and ``k2``.

@@ -38,7 +38,7 @@ is exact for the edge graph, cheap for small radii (``max_distance``) and needs 
 
 Geodesic balls
 --------------
-:func:`geodesic_ball_neighbourhood` gathers, for every vertex ``v``, the vertices within geodesic
+:func:`.geodesic_ball_neighbourhood` gathers, for every vertex ``v``, the vertices within geodesic
 distance ``r`` -- the ``neighbourhood="geodesic"`` choice of the estimators' ``radius=``. It
 runs a small Dijkstra from every vertex, where a vertex is reached either along an edge or across
 a face whose other two corners are already settled, by unfolding the triangle into the plane and

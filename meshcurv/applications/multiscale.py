@@ -112,7 +112,7 @@ def multiscale(
         times in units of the squared mean edge length (0: the mesh itself).
     kind : {"radius", "flow"}, default "radius"
     estimator : str, default "lsq"
-        The principal-curvature estimator (:data:`meshcurv.estimators.ESTIMATORS`).
+        The principal-curvature estimator (:data:`.ESTIMATORS`).
     flow_steps : int, default 4
         Implicit steps per flow time (``kind="flow"``).
 

@@ -36,14 +36,14 @@ irregular meshes; it reads only positions, so a vertex whose patch is planar get
 the plane (to rounding), and its patch never crosses a crease
 (:data:`~meshcurv.config.CREASE_ANGLE_DEGREES`).
 ``docs/accuracy.md`` has the measurements. For noisy scans give more rings (``rings=5``): the
-jet then uses degree 2, the lowest-variance fit (:func:`jet_degree`).
+jet then uses degree 2, the lowest-variance fit (:func:`.jet_degree`).
 
 Neighbourhoods (:mod:`meshcurv.estimators.neighbourhoods`)
----------------------------------------------------------
+----------------------------------------------------------
 ``rings=k`` uses the k-ring; ``radius=r`` the part of the mesh connected to ``v`` inside the
 Euclidean ball of radius ``r`` (in the units of the vertices; scale it with the mesh). At most
-one of them may be given; with neither, the estimator's default (:func:`default_neighbourhood`):
-a fixed ring count for the point fits (:data:`DEFAULT_RINGS`: ``jet`` 3, ``quadric`` 2,
+one of them may be given; with neither, the estimator's default (:func:`.default_neighbourhood`):
+a fixed ring count for the point fits (:data:`.DEFAULT_RINGS`: ``jet`` 3, ``quadric`` 2,
 ``lsq`` 1), and a neighbourhood that grows with the mesh for the estimators that do not
 converge on a patch of fixed size in edges: the edge tensors use the k-ring with
 ``k = max(2, ceil(n^{1/4} / 4.5))`` for ``n`` vertices (2 rings up to about 6,500 vertices,
@@ -57,7 +57,7 @@ length). ``rings=1`` gives their former one-ring. What "the k-ring" means per fa
 
 Larger neighbourhoods average more samples (robust to noise) but blur detail smaller than the
 neighbourhood (curvature varies inside it) -- see ``docs/estimators.md``.
-:func:`support_rings` says how far from ``v`` the positions that affect its result can be.
+:func:`.support_rings` says how far from ``v`` the positions that affect its result can be.
 """
 
 from __future__ import annotations
@@ -145,7 +145,7 @@ def curvature_tensors(
     """Per-vertex curvature tensors ``(n, 3)`` of one estimator on a validated mesh.
 
     ``mesh`` is the API's stage cache (attributes ``V``, ``F``, ``adj``, ``geometry``,
-    ``normals``); options must have passed :func:`check_estimator_options`.
+    ``normals``); options must have passed :func:`.check_estimator_options`.
     """
     adj = mesh.adj
     normals = mesh.normals
@@ -233,10 +233,11 @@ def principal_with_estimator(
     """``(k1, k2, dir1, dir2, fallback)`` of the chosen estimator on the API's stage cache.
 
     ``jet_degree`` (2, 3 or 4) fixes the degree of the jet's polynomial; None chooses it from
-    the neighbourhood (:func:`jet_degree`).
+    the neighbourhood (:func:`.jet_degree`).
 
-    ``"lsq"`` with one ring and no smoothing calls :func:`principal_curvature_kernel` exactly as
-    the C++ module's fit (``MeshPipeline.principal``).
+    ``"lsq"`` with one ring and no smoothing calls
+    :func:`~meshcurv.stages.principal.principal_curvature_kernel` exactly as the C++ module's fit
+    (``MeshPipeline.principal``).
     """
     estimator, rings, radius, smooth_iterations = check_estimator_options(
         estimator, rings, radius, smooth_iterations

@@ -73,7 +73,7 @@ radius ``r`` is ``O(h / r + r)`` (Cohen-Steiner and Morvan 2003): the first term
 boundary cutting the mesh, only falls if the patch grows in edges; the second, the surface
 turning inside the patch, only if it shrinks in length. So with neither ``rings`` nor
 ``radius`` the patch is the k-ring with ``k = max(2, ceil(n^{1/4} / 4.5))`` on a mesh of ``n``
-vertices (:func:`meshcurv.estimators.default_neighbourhood`): ``r = k h`` grows like
+vertices (:func:`.default_neighbourhood`): ``r = k h`` grows like
 ``sqrt(h L)`` (``L ~ h sqrt(n)`` a length of the mesh), which balances the two terms. That is
 2 rings up to about 6,500 vertices, 3 at 10k, 4 at 100k, 8 at 1M. Never one ring: from one
 ring to two at four times the vertices the patch keeps its size in length, and on regular

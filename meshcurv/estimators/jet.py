@@ -14,7 +14,7 @@ surface passes through ``p_v``):
 
   .. math:: z = a x^2 + b x y + c y^2 + d x + e y + \sum_{3 \le i + j \le 4} c_{ij} x^i y^j ,
 
-  with the degree chosen by :func:`meshcurv.estimators.jet_degree` (4 for small
+  with the degree chosen by :func:`.jet_degree` (4 for small
   neighbourhoods, 2 for the large ones asked for to average noise).
 
 The linear terms let the fitted surface tilt away from the (estimated) vertex normal, so an
@@ -24,12 +24,12 @@ as an error proportional to the asymmetry of the neighbourhood (O(h) on irregula
 the quartic part as an O(h^2) error on any mesh (about ``(h/r)^2`` relative on a circle of
 radius ``r`` sampled at spacing ``h`` over two rings); the degree-4 jet removes both, and its
 error falls as ``h^3`` or faster. The jet needs more samples: with fewer than
-:data:`JET_MIN_NEIGHBOURS` neighbours for its degree, or a system that fails the conditioning
+:data:`.JET_MIN_NEIGHBOURS` neighbours for its degree, or a system that fails the conditioning
 test, the vertex gets the next lower degree. The higher degree costs robustness to noise:
 noise in the positions is amplified more by 14 coefficients than by 5 (``docs/estimators.md``).
 
 The normal equations are read off the moments ``sum x^i y^j`` and ``sum z x^i y^j`` of the
-samples (:func:`height_moments`; :mod:`meshcurv.estimators._moments` has the same sums written
+samples (:func:`height_moments`; ``meshcurv.estimators._moments`` has the same sums written
 out for degrees 4 and 2, the costliest step of the fits) and solved by Cholesky factorisation
 (:func:`solve_augmented`).
 
@@ -59,7 +59,7 @@ Neighbourhood, creases and planar patches
 The patch of ``v`` is gathered here, vertex by vertex, by a breadth-first search over the
 one-ring CSR arrays (no neighbourhood table is stored): the closed ``k``-ring (``rings=k``), or
 the vertices connected to ``v`` inside the ball ``|p - p_v| <= r`` (``radius=r``). The search
-neither keeps nor expands a vertex whose normal is more than :data:`CREASE_ANGLE_DEGREES` away
+neither keeps nor expands a vertex whose normal is more than :data:`.CREASE_ANGLE_DEGREES` away
 from ``n_v`` (or undefined), so the patch of a vertex on one side of a sharp crease contains no
 point of the other side -- vertices *on* the crease lie on both sides and are kept. Hence:
 
@@ -74,7 +74,7 @@ point of the other side -- vertices *on* the crease lie on both sides and are ke
   of the fitted polynomial (the vertex is flagged ``BOUNDARY``).
 
 Coordinates are divided by the RMS neighbour distance and the conditioning test
-(:data:`QUADRIC_MIN_PIVOT`) is relative, so neither depends on the scale of the mesh. Fewer
+(:data:`.QUADRIC_MIN_PIVOT`) is relative, so neither depends on the scale of the mesh. Fewer
 than 5 neighbours, or a neighbourhood that does not determine the quadric, gives NaN
 (``FIT_FALLBACK``).
 
@@ -148,7 +148,7 @@ def solve_augmented(A, m):
 
     Cholesky factorisation ``A = L L^T`` in place (only the lower triangle of ``A`` is read),
     then forward and back substitution; the solution ends up in ``A[:m, m]``. Returns False
-    when a pivot ``A_kk - sum_j L_kj^2`` is not above :data:`QUADRIC_MIN_PIVOT` times ``A_kk``
+    when a pivot ``A_kk - sum_j L_kj^2`` is not above :data:`.QUADRIC_MIN_PIVOT` times ``A_kk``
     (the column is, to that tolerance, a combination of the earlier ones: the neighbourhood
     does not determine the polynomial). The test is relative to each diagonal entry, so it
     does not depend on the scale of the coordinates.
@@ -351,7 +351,7 @@ def fit_jet(order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A):
     """Least-squares jet of the highest degree up to ``order`` that the samples determine.
 
     The degree starts at ``order`` and is lowered while the patch has fewer than
-    :data:`JET_MIN_NEIGHBOURS` neighbours for it, then while the normal equations are singular
+    :data:`.JET_MIN_NEIGHBOURS` neighbours for it, then while the normal equations are singular
     (:func:`fit_height_polynomial`), down to 2. Returns the number of coefficients ``m`` of the
     fit that succeeded (they are in ``A[:m, m]``: ``d, e, a, b, c, ...`` for ``x, y, x^2, xy,
     y^2, ...``), or 0 when even the quadric is undetermined.
@@ -488,7 +488,7 @@ def height_fit_tensor_kernel(
         ``cos`` of the crease angle (``-2``: no crease test).
     order : int
         Highest degree of the polynomial: 2 (quadric), 3 or 4 (jets); lowered per vertex
-        where the patch has fewer than :data:`JET_MIN_NEIGHBOURS` neighbours or the system is
+        where the patch has fewer than :data:`.JET_MIN_NEIGHBOURS` neighbours or the system is
         singular.
     n_chunks : int
         Blocks of vertices processed in parallel, each with its own stamp and scratch arrays.

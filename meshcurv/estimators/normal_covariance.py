@@ -45,7 +45,7 @@ eigenvectors, eigenvalues ``|k1|, |k2|``). So :mod:`meshcurv.estimators` reports
 The directions are meaningful where ``|k|`` differs clearly between the two directions; where
 ``|k1| = |k2|`` (umbilics, and saddles with ``k1 = -k2``) they are arbitrary. The face
 centroids must span the tangent plane: with ``m11, m12, m22`` the entries of ``M``, the spread
-``(m11 m22 - m12^2) / (m11 + m22)^2`` must exceed :data:`COVARIANCE_MIN_SPREAD` (scale-free),
+``(m11 m22 - m12^2) / (m11 + m22)^2`` must exceed :data:`.COVARIANCE_MIN_SPREAD` (scale-free),
 otherwise the vertex gets NaN (``FIT_FALLBACK``).
 
 Default neighbourhood: a ball that grows with the mesh
@@ -59,7 +59,7 @@ vertices: one ring 0.28 -> 0.27 (RMS, relative), three rings 0.23 -> 0.23; on th
 0.45 -> 0.45). The faces of a Euclidean ball have ``M`` isotropic up to ``O(h / r)``, and the
 bias of the first-order relation grows as ``r``, so with neither ``rings`` nor ``radius`` the
 neighbourhood is the ball of radius ``r = 0.25 h n^{1/4}`` (``h`` the mean edge length, ``n``
-the vertex count; :func:`meshcurv.estimators.default_neighbourhood`), which grows in edges and
+the vertex count; :func:`.default_neighbourhood`), which grows in edges and
 shrinks in length as ``sqrt(h L)`` with ``L ~ h sqrt(n)``: 1.5 h at 1152 vertices, 4.4 h at
 100k. Measured on the same tori: regular 0.058 -> 0.029, alternating diagonals 0.060 ->
 0.030, jittered 0.075 -> 0.039 (``docs/accuracy.md``). A ball keeps the same size in length

@@ -50,7 +50,7 @@ SCALED_RING_ESTIMATORS = ("normal_cycle", "edge_tensor", "edge_tensor_literal")
 #: ``RADIUS_SCALE * h * n ** 0.25`` (``h`` the mean edge length; :func:`default_neighbourhood`).
 SCALED_RADIUS_ESTIMATORS = ("normal_covariance",)
 
-#: The edge-tensor estimators and their ``mode`` in :func:`edge_tensor_patch_kernel`.
+#: The edge-tensor estimators and their ``mode`` in :func:`.edge_tensor_patch_kernel`.
 EDGE_MODES = {"normal_cycle": 0, "edge_tensor": 1, "edge_tensor_literal": 2}
 
 #: Estimators whose ``k1, k2`` are unsigned magnitudes ``|k|`` (largest first).
@@ -60,7 +60,7 @@ UNSIGNED_ESTIMATORS = ("normal_covariance",)
 def jet_degree(rings: int | None, radius: float | None, mean_edge: float = 0.0) -> int:
     """Degree of the jet's height polynomial for a neighbourhood: 4 for small ones, else 2.
 
-    A patch of up to :data:`JET_HIGH_DEGREE_MAX_RINGS` rings (or a ball of up to that many mean
+    A patch of up to :data:`.JET_HIGH_DEGREE_MAX_RINGS` rings (or a ball of up to that many mean
     edge lengths ``mean_edge``) gets degree 4 (fewer terms where the patch has too few samples,
     see :data:`~meshcurv.config.JET_MIN_NEIGHBOURS`): on clean meshes its error
     falls as ``h^3``. Larger neighbourhoods are asked for to average noise, where the variance
@@ -84,10 +84,10 @@ def default_neighbourhood(
 
     Exactly one of the two is not None:
 
-    * ``"jet"``, ``"quadric"``, ``"lsq"``: the fixed k-ring of :data:`DEFAULT_RINGS`;
-    * the edge tensors (:data:`SCALED_RING_ESTIMATORS`): the k-ring with
+    * ``"jet"``, ``"quadric"``, ``"lsq"``: the fixed k-ring of :data:`.DEFAULT_RINGS`;
+    * the edge tensors (:data:`.SCALED_RING_ESTIMATORS`): the k-ring with
       ``k = max(2, ceil(n^{1/4} / RING_SCALE_DIVISOR))``;
-    * ``"normal_covariance"`` (:data:`SCALED_RADIUS_ESTIMATORS`): the ball of radius
+    * ``"normal_covariance"`` (:data:`.SCALED_RADIUS_ESTIMATORS`): the ball of radius
       ``RADIUS_SCALE * h * n^{1/4}``, ``h = mean_edge`` the mean edge length (the one ring
       where ``h`` is not a positive finite length).
 
@@ -101,7 +101,7 @@ def default_neighbourhood(
     within 2.3 times the jet's. A count of vertices, not a length, sets the rings, so the
     default is exactly the same for the mesh scaled, rotated or relabelled.
 
-    The k-ring never has fewer than :data:`SCALED_MIN_RINGS` = 2 rings: going from one ring to
+    The k-ring never has fewer than :data:`.SCALED_MIN_RINGS` = 2 rings: going from one ring to
     two at four times the vertices keeps the patch's size in length, which on regular
     (valence-6) meshes trades the one ring's small error for the larger bias of a two-ring patch
     of the same size (measured for ``"edge_tensor"`` on tori of 288 and 1152 vertices: 0.030 at
@@ -141,15 +141,16 @@ def support_rings(
     chunk (and the faces among them) the result is exact. None for a ``radius`` neighbourhood
     (its support is geometric: the ball of that radius, plus one ring for the normals).
 
-    =========================================  =================================================
-    estimator                                  support with ``rings = k`` (default ``k``)
-    =========================================  =================================================
-    ``jet``, ``quadric``, ``lsq``              ``k + 1``: the k-ring's positions, and the vertex
-                                               normals of the k-ring (each reads its one-ring)
+    ===========================================  ===============================================
+    estimator                                    support with ``rings = k`` (default ``k``)
+    ===========================================  ===============================================
+    ``jet``, ``quadric``, ``lsq``                ``k + 1``: the k-ring's positions, and the
+                                                 vertex normals of the k-ring (each reads its
+                                                 one-ring)
     ``normal_cycle``, ``edge_tensor[_literal]``  ``k``: edges at the ``(k - 1)``-ring and their
-                                               faces
-    ``normal_covariance``                      ``k``: faces at the ``(k - 1)``-ring
-    =========================================  =================================================
+                                                 faces
+    ``normal_covariance``                        ``k``: faces at the ``(k - 1)``-ring
+    ===========================================  ===============================================
 
     ``smooth_iterations = s`` adds ``s`` (each step averages the one-ring's tensors).
 
@@ -183,7 +184,7 @@ def support_rings(
 def check_estimator_options(estimator, rings, radius, smooth_iterations):
     """Validate the estimator keywords; return ``(estimator, rings, radius, smooth_iterations)``.
 
-    ``rings`` is filled in from :data:`DEFAULT_RINGS` when neither it nor ``radius`` is given
+    ``rings`` is filled in from :data:`.DEFAULT_RINGS` when neither it nor ``radius`` is given
     and the estimator's default does not depend on the mesh; otherwise both stay None (see
     :func:`default_neighbourhood`). ``radius`` is returned as a float or None.
     """

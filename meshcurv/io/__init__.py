@@ -23,11 +23,11 @@ What reading guarantees
 * **Quads and polygons are triangulated** (quads along their 0-2 diagonal, polygons as a fan
   from their first corner), higher-order triangles and quads keep their corner nodes, and cells
   that are not surfaces (points, lines, tetrahedra, ...) are skipped. Each of these is reported
-  with a :class:`MeshConversionWarning` saying how many cells were affected.
+  with a :class:`.MeshConversionWarning` saying how many cells were affected.
 
 What writing produces
 ---------------------
-:func:`write_fields` picks the format from the suffix:
+:func:`.write_fields` picks the format from the suffix:
 
 ========  ==============================================================================
 ``.vtp``  VTK XML PolyData (ParaView, pyvista, VTK): the triangles as a surface, every field as

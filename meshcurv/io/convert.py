@@ -337,7 +337,7 @@ def mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
     * ``vertices`` and ``faces`` — trimesh ``Trimesh`` (and anything shaped like it);
     * ``vertices`` and ``triangles`` — Open3D ``TriangleMesh``;
     * ``points`` and ``cells`` — meshio ``Mesh``: triangle cells are used, quads and polygons are
-      triangulated with a :class:`MeshConversionWarning`, other cells are skipped with one;
+      triangulated with a :class:`.MeshConversionWarning`, other cells are skipped with one;
     * ``points`` and ``faces`` — pyvista ``PolyData`` with the flat VTK face array
       ``[3, a, b, c, 3, ...]``; it must be all triangles (``mesh.triangulate()``).
 

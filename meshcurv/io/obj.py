@@ -65,7 +65,7 @@ def read_obj(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     -------
     vertices : (n, 3) float64 ndarray
     faces : (m, 3) int64 ndarray
-        0-based; polygons fanned in place (see :func:`meshcurv.io.polygons_to_triangles`).
+        0-based; polygons fanned in place (see :func:`meshcurv.io.convert.polygons_to_triangles`).
 
     Raises
     ------

@@ -1,6 +1,6 @@
 """Where the outputs of a batch go, decided for every file before any file is read.
 
-:func:`plan_outputs` turns the inputs of ``meshcurv compute`` and its ``-o``/``--format`` options
+:func:`.plan_outputs` turns the inputs of ``meshcurv compute`` and its ``-o``/``--format`` options
 into one target path per input and checks all of them at once, so that a batch either starts
 with every output known to be safe or does not start at all:
 
@@ -11,7 +11,7 @@ with every output known to be safe or does not start at all:
   ``a.ply`` and ``a.curvatures.ply``) moves on to the next free name.
 * **No two targets are the same file**, also when two folders are spelled differently.
 * **An existing file is not replaced** unless ``overwrite`` is true; a symbolic link, a folder
-  and a read-only file are never replaced (see :func:`meshcurv.io.write.check_writable_target`).
+  and a read-only file are never replaced (see :func:`meshcurv.io.check_writable_target`).
 * **Generated names depend only on the inputs**, never on which files happen to exist, so a run
   repeated with ``--overwrite`` replaces the files of the first run instead of adding new ones.
 
@@ -205,7 +205,7 @@ def _generated_names(
 def sweep_temporaries(targets: Iterable[str | os.PathLike]) -> list[Path]:
     """Remove stale temporaries of meshcurv in the folders of ``targets``; return them.
 
-    See :func:`meshcurv.io.write.remove_stale_temporaries` for which files count as stale.
+    See :func:`meshcurv.io.remove_stale_temporaries` for which files count as stale.
     """
     removed: list[Path] = []
     folders = dict.fromkeys(Path(t).parent for t in targets)

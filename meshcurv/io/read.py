@@ -12,7 +12,7 @@ Which code reads which file (:data:`READERS`, first available entry wins):
 others      meshio (VTK, VTU, Gmsh, Medit, ...)
 ==========  ===========================================================================
 
-:func:`read_mesh_info` also says which one read the file (``info.reader``).
+:func:`.read_mesh_info` also says which one read the file (``info.reader``).
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ from .welding import check_tolerance, weld
 NATIVE_FORMATS = ("obj", "off", "ply", "npz")
 
 #: Name of the reader that read the last file in this process (None before the first read).
-#: Convenience for interactive use; :func:`read_mesh_info` returns it with the mesh.
+#: Convenience for interactive use; :func:`.read_mesh_info` returns it with the mesh.
 last_reader: str | None = None
 
 
@@ -73,7 +73,7 @@ class ReadInfo:
     n_faces_removed : int
         Faces the weld collapsed (two corners joined), removed.
     notes : tuple of str
-        The :class:`MeshConversionWarning` messages of the read (triangulated polygons ...).
+        The :class:`.MeshConversionWarning` messages of the read (triangulated polygons ...).
     """
 
     path: str
@@ -324,12 +324,12 @@ def _read_raw(path: Path, fmt: str) -> tuple[np.ndarray, np.ndarray, str]:
 def read_mesh_info(
     path: str | os.PathLike, *, weld: float = 0.0, weld_stl: bool = True
 ) -> tuple[np.ndarray, np.ndarray, ReadInfo]:
-    r"""Read a triangle mesh like :func:`read_mesh`, and say how it was read.
+    r"""Read a triangle mesh like :func:`.read_mesh`, and say how it was read.
 
     Parameters
     ----------
     path, weld, weld_stl
-        As for :func:`read_mesh`.
+        As for :func:`.read_mesh`.
 
     Returns
     -------
@@ -429,7 +429,7 @@ def read_mesh(
         ``0`` (default): vertices are the file's, none joined (STL: see ``weld_stl``).
         ``> 0``: also join vertices at most ``weld`` times the bounding-box diagonal apart
         (e.g. ``1e-9``), in any format; see :func:`meshcurv.io.weld` for the rules.
-        :func:`read_mesh_info` reports how many were joined.
+        :func:`.read_mesh_info` reports how many were joined.
     weld_stl : bool
         STL only. True (default): facet corners with bit-identical coordinates are one vertex,
         numbered in order of first appearance. False: every facet corner is its own vertex

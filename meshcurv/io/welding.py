@@ -1,7 +1,7 @@
 """Welding: merge vertices closer than a tolerance relative to the bounding-box diagonal.
 
 STL files, triangle soups and meshes split at texture seams list one surface point as several
-vertices, which makes every such vertex a boundary vertex. :func:`weld` joins them:
+vertices, which makes every such vertex a boundary vertex. :func:`~meshcurv.io.weld` joins them:
 
 1. vertices with bit-identical coordinates (``-0.0`` equals ``0.0``) are one group;
 2. with ``tol > 0``, groups whose positions are at most ``tol * diagonal`` apart (Euclidean
@@ -21,7 +21,7 @@ import numpy as np
 
 
 class Welded(NamedTuple):
-    """What :func:`weld` returns: the mesh and what it changed."""
+    """What :func:`~meshcurv.io.weld` returns: the mesh and what it changed."""
 
     vertices: np.ndarray
     faces: np.ndarray

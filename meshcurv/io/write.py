@@ -3,7 +3,7 @@
 Every file is written to a temporary file ``.NAME.meshcurv-PID-XXXXXXXX.part`` in the destination
 folder and renamed into place when complete, so the final name only ever holds a complete file.
 The temporaries of the running process are listed in :data:`ACTIVE_TEMPORARIES` (the command
-line removes them when it is terminated by a signal), and :func:`remove_stale_temporaries`
+line removes them when it is terminated by a signal), and :func:`.remove_stale_temporaries`
 deletes those left behind by a process that was killed.
 """
 
@@ -25,7 +25,7 @@ import numpy as np
 from .._validate import check_mesh
 from .convert import _require_meshio
 
-#: Output suffix -> format name understood by :func:`write_fields`.
+#: Output suffix -> format name understood by :func:`.write_fields`.
 OUTPUT_FORMATS: dict[str, str] = {
     ".vtp": "vtp",
     ".ply": "ply",
@@ -214,7 +214,7 @@ def remove_stale_temporaries(folder: str | os.PathLike, *, now: float | None = N
 
     Only files named as meshcurv names its temporaries (``.NAME.meshcurv-PID-XXXXXXXX.part``,
     regular files, owned by the current user) are considered, and of those only the ones whose
-    process no longer exists, or that nobody has written to for :data:`STALE_AFTER` seconds.
+    process no longer exists, or that nobody has written to for :data:`.STALE_AFTER` seconds.
     Files of the running process are never touched. Errors (a folder that cannot be listed, a
     file removed meanwhile) are ignored: this is housekeeping.
     """
@@ -299,7 +299,7 @@ def atomic_path(path: str | os.PathLike, *, overwrite: bool = True):
     FileNotFoundError
         if the destination folder does not exist.
     FileExistsError, IsADirectoryError, PermissionError
-        see :func:`check_writable_target`.
+        see :func:`.check_writable_target`.
     """
     path = Path(path)
     check_writable_target(path, overwrite=overwrite)
@@ -555,7 +555,7 @@ def write_fields(
         for an unknown suffix or quantity, fields whose length is not the vertex count, a field
         name that cannot be written, or two fields that give the same column name.
     FileNotFoundError, FileExistsError, PermissionError, IsADirectoryError
-        if the destination cannot be written (see :func:`check_writable_target`).
+        if the destination cannot be written (see :func:`.check_writable_target`).
     MissingDependencyError
         for ``.vtu`` and ``.vtk`` when meshio is not installed.
 

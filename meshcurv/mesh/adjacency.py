@@ -260,9 +260,9 @@ def one_ring_csr(F, vf_indptr, vf_indices, vf_corner, n_blocks):
     """Vertex -> sorted unique one-ring neighbours, and every check that needs only the ring.
 
     Each vertex's ring is gathered, sorted and merged in its own slot of scratch arrays with
-    room for two neighbours per incident face (:func:`_sorted_ring`, which also finds boundary,
+    room for two neighbours per incident face (``_sorted_ring``, which also finds boundary,
     non-manifold and inconsistently oriented edges while merging), its fans are counted on the
-    sorted slot (:func:`_fan_count`), and the rings are packed into CSR. ``n_blocks`` blocks
+    sorted slot (``_fan_count``), and the rings are packed into CSR. ``n_blocks`` blocks
     of vertices are processed in parallel by the fan count, each with its own scratch.
 
     Returns
@@ -412,7 +412,7 @@ def edge_tables(F, vv_indptr, vv_indices, vv_face_count):
 class MeshAdjacency:
     """The connectivity of a triangle mesh, independent of vertex positions.
 
-    Build it once with :func:`build_adjacency` and pass it to
+    Build it once with :func:`.build_adjacency` and pass it to
     :func:`meshcurv.compute_curvatures` for every new set of positions (animation frames,
     deformations, optimisation steps) to skip the rebuild. The edge tables (``edges``,
     ``edge_face_count``, ``vv_edge``, ``face_edges``, ``edge_faces``; see :func:`edge_tables`)
@@ -602,7 +602,7 @@ def adjacency_from_checked_faces(
 ) -> MeshAdjacency:
     """Build the adjacency of faces already validated as C-contiguous int64 (kept, not copied).
 
-    See :func:`build_adjacency` for ``ignore_unusable``.
+    See :func:`.build_adjacency` for ``ignore_unusable``.
     """
     if ignore_unusable:
         repeated, duplicate_of = face_status_kernel(F, n_vertices)

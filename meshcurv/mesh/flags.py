@@ -2,8 +2,8 @@
 
 Every result of :func:`meshcurv.compute_curvatures` carries ``flags``, an ``(n,)`` ``uint16``
 array. A vertex whose flags are 0 has finite values for every computed quantity, from the plain
-formulas. Bits combine: ``flags & BOUNDARY`` tests one condition, :func:`describe_flags` turns a
-value into words.
+formulas. Bits combine: ``flags & BOUNDARY`` tests one condition, :func:`~meshcurv.describe_flags`
+turns a value into words.
 
 Two bits only inform (:data:`INFORMATIONAL_FLAGS`): ``DEGENERATE_FACE_NEARBY`` and
 ``DUPLICATE_FACE`` say that a face was left out of the sums, and the values are still the plain
@@ -168,7 +168,7 @@ def _flag_value(value, function: str) -> int:
 def explain_flags(value: int) -> str:
     """Return one line per bit set in ``value``: its name and what it means for the values.
 
-    Raises the same ``TypeError`` / ``ValueError`` as :func:`describe_flags`.
+    Raises the same ``TypeError`` / ``ValueError`` as :func:`~meshcurv.describe_flags`.
 
     Examples
     --------

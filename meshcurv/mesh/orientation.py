@@ -1,8 +1,8 @@
-r"""Consistent, outward face orientation: :func:`orient_faces`.
+r"""Consistent, outward face orientation: :func:`.orient_faces`.
 
 Two faces that share an edge are *consistently oriented* when they traverse the edge in opposite
 directions (``a -> b`` in one, ``b -> a`` in the other); then their normals point to the same side
-of the surface. :func:`orient_faces` makes this true everywhere it can:
+of the surface. :func:`.orient_faces` makes this true everywhere it can:
 
 1. Faces are grouped into *components* by a breadth-first search that crosses only manifold edges
    (exactly two faces). Non-manifold edges (three or more faces) are never crossed, so the sheets
@@ -119,7 +119,7 @@ def orient_components_kernel(F, face_edges, edge_faces, edge_face_count, ignored
 
 @dataclass(frozen=True, eq=False)
 class Orientation:
-    """The result of :func:`orient_faces`.
+    """The result of :func:`.orient_faces`.
 
     Attributes
     ----------
@@ -155,7 +155,7 @@ class Orientation:
     def n_components(self) -> int:
         """Number of patches: faces connected through manifold edges (``MeshReport.n_patches``).
 
-        Not :attr:`MeshReport.n_components`, which joins faces through shared vertices: a
+        Not :attr:`.MeshReport.n_components`, which joins faces through shared vertices: a
         non-manifold edge or a bow-tie vertex splits one such component into several patches.
         """
         return int(self.component_orientable.shape[0])
@@ -247,7 +247,7 @@ def orient_faces(vertices, faces) -> Orientation:
 
 
 def orient_adjacency(V: np.ndarray, adj: MeshAdjacency) -> Orientation:
-    """:func:`orient_faces` for validated positions and a built adjacency."""
+    """:func:`.orient_faces` for validated positions and a built adjacency."""
     F = adj.faces
     ignored = adj.face_ignored
     component, flip, conflict, k = orient_components_kernel(
@@ -396,7 +396,7 @@ def enclosed_components(lo, hi, candidates: np.ndarray, outward: np.ndarray) -> 
 def inside_out_counts(V: np.ndarray, adj: MeshAdjacency) -> tuple[int, int, int]:
     """Closed components whose faces, as given, are inside out (negative signed volume).
 
-    A component is a set of vertices connected through edges (:attr:`MeshReport.n_components`).
+    A component is a set of vertices connected through edges (:attr:`.MeshReport.n_components`).
     Its sign is meaningful when it is closed (every edge has two faces), manifold (no bow-tie)
     and consistently oriented: then a positive signed volume means the normals point outward.
     A negative component inside the bounding box of a positive one may be the wall of a cavity,

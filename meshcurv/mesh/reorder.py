@@ -10,7 +10,7 @@ the same for the faces. This is an O(n log n) sort of integer keys, a small frac
 ``compute_curvatures`` call.
 
 Values computed on the reordered mesh belong to ``vertices[order.vertices]``; put them back into
-the caller's order with :meth:`Reordering.restore`. They equal the values of the original mesh
+the caller's order with :meth:`.restore`. They equal the values of the original mesh
 up to rounding (sums over a vertex's faces are taken in another order), and the flags are the
 same.
 
@@ -142,7 +142,7 @@ def reorder(vertices, faces) -> Reordering:
     -------
     Reordering
         The renumbered arrays (``vertices_out``, ``faces_out``) and the permutations, with
-        :meth:`Reordering.restore` to map per-vertex results back.
+        :meth:`.restore` to map per-vertex results back.
 
     Examples
     --------

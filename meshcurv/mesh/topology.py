@@ -67,7 +67,7 @@ def face_status_kernel(F, n_vertices):
     """Faces with a repeated vertex index, and faces that duplicate an earlier face.
 
     Faces are bucketed by their smallest vertex (a counting sort), and each bucket is sorted by
-    the key ``middle * n + largest``, then by face (:func:`_sort_pairs`), so equal vertex sets
+    the key ``middle * n + largest``, then by face (``_sort_pairs``), so equal vertex sets
     are adjacent, earliest first.
 
     Parameters

@@ -90,7 +90,7 @@ BTM_EIGEN_OFFDIAGONAL_MIN = 1e-12
 def ieee_divide(a, b):
     """``a / b`` with IEEE semantics: ``+-inf`` or NaN on division by zero, never an exception.
 
-    Compiled, this is plain division (``error_model="numpy"``, see :mod:`meshcurv._jit`). With
+    Compiled, this is plain division (``error_model="numpy"``, see ``meshcurv._jit``). With
     ``NUMBA_DISABLE_JIT=1`` the ``np.float64`` makes Python follow the same rule instead of
     raising ``ZeroDivisionError``, so the reference's NaN/inf (item 10) come out either way.
     """

@@ -7,11 +7,11 @@ categorical legends, robust limits) and the camera, depth and face-budget rules 
 
 Functions
 ---------
-:func:`render_field`
+:func:`.render_field`
     PNG of one field given as an array.
-:func:`render_curvatures`
+:func:`.render_curvatures`
     PNG of one field of a :class:`meshcurv.Curvatures` result, with the field rules.
-:func:`render_html`
+:func:`.render_html`
     one self-contained HTML file with every field of a result, a field selector and hover.
 """
 

@@ -264,7 +264,7 @@ def render_field(
     title : str, optional
         Heading of the picture.
     views : sequence of str
-        One to four names from :data:`meshcurv.render.VIEWS`.
+        One to four names from :data:`meshcurv.render.view.VIEWS`.
     up : {"auto", "x", "y", "z"}
         The mesh's vertical axis, which names the views (see :mod:`meshcurv.render.view`).
     up_fallback : {"x", "y", "z"}
@@ -276,7 +276,7 @@ def render_field(
         Percent of usable values cut at each end for the colour limits (0 <= clip < 50).
     signed : bool, optional
         Diverging colour map centred on 0. Default: True for the fields in
-        :data:`meshcurv.render.SIGNED_FIELDS` and for any field with values of both signs.
+        :data:`meshcurv.render.style.SIGNED_FIELDS` and for any field with values of both signs.
     undefined : (n,) bool array_like, optional
         Vertices where the field is undefined: drawn grey, out of the limits and histogram.
     excluded : (n,) bool array_like, optional

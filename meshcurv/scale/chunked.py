@@ -157,7 +157,7 @@ def pin_default_neighbourhood(
 
     The edge tensors' default k-ring and the normal covariance's default ball depend on the
     whole mesh (its vertex count ``n_vertices`` and mean edge length ``mean_edge``, see
-    :func:`meshcurv.estimators.default_neighbourhood`); a chunk, a submesh, must get them from
+    :func:`.default_neighbourhood`); a chunk, a submesh, must get them from
     the whole mesh, as ``rings=`` or ``radius=``. Other options are returned unchanged.
 
     >>> pin_default_neighbourhood({"estimator": "normal_cycle"}, 100_000)
@@ -184,8 +184,8 @@ def halo_support(options: Mapping[str, Any] | None = None) -> Support:
     the principal curvatures reads only the star of a vertex (its faces and their corners).
     The principal-curvature estimators read, around a vertex,
 
-    * ``rings=k`` (or the estimator's fixed default ring count, :data:`meshcurv.estimators.
-      DEFAULT_RINGS`; a default that grows with the mesh must be written out first,
+    * ``rings=k`` (or the estimator's fixed default ring count, :data:`.DEFAULT_RINGS`;
+      a default that grows with the mesh must be written out first,
       :func:`pin_default_neighbourhood`): the closed k-ring and the normals of its vertices,
       so the stars of the k-ring must be complete (edge and face neighbourhoods use the
       ``(k - 1)``-ring, inside);

@@ -3,7 +3,7 @@
 Two ways through the same formulas:
 
 * the **fused path** (what :func:`meshcurv.compute_curvatures` uses): after the adjacency, one
-  pass over the vertices, :func:`curvature_pass_kernel`, visits each vertex's faces once and
+  pass over the vertices, :func:`.curvature_pass_kernel`, visits each vertex's faces once and
   calls, per face, the per-corner functions of every stage (corner angle, mixed-area share,
   cotangent-Laplacian share, normal weight), then per vertex ``K``, ``H``, the normals and the
   flags. No per-face array is stored, so it reads the positions once and writes only results;
@@ -202,7 +202,7 @@ class MeshPipeline:
     fused : bool, default True
         Compute the per-vertex stages (``normals``, ``fit_normals``, ``mixed_area``,
         ``angle_sum``, ``gaussian``, ``mean``, ``flags()``, ``mean_edge_length``) together in one
-        pass (:func:`curvature_pass_kernel`); False runs one kernel per stage over the stored
+        pass (:func:`.curvature_pass_kernel`); False runs one kernel per stage over the stored
         ``geometry``. The numbers are the same either way.
     fit_in_pass : bool, default True
         With ``fused``, compute ``fit_normals`` in the pass too. False leaves them out of it
@@ -268,7 +268,7 @@ class MeshPipeline:
 
     @cached_property
     def curvature_pass(self) -> tuple:
-        """The fused path: every per-vertex stage at once (:func:`curvature_pass_kernel`)."""
+        """The fused path: every per-vertex stage at once (:func:`.curvature_pass_kernel`)."""
         adj = self.adj
         return curvature_pass_kernel(
             self.V, self.F, adj.vf_indptr, adj.vf_indices, adj.vf_corner, adj.vv_indptr,

@@ -69,7 +69,7 @@ Fallback
 Neighbours whose normal is undefined (NaN) are skipped. The fit needs the neighbour offsets to
 span the tangent plane: with ``a, b, c = S_uu, S_uv, S_vv`` divided by ``S_uu + S_vv``, the
 *spread* ``a c - b^2`` (0 when all offsets are collinear, 1/4 when they are isotropic) must exceed
-:data:`FIT_MIN_SPREAD`. This test is scale-free: scaling the mesh never changes which vertices
+:data:`.FIT_MIN_SPREAD`. This test is scale-free: scaling the mesh never changes which vertices
 fall back. A vertex with fewer than two usable neighbours, a small spread, or an undefined normal
 gets ``k1 = k2 = NaN`` and ``dir1, dir2 = t1, t2`` and is flagged ``FIT_FALLBACK``.
 
@@ -144,7 +144,7 @@ def symmetric_eigen_2x2_vector(s11, s12, s22):
 
 @kernel
 def rotated_frame(nx, ny, nz, cos_f, sin_f):
-    """The tangent frame of ``n`` (:func:`tangent_frame`) turned by the angle ``f`` about ``n``."""
+    """The tangent frame of ``n`` (:func:`.tangent_frame`) turned by the angle ``f`` about ``n``."""
     a1x, a1y, a1z, a2x, a2y, a2z = tangent_frame(nx, ny, nz)
     t1x = cos_f * a1x + sin_f * a2x
     t1y = cos_f * a1y + sin_f * a2y
@@ -204,7 +204,7 @@ def solve_shape_operator(s_uu, s_uv, s_vv, r1, r2, r3, usable):
     [0, S_uv, S_vv]]`` are divided by ``S_uu + S_vv`` first (same solution, dimensionless sums,
     so the determinant is the spread, ~1, and never under- or overflows whatever the mesh's
     scale) and solved as ``x = adj(M) r / det(M)``. Not ok with fewer than 2 usable neighbours
-    or a spread below :data:`FIT_MIN_SPREAD` (the neighbours nearly on a line).
+    or a spread below :data:`.FIT_MIN_SPREAD` (the neighbours nearly on a line).
     """
     scale = s_uu + s_vv
     if scale > 0.0:
