@@ -113,7 +113,27 @@ def _type_words(app, what, name, obj, options, lines):
             lines[i] = m.group(1) + "".join(_TYPE_WORDS.get(w, w) for w in words)
 
 
+def _module_sections_as_rubrics(app, what, name, obj, options, lines):
+    """Give the titled parts of a module docstring (``Fallback``, ``Degenerate faces``) as rubrics.
+
+    A module docstring is rendered on its API page and again, on "How it works", with
+    ``:no-index:``; as sections its titles would be two labels of the same name.
+    """
+    if what != "module":
+        return
+    for i in range(len(lines) - 1):
+        title, rule = lines[i].strip(), lines[i + 1].strip()
+        if (
+            title
+            and re.fullmatch(r"([-=~^])\1{2,}", rule)
+            and len(rule) >= len(title)
+            and (i == 0 or not lines[i - 1].strip())
+        ):
+            lines[i], lines[i + 1] = f".. rubric:: {title}", ""
+
+
 def setup(app):
     """Run the hook above after napoleon (priority 500)."""
     app.connect("autodoc-process-docstring", _no_inline_attribute_type, priority=600)
     app.connect("autodoc-process-docstring", _type_words, priority=600)
+    app.connect("autodoc-process-docstring", _module_sections_as_rubrics, priority=600)
