@@ -1,11 +1,14 @@
 """Draw the pictures of docs/geodesic.md, flow.md, multiscale.md, features.md and segment.md.
 
-Run from the repository root: ``python docs/make_extension_pictures.py``. Fields are drawn with
-``meshcurv.render.render_field`` (what ``meshcurv render`` calls); the flow picture is made with
-the command line itself; the feature-line picture adds the lines with
+Run from the repository root: ``python docs/make_extension_pictures.py`` writes docs/_static/;
+``--out DIR`` writes elsewhere and ``--quick`` draws the same pictures from small meshes, small
+(what ``tests/test_docs.py`` runs, in seconds once the kernels are cached). Fields are drawn
+with ``meshcurv.render.render_field`` (what ``meshcurv render`` calls); the flow picture is made
+with the command line itself; the feature-line picture adds the lines with
 ``meshcurv.applications.features.draw_feature_lines``.
 """
 
+import argparse
 import subprocess
 import sys
 import tempfile
@@ -19,15 +22,23 @@ from meshcurv.applications.geodesic import HeatGeodesics
 from meshcurv.applications.multiscale import multiscale
 from meshcurv.applications.segment import by_shape_class
 from meshcurv.reference import meshes
-from meshcurv.render import _camera, render_field
+from meshcurv.render import render_field
+from meshcurv.render.view import camera
 
 OUT = Path(__file__).resolve().parent / "_static"
 SIZE = (900, 580)
+QUICK = False  # --quick: small meshes and pictures
+NAMES = ("geodesic", "flow", "multiscale", "features", "segment")
+
+
+def _small(full, quick):
+    """The mesh parameter of the site's picture, or of the quick run."""
+    return quick if QUICK else full
 
 
 def geodesic():
     """Heat-method distance on a torus."""
-    t = meshes.torus(160, 80)
+    t = meshes.torus(*_small((160, 80), (40, 20)))
     d = HeatGeodesics(t.vertices, t.faces).distance(0)
     render_field(
         t.vertices,
@@ -37,14 +48,14 @@ def geodesic():
         field="geodesic distance",
         title="heat-method distance from one vertex of a torus",
         views=("iso", "top"),
-        size=SIZE,
+        size=_small(SIZE, (600, 400)),
         signed=False,
     )
 
 
 def flow():
     """A noisy ellipsoid after five implicit steps, through the command line."""
-    s = meshes.icosphere(4)
+    s = meshes.icosphere(_small(4, 2))
     rng = np.random.default_rng(0)
     V = s.vertices * (1 + 0.03 * rng.standard_normal((s.n_vertices, 1)))
     with tempfile.TemporaryDirectory() as tmp:
@@ -69,7 +80,7 @@ def flow():
                 "iso",
                 "front",
                 "--size",
-                "1000x640",
+                _small("1000x640", "600x400"),
                 "--title",
                 "noisy ellipsoid after 5 implicit flow steps: H",
             ],
@@ -79,7 +90,7 @@ def flow():
 
 def multiscale_picture():
     """A bumpy sphere's H at a fine and a coarse flow time."""
-    s = meshes.icosphere(5)
+    s = meshes.icosphere(_small(5, 3))
     z = s.vertices[:, 2]
     V = s.vertices * (1 + 0.01 * np.cos(20 * z))[:, None]
     ms = multiscale(V, s.faces, scales=[0, 10], kind="flow")
@@ -94,7 +105,7 @@ def multiscale_picture():
         field="mean",
         title="bumpy sphere: H at flow time 0 (left) and 10 h^2 (right)",
         views=("front",),
-        size=SIZE,
+        size=_small(SIZE, (600, 400)),
     )
 
 
@@ -104,14 +115,15 @@ def features():
     from matplotlib.collections import PolyCollection
     from matplotlib.figure import Figure
 
-    e = meshes.ellipsoid(5, axes=(3.0, 2.0, 1.0))
+    e = meshes.ellipsoid(_small(5, 3), axes=(3.0, 2.0, 1.0))
     V, F = e.vertices, e.faces
     c = meshcurv.compute_curvatures(V, F, estimator="quadric")
     lines = [ridges(V, F, c), valleys(V, F, c)]
-    fig = Figure(figsize=(SIZE[0] / 100, SIZE[1] / 100), dpi=100)
+    w, h = _small(SIZE, (600, 400))
+    fig = Figure(figsize=(w / 100, h / 100), dpi=100)
     FigureCanvasAgg(fig)
     ax = fig.add_axes([0, 0, 1, 0.92])
-    right, up, toward = _camera(-60.0, 30.0)
+    right, up, toward = camera("iso", "z")
     centre = 0.5 * (V.min(0) + V.max(0))
     tri = V[F] - centre
     xy = np.stack([tri @ right, tri @ up], -1)
@@ -132,7 +144,7 @@ def features():
 
 def segment():
     """Capsule regions by shape class."""
-    cp = meshes.capsule(64)
+    cp = meshes.capsule(_small(64, 24))
     c = meshcurv.compute_curvatures(cp.vertices, cp.faces)
     s = by_shape_class(c, cp.faces, min_region=20)
     render_field(
@@ -143,7 +155,7 @@ def segment():
         field="region",
         title="capsule: two elliptic caps and one parabolic band",
         views=("front", "iso"),
-        size=SIZE,
+        size=_small(SIZE, (600, 400)),
         signed=False,
     )
 
@@ -157,11 +169,22 @@ def shrink(path: Path) -> None:
     small.save(path, optimize=True)
 
 
-if __name__ == "__main__":
-    OUT.mkdir(exist_ok=True)
+def main(argv=None) -> None:
+    """Draw every picture into ``--out`` (default docs/_static) and print their sizes."""
+    global OUT, QUICK
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=OUT, help="folder of the PNG files")
+    parser.add_argument("--quick", action="store_true", help="small meshes and pictures")
+    args = parser.parse_args(argv)
+    OUT, QUICK = args.out, args.quick
+    OUT.mkdir(parents=True, exist_ok=True)
     for draw in (geodesic, flow, multiscale_picture, features, segment):
         draw()
-    for name in ("geodesic", "flow", "multiscale", "features", "segment"):
+    for name in NAMES:
         shrink(OUT / f"{name}.png")
-    for p in sorted(OUT.glob("*.png")):
-        print(p.name, p.stat().st_size // 1024, "kB")
+    for name in NAMES:
+        print(f"{name}.png", (OUT / f"{name}.png").stat().st_size // 1024, "kB")
+
+
+if __name__ == "__main__":
+    main()

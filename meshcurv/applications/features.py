@@ -495,7 +495,7 @@ def draw_feature_lines(
     ax : matplotlib Axes
     lines : FeatureLines
     right, up, toward : (3,) array_like
-        The camera axes (``meshcurv.render._camera(azim, elev)``).
+        The camera axes (:func:`meshcurv.render.view.camera`).
     centre : (3,) array_like
         The point projected to the origin (render uses the bounding-box centre).
     color : matplotlib colour, optional
