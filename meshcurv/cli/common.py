@@ -40,7 +40,7 @@ CORRUPT_FILE_ERRORS = (EOFError, zipfile.BadZipFile, zlib.error)
 #: Where to report bugs (printed with an internal error).
 BUG_HINT = "this is a bug in meshcurv: please report it with the command and its --verbose output"
 
-#: Output suffixes of the mesh writers (:func:`meshcurv.io.write_fields`), as help text.
+#: Output suffixes of the mesh writers (:func:`meshcurv.write_fields`), as help text.
 MESH_OUTPUTS = ".vtp .ply .vtu .vtk .npz .csv (.vtu and .vtk need meshio)"
 
 #: What reading each input format needs, as help text.

@@ -1,9 +1,10 @@
 """The ``meshcurv`` command line (also ``python -m meshcurv``).
 
 The entry point :func:`main`, the top-level parser assembled from the verbs (one module each:
-:mod:`~meshcurv.cli.compute`, :mod:`~.info`, :mod:`~.render`, :mod:`~.demo`, :mod:`~.sample`,
-and :mod:`~.tools` for geodesic, flow, features and segment; each with ``add_arguments`` and
-``run``), the exit statuses and the signal handlers.
+:mod:`~meshcurv.cli.compute`, :mod:`~meshcurv.cli.info`, :mod:`~meshcurv.cli.render`,
+:mod:`~meshcurv.cli.demo`, :mod:`~meshcurv.cli.sample`, and :mod:`~meshcurv.cli.tools` for geodesic,
+flow, features and segment; each with ``add_arguments`` and ``run``), the exit statuses and the
+signal handlers.
 
 Outputs: every verb decides and checks its outputs before it reads anything
 (:func:`meshcurv.io.plan_outputs`, :func:`meshcurv.io.plan_output`): an input is never

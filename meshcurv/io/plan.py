@@ -165,8 +165,8 @@ def plan_output(
 ) -> Path:
     """Check the one output file of a command, of any format; return it as a Path.
 
-    The checks of :func:`plan_outputs` for an explicit ``-o FILE``, for commands whose output
-    is not a curvature file (a picture, feature lines, a moved mesh, a generated mesh).
+    The checks of :func:`~meshcurv.io.plan_outputs` for an explicit ``-o FILE``, for commands whose
+    output is not a curvature file (a picture, feature lines, a moved mesh, a generated mesh).
 
     Parameters
     ----------

@@ -378,7 +378,7 @@ def read_ascii_rows(path: Path, header: PlyHeader) -> tuple[np.ndarray, np.ndarr
 
     In ASCII PLY every record is one line, so the declared properties are read from the start
     of each line and the rest is ignored (MeshLab writes such files, and MeshLab and trimesh
-    read them). A :class:`~meshcurv.io.MeshConversionWarning` says how many rows had surplus
+    read them). A :class:`~meshcurv.MeshConversionWarning` says how many rows had surplus
     values. Only the vertex coordinates and the face index lists are kept.
     """
     from .convert import MeshConversionWarning

@@ -180,7 +180,7 @@ def warm_kernels(options: dict, threads: int | None = None) -> float:
 
     Run once on every worker when a batch starts (``client.run``), so that a worker's first
     file costs what its later files cost: one call on a small mesh (the serial kernels) and one
-    on a mesh of :data:`meshcurv._jit.SERIAL_BELOW` vertices (the parallel ones), with the
+    on a mesh of ``meshcurv._jit.SERIAL_BELOW`` vertices (the parallel ones), with the
     batch's options.
     """
     import warnings
@@ -300,8 +300,8 @@ class SummaryJournal:
     flushed to the operating system.
     """
 
-    def __init__(self, out_dir: Path, known: list[dict]):
-        self.path = out_dir / "summary.csv"
+    def __init__(self, out_dir: os.PathLike, known: list[dict]):
+        self.path = Path(out_dir) / "summary.csv"
         _write_csv(self.path, known)
         self._fh = open(self.path, "a", newline="")  # noqa: SIM115 - closed in close()
         self._writer = csv.writer(self._fh)
