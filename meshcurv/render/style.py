@@ -45,6 +45,7 @@ __all__ = [
     "VALUE",
     "curvature_style",
     "drawable_fields",
+    "drawable_values",
     "field_style",
 ]
 
@@ -389,6 +390,36 @@ def drawable_fields(curvatures: Any) -> list[str]:
     return out
 
 
+def drawable_values(curvatures: Any, name: str, *, option: str | None = None) -> np.ndarray:
+    """The values of the field ``name``, which must be drawable (:func:`drawable_fields`).
+
+    Raises
+    ------
+    ValueError
+        for an unknown name or a vector field that cannot be drawn (the message lists the
+        fields that can, and names ``option``, the command-line option that chose the field,
+        if given).
+    """
+    from ..io import curvature_fields
+
+    fields = curvature_fields(curvatures)
+    drawable = drawable_fields(curvatures)
+    choices = " ".join(drawable)
+    if name not in fields:
+        raise ValueError(f"unknown {option or 'field'} {name!r}; choose from: {choices}")
+    if name in drawable:
+        return fields[name]
+    if option:
+        raise ValueError(
+            f"{option} {name} is a vector field; pick a scalar field or dir1/dir2 (ticks): "
+            + choices
+        )
+    raise ValueError(
+        f"{name} is a vector field, which cannot be drawn as colours; pick a scalar field "
+        f"or dir1/dir2 (ticks): {choices}"
+    )
+
+
 def curvature_style(curvatures: Any, name: str, *, clip: float = 2.0) -> FieldStyle:
     """The :class:`FieldStyle` of one field of a :class:`meshcurv.Curvatures` result.
 
@@ -402,17 +433,7 @@ def curvature_style(curvatures: Any, name: str, *, clip: float = 2.0) -> FieldSt
         for an unknown name or a vector field that cannot be drawn (the message lists the
         fields that can).
     """
-    from ..io import curvature_fields
-
-    fields = curvature_fields(curvatures)
-    drawable = drawable_fields(curvatures)
-    if name not in fields:
-        raise ValueError(f"unknown field {name!r}; choose from: {' '.join(drawable)}")
-    if name not in drawable:
-        raise ValueError(
-            f"{name} is a vector field, which cannot be drawn as colours; pick a scalar field "
-            f"or dir1/dir2 (ticks): {' '.join(drawable)}"
-        )
+    field = drawable_values(curvatures, name)
     flags = np.asarray(curvatures.flags)
     tol = float(curvatures.flat_tolerance) / float(curvatures.mean_edge_length)
     tol_note = (
@@ -426,7 +447,7 @@ def curvature_style(curvatures: Any, name: str, *, clip: float = 2.0) -> FieldSt
             cats = {0: "interior", 1: "boundary"}
         else:
             cats = {int(v): _flag_words(int(v)) for v in np.unique(flags)}
-        return field_style(name, np.asarray(fields[name]).astype(np.float64), categories=cats)
+        return field_style(name, np.asarray(field).astype(np.float64), categories=cats)
     excl_bits = EXCLUDED_FLAGS if name in _CURVATURE_FIELDS else _flags.NAN_FLAGS
     if name not in PRINCIPAL_FIELDS:  # a failed principal fit leaves K and H as they are
         excl_bits &= ~_flags.FIT_FALLBACK
@@ -448,11 +469,11 @@ def curvature_style(curvatures: Any, name: str, *, clip: float = 2.0) -> FieldSt
         undefined = np.abs(k1 - k2) <= tol
         und_reason = f"undefined: |k1 - k2| ≤ {tol:.3g} (umbilic)"
         extra_note = tol_note.format("|k1 - k2|")
-        kwargs["directions"] = fields[name]
+        kwargs["directions"] = field
         values = np.asarray(getattr(curvatures, DIRECTION_FIELDS[name]), dtype=np.float64)
         kwargs["signed"] = True
     else:
-        values = fields[name]
+        values = field
     style = field_style(
         name, values, clip=clip, undefined=undefined, undefined_reason=und_reason,
         excluded=excluded, excluded_reason=exc_reason, **kwargs,
