@@ -398,37 +398,49 @@ def parse_tolerance(text: str) -> float:
     return value
 
 
+def _number(text: str, convert, accept, kind: str, expected: str):
+    """``convert(text)`` if it converts and ``accept`` takes it; else an argparse error."""
+    try:
+        value = convert(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {kind}; got {text!r}") from None
+    if not accept(value):
+        raise argparse.ArgumentTypeError(f"expected {expected}; got {text!r}")
+    return value
+
+
 def positive_float(text: str) -> float:
     """A finite number ``> 0``."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number; got {text!r}") from None
-    if not (value > 0 and math.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"expected a positive number; got {text!r}")
-    return value
+    return _number(
+        text, float, lambda v: v > 0 and math.isfinite(v), "a number", "a positive number"
+    )
 
 
 def non_negative_float(text: str) -> float:
     """A finite number ``>= 0``."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number; got {text!r}") from None
-    if not (value >= 0 and math.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"expected a number >= 0; got {text!r}")
-    return value
+    return _number(text, float, lambda v: v >= 0 and math.isfinite(v), "a number", "a number >= 0")
 
 
 def count(text: str) -> int:
     """A whole number ``>= 0``."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number; got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a number >= 0; got {text!r}")
-    return value
+    return _number(text, int, lambda v: v >= 0, "a whole number", "a number >= 0")
+
+
+def add_input(parser: argparse.ArgumentParser) -> None:
+    """``IN``, the mesh file of a verb that reads one."""
+    parser.add_argument("input", metavar="IN", help="mesh file")
+
+
+def add_output(
+    parser: argparse.ArgumentParser, metavar: str, help: str, default: str | None = None
+) -> None:
+    """``-o/--output``, on every verb that writes: ``help`` names what it writes and the default."""
+    parser.add_argument("-o", "--output", default=default, metavar=metavar, help=help)
+
+
+def add_no_progress(parser: argparse.ArgumentParser, help: str = "no progress bar") -> None:
+    """``--no-progress``, on the verbs that show progress."""
+    parser.add_argument("--no-progress", action="store_true", help=help)
 
 
 def add_overwrite(parser: argparse.ArgumentParser) -> None:

@@ -153,10 +153,9 @@ def add_arguments(subparsers, parents) -> None:
         "kept unless --overwrite is given; an input is never overwritten.",
     )  # fmt: skip
     p.add_argument("inputs", nargs="+", metavar="IN", help="mesh file(s): .stl .obj .ply .off ...")
-    p.add_argument(
-        "-o", "--output", metavar="OUT",
-        help="output file (.vtp .ply .vtu .vtk .npz .csv), or a folder (trailing /) for several "
-        "inputs; default: beside each input as NAME.curvatures.ply",
+    common.add_output(
+        p, "OUT", "output file (.vtp .ply .vtu .vtk .npz .csv), or a folder (trailing /) for "
+        "several inputs; default: beside each input as NAME.curvatures.ply",
     )  # fmt: skip
     p.add_argument(
         "-q", "--quantities", nargs="+", metavar="NAME",
@@ -169,7 +168,7 @@ def add_arguments(subparsers, parents) -> None:
         "ParaView/pyvista)",
     )  # fmt: skip
     common.add_overwrite(p)
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    common.add_no_progress(p)
     p.add_argument(
         "--workers", type=int, metavar="N",
         help="run the files on a local Dask cluster of N processes (0: in this process) "

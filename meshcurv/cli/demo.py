@@ -153,10 +153,9 @@ def add_arguments(subparsers, parents) -> None:
         formatter_class=argparse.HelpFormatter,
     )  # fmt: skip
     p.add_argument("--mesh", choices=("torus", "sphere"), default="torus")
-    p.add_argument(
-        "-o", "--output", default=DEFAULT_PICTURE, metavar="PNG",
-        help="picture to write (default: meshcurv_demo.png)",
-    )  # fmt: skip
+    common.add_output(
+        p, "PNG", "picture to write (default: meshcurv_demo.png)", default=DEFAULT_PICTURE
+    )
     p.add_argument(
         "--html", metavar="HTML",
         help="interactive view to write (default: the picture's name with .html)",

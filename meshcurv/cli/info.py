@@ -130,6 +130,6 @@ def add_arguments(subparsers, parents) -> None:
         description="Print the topology, defects and curvature statistics of a mesh "
         f"({INPUT_FORMATS}). Writes no file.",
     )  # fmt: skip
-    p.add_argument("input", metavar="IN", help="mesh file")
+    common.add_input(p)
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)

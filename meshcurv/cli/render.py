@@ -5,9 +5,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
-from ..io import curvature_fields
 from . import common
 from .common import INPUT_FORMATS, Reporter
 
@@ -29,22 +26,6 @@ def parse_size(text: str) -> tuple[int, int | None]:
             f"as tall as the content); got {text!r}"
         ) from None
     return w, h
-
-
-def _field_values(c, field: str) -> np.ndarray:
-    """Check that ``field`` can be drawn (a scalar, a category, or dir1/dir2 as ticks)."""
-    from ..render.style import drawable_fields
-
-    fields = curvature_fields(c)
-    drawable = drawable_fields(c)
-    if field not in fields:
-        raise ValueError(f"unknown --field {field!r}; choose from: {' '.join(drawable)}")
-    if field not in drawable:
-        raise ValueError(
-            f"--field {field} is a vector field; pick a scalar field or dir1/dir2 (ticks): "
-            + " ".join(drawable)
-        )
-    return fields[field]
 
 
 def _html(args, path: Path, out: Path, V, F, c, up_fallback: str, reporter: Reporter) -> None:
@@ -84,7 +65,9 @@ def run(args, reporter: Reporter) -> int:
         common.require_matplotlib()
     V, F = common.read(path, reporter)
     c = common.compute(V, F, args)
-    _field_values(c, args.field)
+    from ..render.style import drawable_values
+
+    drawable_values(c, args.field, option="--field")  # unknown or vector field: fail here
     up_fallback = "y" if path.suffix.lower() == ".obj" else "z"  # the usual axis of the format
     (_html if html else _picture)(args, path, out, V, F, c, up_fallback, reporter)
     return 0
@@ -103,10 +86,9 @@ def add_arguments(subparsers, parents) -> None:
         f"undefined values (shape index on flat parts, directions at umbilics) grey. Inputs: "
         f"{INPUT_FORMATS}.",
     )  # fmt: skip
-    p.add_argument("input", metavar="IN", help="mesh file")
-    p.add_argument(
-        "-o", "--output", metavar="OUT",
-        help="picture (.png .pdf .svg .jpg), or .html for the interactive view; default: "
+    common.add_input(p)
+    common.add_output(
+        p, "OUT", "picture (.png .pdf .svg .jpg), or .html for the interactive view; default: "
         "IN_FIELD.png beside the input",
     )  # fmt: skip
     common.add_overwrite(p)

@@ -121,10 +121,7 @@ def add_arguments(subparsers, parents) -> None:
     )  # fmt: skip
     p.add_argument("name", nargs="?", metavar="NAME", help="surface (see --list)")
     p.add_argument("--list", action="store_true", help="print the surfaces and exit")
-    p.add_argument(
-        "-o", "--output", metavar="FILE",
-        help=f"mesh file ({' '.join(MESH_SUFFIXES)}; default: NAME.ply)",
-    )  # fmt: skip
+    common.add_output(p, "FILE", f"mesh file ({' '.join(MESH_SUFFIXES)}; default: NAME.ply)")
     common.add_overwrite(p)
     p.add_argument(
         "--resolution", "-n", type=common.parse_count("--resolution", 1), metavar="N",

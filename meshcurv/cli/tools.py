@@ -164,15 +164,6 @@ def run_segment(args, reporter: Reporter) -> int:
     return 0
 
 
-def _verb(subparsers, parents, name: str, help: str, description: str, out_help: str):
-    """A verb reading one mesh and writing one file: IN, -o, --overwrite."""
-    p = subparsers.add_parser(name, parents=parents, help=help, description=description)
-    p.add_argument("input", metavar="IN", help="mesh file")
-    p.add_argument("-o", "--output", metavar="OUT", help=out_help)
-    common.add_overwrite(p)
-    return p
-
-
 def _mesh_out_help(verb: str) -> str:
     return (
         f"output file or folder (format by suffix: {MESH_OUTPUTS}); default: NAME.{verb}.ply "
@@ -180,104 +171,136 @@ def _mesh_out_help(verb: str) -> str:
     )
 
 
-def _add_geodesic(subparsers, parents) -> None:
-    p = _verb(
-        subparsers,
-        parents,
+def _option(*flags: str, **kwargs) -> tuple[tuple[str, ...], dict]:
+    """One option of a verb: the arguments of ``add_argument``."""
+    return flags, kwargs
+
+
+#: Every verb: (name, help, description, help of -o, run, its own options).
+VERB_TABLE = (
+    (
         "geodesic",
         "geodesic distance from source vertices (heat method)",
         "Geodesic distance from the source vertices by the heat method (Crane et al. 2013), "
         "or along mesh edges (Dijkstra), written as the vertex field 'distance'.",
         _mesh_out_help("geodesic"),
-    )
-    p.add_argument(
-        "-s", "--source", type=common.count, action="append", required=True, metavar="VERTEX",
-        help="source vertex index (repeat for several)",
-    )  # fmt: skip
-    p.add_argument("--method", choices=("heat", "edges"), default="heat")
-    p.add_argument(
-        "--time-factor", type=common.positive_float, default=1.0,
-        help="heat time t = FACTOR * h^2 (default 1)",
-    )  # fmt: skip
-    p.add_argument(
-        "--max-distance", type=common.positive_float, default=float("inf"),
-        help="--method edges: stop the search at this distance",
-    )  # fmt: skip
-    p.set_defaults(func=run_geodesic)
-
-
-def _add_flow(subparsers, parents) -> None:
-    p = _verb(
-        subparsers,
-        parents,
+        run_geodesic,
+        (
+            _option(
+                "-s",
+                "--source",
+                type=common.count,
+                action="append",
+                required=True,
+                metavar="VERTEX",
+                help="source vertex index (repeat for several)",
+            ),  # fmt: skip
+            _option("--method", choices=("heat", "edges"), default="heat"),
+            _option(
+                "--time-factor",
+                type=common.positive_float,
+                default=1.0,
+                help="heat time t = FACTOR * h^2 (default 1)",
+            ),  # fmt: skip
+            _option(
+                "--max-distance",
+                type=common.positive_float,
+                default=float("inf"),
+                help="--method edges: stop the search at this distance",
+            ),  # fmt: skip
+        ),
+    ),
+    (
         "flow",
         "smooth the mesh by mean curvature flow",
         "Mean curvature flow dp/dt = -2 H n (a sphere shrinks as sqrt(r0^2 - 4t)); writes "
         "the moved mesh with the field 'displacement'. Progress goes to standard error.",
         _mesh_out_help("flow"),
-    )
-    p.add_argument("--time-step", type=common.positive_float, required=True, help="step tau")
-    p.add_argument(
-        "--steps", type=common.count, default=1,
-        help="number of steps (default 1; at most 100,000: take a larger --time-step instead)",
-    )  # fmt: skip
-    p.add_argument(
-        "--method", choices=("implicit", "conformal", "explicit"), default="implicit",
-        help="backward Euler (default), conformalized (initial Laplacian), or forward Euler",
-    )  # fmt: skip
-    p.add_argument("--no-progress", action="store_true", help="no progress on standard error")
-    p.set_defaults(func=run_flow)
-
-
-def _add_features(subparsers, parents) -> None:
-    p = _verb(
-        subparsers,
-        parents,
+        run_flow,
+        (
+            _option("--time-step", type=common.positive_float, required=True, help="step tau"),
+            _option(
+                "--steps",
+                type=common.count,
+                default=1,
+                help="number of steps (default 1; at most 100,000: take a larger --time-step "
+                "instead)",
+            ),  # fmt: skip
+            _option(
+                "--method",
+                choices=("implicit", "conformal", "explicit"),
+                default="implicit",
+                help="backward Euler (default), conformalized (initial Laplacian), or forward "
+                "Euler",
+            ),  # fmt: skip
+            _option("--no-progress", action="store_true", help="no progress on standard error"),
+        ),
+    ),
+    (
         "features",
         "ridge and valley lines (.vtp)",
         "Ridges (maxima of k1 along its direction) and valleys (minima of k2), Ohtake et "
         "al. 2004, written as VTK PolyData lines (.vtp) with the strength per segment.",
         "lines file or folder (.vtp; default NAME.features.vtp beside the input)",
-    )
-    p.add_argument(
-        "--threshold", type=float, default=0.0,
-        help="keep segments whose mean |k| is at least this (1/length; default 0)",
-    )  # fmt: skip
-    p.add_argument(
-        "--kind", nargs="+", choices=("ridges", "valleys"), default=["ridges", "valleys"]
-    )
-    p.add_argument(
-        "--estimator", default="quadric",
-        help="principal-curvature estimator (default quadric: smooth enough to differentiate)",
-    )  # fmt: skip
-    p.set_defaults(func=run_features)
-
-
-def _add_segment(subparsers, parents) -> None:
-    p = _verb(
-        subparsers,
-        parents,
+        run_features,
+        (
+            _option(
+                "--threshold",
+                type=float,
+                default=0.0,
+                help="keep segments whose mean |k| is at least this (1/length; default 0)",
+            ),  # fmt: skip
+            _option(
+                "--kind",
+                nargs="+",
+                choices=("ridges", "valleys"),
+                default=["ridges", "valleys"],
+            ),  # fmt: skip
+            _option(
+                "--estimator",
+                default="quadric",
+                help="principal-curvature estimator (default quadric: smooth enough to "
+                "differentiate)",
+            ),  # fmt: skip
+        ),
+    ),
+    (
         "segment",
         "regions of one shape class or curvature sign",
         "Connected regions of vertices of one shape class (or sign of K or H), written as "
         "the vertex fields 'region' and 'region_class'; prints the region table.",
         _mesh_out_help("segment"),
-    )
-    p.add_argument(
-        "--by", choices=("shape_class", "gaussian", "mean"), default="shape_class",
-        help="classify by shape class (default) or by the sign of K or H",
-    )  # fmt: skip
-    p.add_argument(
-        "--min-region", type=common.count, default=0,
-        help="merge regions with fewer vertices into a neighbour (default 0)",
-    )  # fmt: skip
-    p.set_defaults(func=run_segment)
+        run_segment,
+        (
+            _option(
+                "--by",
+                choices=("shape_class", "gaussian", "mean"),
+                default="shape_class",
+                help="classify by shape class (default) or by the sign of K or H",
+            ),  # fmt: skip
+            _option(
+                "--min-region",
+                type=common.count,
+                default=0,
+                help="merge regions with fewer vertices into a neighbour (default 0)",
+            ),  # fmt: skip
+        ),
+    ),
+)
 
 
 def add_arguments(subparsers, parents) -> None:
     """Add ``geodesic``, ``flow``, ``features`` and ``segment`` to the parser.
 
-    ``parents``: the shared options and those of reading a mesh.
+    Each reads one mesh and writes one file: ``IN``, ``-o``, ``--overwrite``, then the options
+    of its row of :data:`VERB_TABLE`. ``parents``: the shared options and those of reading a
+    mesh.
     """
-    for add in (_add_geodesic, _add_flow, _add_features, _add_segment):
-        add(subparsers, parents)
+    for name, help, description, out_help, run, options in VERB_TABLE:
+        p = subparsers.add_parser(name, parents=parents, help=help, description=description)
+        common.add_input(p)
+        common.add_output(p, "OUT", out_help)
+        common.add_overwrite(p)
+        for flags, kwargs in options:
+            p.add_argument(*flags, **kwargs)
+        p.set_defaults(func=run)
