@@ -47,6 +47,7 @@ import scipy.sparse
 from .. import build_adjacency
 from .._jit import empty_floats, empty_ints, kernel, parallel_kernel, prange, threads_for
 from ._input import checked_arrays
+from ._triangle import corner_cross, corner_edges, cross, distance, face_edges
 
 __all__ = [
     "MASSMATRIX_TYPE_BARYCENTRIC",
@@ -86,12 +87,8 @@ def angle_defect_kernel(V, F):
     K = np.full(V.shape[0], _TWO_PI)
     for f in range(F.shape[0]):
         p, q, r = F[f, 0], F[f, 1], F[f, 2]
-        e0x, e0y, e0z = V[q, 0] - V[p, 0], V[q, 1] - V[p, 1], V[q, 2] - V[p, 2]
-        e1x, e1y, e1z = V[r, 0] - V[q, 0], V[r, 1] - V[q, 1], V[r, 2] - V[q, 2]
-        e2x, e2y, e2z = V[p, 0] - V[r, 0], V[p, 1] - V[r, 1], V[p, 2] - V[r, 2]
-        cx = e0y * e2z - e0z * e2y
-        cy = e0z * e2x - e0x * e2z
-        cz = e0x * e2y - e0y * e2x
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, p, q, r)
+        cx, cy, cz = cross(e0x, e0y, e0z, e2x, e2y, e2z)
         twice_area = math.sqrt(cx * cx + cy * cy + cz * cz)
         angle_p = math.atan2(twice_area, -(e0x * e2x + e0y * e2y + e0z * e2z))
         angle_q = math.atan2(twice_area, -(e0x * e1x + e0y * e1y + e0z * e1z))
@@ -220,15 +217,8 @@ def cotmatrix_kernel(V, F):
             k = F[f, c]
             i = F[f, (c + 1) % 3]
             j = F[f, (c + 2) % 3]
-            ax = V[i, 0] - V[k, 0]
-            ay = V[i, 1] - V[k, 1]
-            az = V[i, 2] - V[k, 2]
-            bx = V[j, 0] - V[k, 0]
-            by = V[j, 1] - V[k, 1]
-            bz = V[j, 2] - V[k, 2]
-            cx = ay * bz - az * by
-            cy = az * bx - ax * bz
-            cz = ax * by - ay * bx
+            ax, ay, az, bx, by, bz = corner_edges(V, k, i, j)
+            cx, cy, cz = cross(ax, ay, az, bx, by, bz)
             w = 0.5 * (ax * bx + ay * by + az * bz) / math.sqrt(cx * cx + cy * cy + cz * cz)
             indices[fill[j]] = i
             data[fill[j]] = w
@@ -299,12 +289,8 @@ def voronoi_mass_kernel(V, F):
     M = np.zeros(V.shape[0])
     for f in range(F.shape[0]):
         p, q, r = F[f, 0], F[f, 1], F[f, 2]
-        e0x, e0y, e0z = V[q, 0] - V[p, 0], V[q, 1] - V[p, 1], V[q, 2] - V[p, 2]  # pq
-        e1x, e1y, e1z = V[r, 0] - V[q, 0], V[r, 1] - V[q, 1], V[r, 2] - V[q, 2]  # qr
-        e2x, e2y, e2z = V[p, 0] - V[r, 0], V[p, 1] - V[r, 1], V[p, 2] - V[r, 2]  # rp
-        cx = e0y * e2z - e0z * e2y
-        cy = e0z * e2x - e0x * e2z
-        cz = e0x * e2y - e0y * e2x
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, p, q, r)  # pq, qr, rp
+        cx, cy, cz = cross(e0x, e0y, e0z, e2x, e2y, e2z)
         twice_area = math.sqrt(cx * cx + cy * cy + cz * cz)
         if not twice_area > 0.0:
             continue
@@ -341,15 +327,7 @@ def face_areas(V, F):
     A = np.empty(F.shape[0])
     for f in range(F.shape[0]):
         p, q, r = F[f, 0], F[f, 1], F[f, 2]
-        ax = V[q, 0] - V[p, 0]
-        ay = V[q, 1] - V[p, 1]
-        az = V[q, 2] - V[p, 2]
-        bx = V[r, 0] - V[p, 0]
-        by = V[r, 1] - V[p, 1]
-        bz = V[r, 2] - V[p, 2]
-        cx = ay * bz - az * by
-        cy = az * bx - ax * bz
-        cz = ax * by - ay * bx
+        cx, cy, cz = corner_cross(V, p, q, r)
         A[f] = 0.5 * math.sqrt(cx * cx + cy * cy + cz * cz)
     return A
 
@@ -427,15 +405,7 @@ def area_weighted_normals(V, F):
     N = np.zeros((V.shape[0], 3))
     for f in range(F.shape[0]):
         p, q, r = F[f, 0], F[f, 1], F[f, 2]
-        ax = V[q, 0] - V[p, 0]
-        ay = V[q, 1] - V[p, 1]
-        az = V[q, 2] - V[p, 2]
-        bx = V[r, 0] - V[p, 0]
-        by = V[r, 1] - V[p, 1]
-        bz = V[r, 2] - V[p, 2]
-        cx = ay * bz - az * by
-        cy = az * bx - ax * bz
-        cz = ax * by - ay * bx
+        cx, cy, cz = corner_cross(V, p, q, r)
         for v in (p, q, r):
             N[v, 0] += cx
             N[v, 1] += cy
@@ -457,9 +427,7 @@ def mean_half_edge_length(V, F):
         for c in range(3):
             a = F[f, c]
             b = F[f, (c + 1) % 3]
-            total += math.sqrt(
-                (V[a, 0] - V[b, 0]) ** 2 + (V[a, 1] - V[b, 1]) ** 2 + (V[a, 2] - V[b, 2]) ** 2
-            )
+            total += distance(V, a, b)
     return total / (3 * F.shape[0])
 
 
@@ -520,9 +488,7 @@ def ball(v, radius, min_count, V, vv_indptr, vv_indices, stamp, mark, queue, ext
             if stamp[u] == mark:
                 continue
             stamp[u] = mark
-            dist = math.sqrt(
-                (V[v, 0] - V[u, 0]) ** 2 + (V[v, 1] - V[u, 1]) ** 2 + (V[v, 2] - V[u, 2]) ** 2
-            )
+            dist = distance(V, v, u)
             if dist < radius:
                 if size == capacity:
                     return -1
@@ -554,9 +520,7 @@ def ball(v, radius, min_count, V, vv_indptr, vv_indices, stamp, mark, queue, ext
                     return -1
                 stamp[u] = mark
                 extra[n_extra] = u
-                extra_dist[n_extra] = math.sqrt(
-                    (V[v, 0] - V[u, 0]) ** 2 + (V[v, 1] - V[u, 1]) ** 2 + (V[v, 2] - V[u, 2]) ** 2
-                )
+                extra_dist[n_extra] = distance(V, v, u)
                 n_extra += 1
     return size
 

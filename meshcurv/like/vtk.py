@@ -40,6 +40,7 @@ import numpy as np
 from .._jit import empty_floats, empty_ints, kernel
 from ._input import mesh_arrays
 from ._search import vertex_faces
+from ._triangle import corner_cross, cross, face_edges
 
 __all__ = ["CURVATURE_KINDS", "curvature"]
 
@@ -57,15 +58,7 @@ def triangle_normal_area(V, a, b, c):
 
     (``n`` stays zero when ``m`` is zero).
     """
-    ax = V[c, 0] - V[b, 0]
-    ay = V[c, 1] - V[b, 1]
-    az = V[c, 2] - V[b, 2]
-    bx = V[a, 0] - V[b, 0]
-    by = V[a, 1] - V[b, 1]
-    bz = V[a, 2] - V[b, 2]
-    nx = ay * bz - az * by
-    ny = az * bx - ax * bz
-    nz = ax * by - ay * bx
+    nx, ny, nz = corner_cross(V, b, c, a)
     length = math.sqrt(nx * nx + ny * ny + nz * nz)
     if length != 0.0:
         return nx / length, ny / length, nz / length, 0.5 * length
@@ -87,10 +80,18 @@ def exterior_angle(ax, ay, az, bx, by, bz):
 
     .. math:: \angle(a, b) = \operatorname{atan2}(|a \times b|, a \cdot b)
     """
-    cx = ay * bz - az * by
-    cy = az * bx - ax * bz
-    cz = ax * by - ay * bx
+    cx, cy, cz = cross(ax, ay, az, bx, by, bz)
     return math.pi - math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz)
+
+
+@kernel
+def _defect_and_area_start(n):
+    r"""The sums of the Gaussian kernels before the first face: :math:`2\pi` and 0 per vertex."""
+    K = empty_floats(n)
+    dA = empty_floats(n)
+    K[:] = _TWO_PI
+    dA[:] = 0.0
+    return K, dA
 
 
 @kernel
@@ -102,16 +103,10 @@ def gaussian_kernel(V, F):
     likewise at :math:`v_1, v_2`; areas by :func:`triangle_normal_area`. These are the operations
     of VTK 9's ``vtkCurvatures``, in its order, so the values agree to the last bit.
     """
-    n = V.shape[0]
-    K = empty_floats(n)
-    dA = empty_floats(n)
-    K[:] = _TWO_PI
-    dA[:] = 0.0
+    K, dA = _defect_and_area_start(V.shape[0])
     for f in range(F.shape[0]):
         v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
-        e0x, e0y, e0z = V[v1, 0] - V[v0, 0], V[v1, 1] - V[v0, 1], V[v1, 2] - V[v0, 2]
-        e1x, e1y, e1z = V[v2, 0] - V[v1, 0], V[v2, 1] - V[v1, 1], V[v2, 2] - V[v1, 2]
-        e2x, e2y, e2z = V[v0, 0] - V[v2, 0], V[v0, 1] - V[v2, 1], V[v0, 2] - V[v2, 2]
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, v0, v1, v2)
         A = triangle_normal_area(V, v0, v1, v2)[3]
         dA[v0] += A
         dA[v1] += A
@@ -119,7 +114,7 @@ def gaussian_kernel(V, F):
         K[v0] -= exterior_angle(e2x, e2y, e2z, e0x, e0y, e0z)
         K[v1] -= exterior_angle(e0x, e0y, e0z, e1x, e1y, e1z)
         K[v2] -= exterior_angle(e1x, e1y, e1z, e2x, e2y, e2z)
-    for v in range(n):
+    for v in range(K.shape[0]):
         K[v] = 3.0 * K[v] / dA[v] if dA[v] > 0.0 else 0.0
     return K
 
@@ -136,16 +131,10 @@ def gaussian_fast_kernel(V, F):
     :math:`\sqrt{H^2 - K}` turns a last-bit difference of ``K`` into one of 1e-8 where
     :math:`H^2 \approx K`.
     """
-    n = V.shape[0]
-    K = empty_floats(n)
-    dA = empty_floats(n)
-    K[:] = _TWO_PI
-    dA[:] = 0.0
+    K, dA = _defect_and_area_start(V.shape[0])
     for f in range(F.shape[0]):
         v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
-        e0x, e0y, e0z = V[v1, 0] - V[v0, 0], V[v1, 1] - V[v0, 1], V[v1, 2] - V[v0, 2]
-        e1x, e1y, e1z = V[v2, 0] - V[v1, 0], V[v2, 1] - V[v1, 1], V[v2, 2] - V[v1, 2]
-        e2x, e2y, e2z = V[v0, 0] - V[v2, 0], V[v0, 1] - V[v2, 1], V[v0, 2] - V[v2, 2]
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, v0, v1, v2)
         p = e0x * e0x + e0y * e0y + e0z * e0z
         q = e1x * e1x + e1y * e1y + e1z * e1z
         r = e2x * e2x + e2y * e2y + e2z * e2z
@@ -160,7 +149,7 @@ def gaussian_fast_kernel(V, F):
         K[v0] -= angle0
         K[v1] -= angle1
         K[v2] -= math.pi - angle0 - angle1
-    for v in range(n):
+    for v in range(K.shape[0]):
         K[v] = 3.0 * K[v] / dA[v] if dA[v] > 0.0 else 0.0
     return K
 
@@ -202,9 +191,7 @@ def mean_kernel(V, F):
             nnx, nny, nnz, Ag = triangle_normal_area(V, F[other, 0], F[other, 1], F[other, 2])
             Af += Ag
             cs = nfx * nnx + nfy * nny + nfz * nnz
-            tx = nfy * nnz - nfz * nny
-            ty = nfz * nnx - nfx * nnz
-            tz = nfx * nny - nfy * nnx
+            tx, ty, tz = cross(nfx, nfy, nfz, nnx, nny, nnz)
             sn = tx * ex + ty * ey + tz * ez
             h = length * math.atan2(sn, cs) if (sn != 0.0 or cs != 0.0) else 0.0
             if Af != 0.0:
