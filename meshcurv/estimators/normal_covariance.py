@@ -118,31 +118,44 @@ def face_centroids(V, F):
 
 
 @kernel
-def normal_covariance_at(v, V, centroids, face_normals, areas, degenerate, normals, f_ids, start,
-                         stop, tensor):  # fmt: skip
-    """``tensor[v] = Q_v`` from the faces ``f_ids[start:stop]`` (NaN where undefined)."""
-    nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
-    tensor[v, 0] = np.nan
-    tensor[v, 1] = np.nan
-    tensor[v, 2] = np.nan
-    if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
-        return
-    t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
-    # units: areas in units of the first usable face's area a0, lengths in l0 = sqrt(a0). The
-    # moments are then of order one whatever the mesh's scale (in the mesh's units C M C would
-    # grow as scale^12 and overflow at 2^100, underflow at 2^-120), and the result, Q / l0,
-    # scales exactly by powers of two.
-    a0 = 0.0
+def sandwich_2x2(r11, r12, r22, c11, c12, c22):
+    """``R C R`` of the symmetric 2x2 matrices ``R = [[r11, r12], [r12, r22]]`` and ``C``.
+
+    Returns its entries ``(11, 12, 22)``.
+    """
+    x11 = r11 * (c11 * r11 + c12 * r12) + r12 * (c12 * r11 + c22 * r12)
+    x12 = r11 * (c11 * r12 + c12 * r22) + r12 * (c12 * r12 + c22 * r22)
+    x22 = r12 * (c11 * r12 + c12 * r22) + r22 * (c12 * r12 + c22 * r22)
+    return x11, x12, x22
+
+
+@kernel
+def inverse_2x2(r11, r12, r22):
+    """The inverse of the symmetric 2x2 matrix ``[[r11, r12], [r12, r22]]``: (11, 12, 22)."""
+    det_r = r11 * r22 - r12 * r12
+    return r22 / det_r, -r12 / det_r, r11 / det_r
+
+
+@kernel
+def first_usable_area(f_ids, start, stop, degenerate, areas):
+    """The area of the first face of ``f_ids[start:stop]`` that is not degenerate; 0 if none."""
     for q in range(start, stop):
         f = f_ids[q]
         if not degenerate[f] and areas[f] > 0.0:
-            a0 = areas[f]
-            break
-    if not a0 > 0.0:
-        return
-    l0 = math.sqrt(a0)
-    # area-weighted moments of the normals and of the centroids in the tangent plane (u, w),
-    # centroids taken from p_v: C and M are the central second moments
+            return areas[f]
+    return 0.0
+
+
+@kernel
+def tangent_moments(v, V, centroids, face_normals, areas, degenerate, f_ids, start, stop, a0, l0,
+                    t1x, t1y, t1z, t2x, t2y, t2z):  # fmt: skip
+    """Area-weighted central second moments in the tangent plane ``(t1, t2)`` at ``v``.
+
+    Over the faces ``f_ids[start:stop]`` that are not degenerate: ``C`` of the tangential
+    components of the face normals and ``M`` of the centroids taken from ``p_v``, with areas in
+    units of ``a0`` and lengths in units of ``l0``. Returns ``(total, c11, c12, c22, m11, m12,
+    m22)``, ``total`` the sum of the areas; the moments are 0 when ``total`` is not positive.
+    """
     total = 0.0
     sum_nu = 0.0
     sum_nw = 0.0
@@ -179,7 +192,7 @@ def normal_covariance_at(v, V, centroids, face_normals, areas, degenerate, norma
         m12 += a * pu * pw
         m22 += a * pw * pw
     if not total > 0.0:
-        return
+        return total, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     # sum a (x - mean)(y - mean) = sum a x y - (sum a x)(sum a y) / sum a; the tangential
     # normal components and the centroids from p_v are small, so little cancels
     c11 -= sum_nu * sum_nu / total
@@ -188,23 +201,52 @@ def normal_covariance_at(v, V, centroids, face_normals, areas, degenerate, norma
     m11 -= sum_cu * sum_cu / total
     m12 -= sum_cu * sum_cw / total
     m22 -= sum_cw * sum_cw / total
+    return total, c11, c12, c22, m11, m12, m22
+
+
+@kernel
+def normal_shape_tensor(c11, c12, c22, m11, m12, m22):
+    """``Q = R^-1 (R C R)^(1/2) R^-1`` with ``R = M^(1/2)``: entries (11, 12, 22)."""
+    r11, r12, r22 = sqrt_psd_2x2(m11, m12, m22)
+    x11, x12, x22 = sandwich_2x2(r11, r12, r22, c11, c12, c22)
+    y11, y12, y22 = sqrt_psd_2x2(x11, x12, x22)
+    i11, i12, i22 = inverse_2x2(r11, r12, r22)
+    return sandwich_2x2(i11, i12, i22, y11, y12, y22)
+
+
+@kernel
+def normal_covariance_at(v, V, centroids, face_normals, areas, degenerate, normals, f_ids, start,
+                         stop, tensor):  # fmt: skip
+    """``tensor[v] = Q_v`` from the faces ``f_ids[start:stop]`` (NaN where undefined)."""
+    nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+    tensor[v, 0] = np.nan
+    tensor[v, 1] = np.nan
+    tensor[v, 2] = np.nan
+    if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
+        return
+    t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
+    # units: areas in units of the first usable face's area a0, lengths in l0 = sqrt(a0). The
+    # moments are then of order one whatever the mesh's scale (in the mesh's units C M C would
+    # grow as scale^12 and overflow at 2^100, underflow at 2^-120), and the result, Q / l0,
+    # scales exactly by powers of two.
+    a0 = first_usable_area(f_ids, start, stop, degenerate, areas)
+    if not a0 > 0.0:
+        return
+    l0 = math.sqrt(a0)
+    total, c11, c12, c22, m11, m12, m22 = tangent_moments(
+        v, V, centroids, face_normals, areas, degenerate, f_ids, start, stop, a0, l0,
+        t1x, t1y, t1z, t2x, t2y, t2z,
+    )  # fmt: skip
+    if not total > 0.0:
+        return
     trace = m11 + m22
     det = m11 * m22 - m12 * m12
     if not (trace > 0.0 and det / (trace * trace) > COVARIANCE_MIN_SPREAD):
         return
-    # R = M^(1/2), X = R C R, Y = X^(1/2), Q = R^-1 Y R^-1
-    r11, r12, r22 = sqrt_psd_2x2(m11, m12, m22)
-    x11 = r11 * (c11 * r11 + c12 * r12) + r12 * (c12 * r11 + c22 * r12)
-    x12 = r11 * (c11 * r12 + c12 * r22) + r12 * (c12 * r12 + c22 * r22)
-    x22 = r12 * (c11 * r12 + c12 * r22) + r22 * (c12 * r12 + c22 * r22)
-    y11, y12, y22 = sqrt_psd_2x2(x11, x12, x22)
-    det_r = r11 * r22 - r12 * r12
-    i11 = r22 / det_r
-    i12 = -r12 / det_r
-    i22 = r11 / det_r
-    tensor[v, 0] = (i11 * (y11 * i11 + y12 * i12) + i12 * (y12 * i11 + y22 * i12)) / l0
-    tensor[v, 1] = (i11 * (y11 * i12 + y12 * i22) + i12 * (y12 * i12 + y22 * i22)) / l0
-    tensor[v, 2] = (i12 * (y11 * i12 + y12 * i22) + i22 * (y12 * i12 + y22 * i22)) / l0
+    q11, q12, q22 = normal_shape_tensor(c11, c12, c22, m11, m12, m22)
+    tensor[v, 0] = q11 / l0
+    tensor[v, 1] = q12 / l0
+    tensor[v, 2] = q22 / l0
 
 
 @parallel_kernel
