@@ -111,6 +111,24 @@ def _field_payload(style, keep: np.ndarray, V: np.ndarray, faces: np.ndarray) ->
     return out
 
 
+def script_json(data) -> str:
+    r"""``data`` as JSON that is safe inside ``<script>``: no ``<``, ``>`` or ``&`` unescaped.
+
+    In a script element ``<!--``, ``<script`` and ``</script`` change how the page is parsed
+    (a title holding ``<!--<script>`` left the page blank); ``\u003c`` and its kin are the
+    same characters to JSON.
+
+    >>> script_json({"title": "<!--<script>"})
+    '{"title":"\\u003c!--\\u003cscript\\u003e"}'
+    """
+    return (
+        json.dumps(data, separators=(",", ":"))
+        .replace("<", "\\u003c")
+        .replace(">", "\\u003e")
+        .replace("&", "\\u0026")
+    )
+
+
 def render_html(
     vertices: Any,
     faces: Any,
@@ -205,14 +223,7 @@ def render_html(
         "notes": notes,
         "fields": [_field_payload(s, keep, Vk, sub_faces) for s in styles],
     }
-    # inside <script>, "<!--", "<script" and "</script" change how the page is parsed: no "<"
-    # (nor ">", "&") reaches the page unescaped; the JSON value is the same
-    payload = (
-        json.dumps(data, separators=(",", ":"))
-        .replace("<", "\\u003c")
-        .replace(">", "\\u003e")
-        .replace("&", "\\u0026")
-    )
+    payload = script_json(data)
     options = "\n".join(
         f'<option value="{i}"{" selected" if i == 0 else ""}>{_html.escape(s.name)} — '
         f"{_html.escape(s.label)}</option>"
