@@ -11,6 +11,9 @@ from meshcurv.render import style as st
 
 pytest.importorskip("matplotlib")
 
+# full-size pictures: the rasterizer in plain Python (NUMBA_DISABLE_JIT=1) takes minutes
+pytestmark = pytest.mark.slow
+
 
 @pytest.mark.parametrize("width", [1500, 600])
 def test_long_category_names_wrap_into_rows_inside_the_picture(width):

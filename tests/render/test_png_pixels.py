@@ -10,6 +10,9 @@ from meshcurv.render.view import camera
 
 pytest.importorskip("matplotlib")
 
+# full-size pictures: the rasterizer in plain Python (NUMBA_DISABLE_JIT=1) takes minutes
+pytestmark = pytest.mark.slow
+
 
 def square(centre, right, up, half, n=6):
     s = np.linspace(-half, half, n)

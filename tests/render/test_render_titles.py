@@ -30,6 +30,7 @@ def test_html_title_cannot_end_or_comment_out_the_script(tmp_path, title):
     assert escaped.replace("&", "\\u0026") in page  # the title, as JSON that parses to it
 
 
+@pytest.mark.slow  # a full-size picture: minutes in plain Python
 @pytest.mark.parametrize("title", ["a $5 and $6.ply", "$\\frac{", "100% $x^2$"])
 def test_png_title_with_dollars_is_drawn_as_written(tmp_path, title):
     # "a $5 and $6.ply" was once drawn as TeX ("a 5*and*6"), and some names raised
