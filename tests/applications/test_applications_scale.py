@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import JIT_DISABLED
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -23,7 +24,7 @@ EXPONENTS = st.integers(-150, 150)
 
 
 @pytest.mark.parametrize("method", METHODS)
-@settings(max_examples=4, deadline=None)
+@settings(max_examples=2 if JIT_DISABLED else 4, deadline=None)
 @given(exponent=EXPONENTS)
 def test_flow(method, exponent):
     s = 2.0**exponent
@@ -32,7 +33,7 @@ def test_flow(method, exponent):
     np.testing.assert_array_equal(got / s, ref)
 
 
-@settings(max_examples=4, deadline=None)
+@settings(max_examples=2 if JIT_DISABLED else 4, deadline=None)
 @given(exponent=EXPONENTS)
 def test_ridges_valleys_and_segments(exponent):
     s = 2.0**exponent
@@ -48,7 +49,7 @@ def test_ridges_valleys_and_segments(exponent):
 
 
 @pytest.mark.parametrize("kind", ["radius", "flow"])
-@settings(max_examples=3, deadline=None)
+@settings(max_examples=2 if JIT_DISABLED else 3, deadline=None)
 @given(exponent=EXPONENTS)
 def test_multiscale(kind, exponent):
     s = 2.0**exponent

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import JIT_DISABLED
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -24,7 +25,7 @@ def test_large_and_small_coordinates_keep_the_distance(scale):
     assert abs(d.max() / scale - np.pi) < 0.1
 
 
-@settings(max_examples=8, deadline=None)
+@settings(max_examples=2 if JIT_DISABLED else 8, deadline=None)
 @given(exponent=st.integers(-150, 150))
 def test_powers_of_two_scale_the_distance_exactly(exponent):
     s = 2.0**exponent

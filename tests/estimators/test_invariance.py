@@ -13,6 +13,7 @@ import functools
 
 import numpy as np
 import pytest
+from conftest import JIT_DISABLED
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
@@ -41,7 +42,7 @@ def assert_same_curvature(c, ref, perm, s, estimator):
 
 
 @pytest.mark.parametrize("estimator", ESTIMATORS)
-@settings(max_examples=5, deadline=None)
+@settings(max_examples=2 if JIT_DISABLED else 5, deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),
     exponent=st.floats(-6, 6),

@@ -12,6 +12,7 @@ import functools
 
 import numpy as np
 import pytest
+from conftest import JIT_DISABLED
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -45,7 +46,7 @@ def test_the_extremes(estimator, exponent):
 
 
 @pytest.mark.parametrize("estimator", meshcurv.ESTIMATORS)
-@settings(max_examples=6, deadline=None)
+@settings(max_examples=2 if JIT_DISABLED else 6, deadline=None)
 @given(exponent=st.integers(-150, 150))
 def test_any_power_of_two(estimator, exponent):
     assert_scales_exactly(estimator, exponent)
