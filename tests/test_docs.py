@@ -47,7 +47,10 @@ SLOW_PAGES = {
 }
 
 #: pages whose examples another test runs
-TESTED_ELSEWHERE = {"coming-from.md": "tests/like/test_like_docs.py"}
+TESTED_ELSEWHERE = {
+    "coming-from.md": "tests/like/test_like_docs.py",
+    "cli.md": "tests/cli/test_cli_messages.py",  # every command line of it, from an empty folder
+}
 
 _FENCE = re.compile(r"^```(?P<lang>[\w{}-]*)[^\n]*\n(?P<code>.*?)^```[ \t]*$", re.M | re.S)
 _MARKER = re.compile(r"<!--\s*(?P<kind>skip-snippet|snippet-files)\s*:?\s*(?P<arg>.*?)\s*-->")
