@@ -181,10 +181,15 @@ def warm_kernels(options: dict, threads: int | None = None) -> float:
     Run once on every worker when a batch starts (``client.run``), so that a worker's first
     file costs what its later files cost: one call on a small mesh (the serial kernels) and one
     on a mesh of ``meshcurv._jit.SERIAL_BELOW`` vertices (the parallel ones), with the
-    batch's options.
+    batch's options. Nothing to load when the kernels run as plain Python
+    (``NUMBA_DISABLE_JIT=1``): then it returns 0 at once.
     """
     import warnings
 
+    import numba
+
+    if numba.config.DISABLE_JIT:
+        return 0.0
     import meshcurv
     from meshcurv._jit import SERIAL_BELOW, limit_threads
     from meshcurv.reference.meshes import torus

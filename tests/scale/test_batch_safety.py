@@ -218,6 +218,13 @@ def test_an_interrupt_wrapped_by_numba_stops_the_batch():
     assert batch.stopping(loop) is None
 
 
-def test_warm_kernels_runs_the_batch_options_on_both_kernel_kinds():
+def test_warm_kernels_runs_the_batch_options_on_both_kernel_kinds(monkeypatch):
+    import numba
+
+    monkeypatch.setattr(numba.config, "DISABLE_JIT", True)
+    assert batch.warm_kernels({}, threads=None) == 0.0  # plain Python: nothing to load
+    monkeypatch.undo()
+    if numba.config.DISABLE_JIT:
+        pytest.skip("the kernels run as plain Python here")
     assert batch.warm_kernels({"estimator": "lsq"}, threads=1) >= 0.0
     assert batch.warm_kernels({}, threads=None) >= 0.0
