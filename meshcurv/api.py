@@ -44,6 +44,7 @@ def compute_curvatures(
     smooth_iterations: int = 0,
     neighbourhood: str = "euclidean",
     jet_degree: int | None = None,
+    adapt_to_noise: bool = True,
 ) -> Curvatures:
     """Compute every per-vertex curvature quantity of a triangle mesh.
 
@@ -98,6 +99,12 @@ def compute_curvatures(
     jet_degree : {2, 3, 4}, optional
         Degree of the ``"jet"`` estimator's height polynomial (default: 4 up to three rings or
         a radius of three mean edge lengths, else 2; :func:`.jet_degree`).
+    adapt_to_noise : bool, default True
+        With ``estimator="jet"`` and neither ``rings``, ``radius`` nor ``jet_degree`` given:
+        sense the noise from the fit's residuals and, on a noisy mesh, choose the patch and
+        degree that minimise the expected error (:mod:`meshcurv.estimators.adaptive`; clean
+        meshes keep the 3-ring fit). False: always the fixed 3-ring degree-4 fit. Either way
+        ``k_error`` is filled in.
 
     Returns
     -------
@@ -142,6 +149,7 @@ def compute_curvatures(
         return _compute_curvatures(
             vertices, faces, principal, normal_weighting, fit_normal_weighting, adjacency,
             flat_tolerance, estimator, rings, radius, smooth_iterations, neighbourhood, jet_degree,
+            adapt_to_noise,
         )  # fmt: skip
 
 
@@ -167,6 +175,7 @@ def _threads_by_size(fn):
 def _compute_curvatures(
     vertices, faces, principal, normal_weighting, fit_normal_weighting, adjacency,
     flat_tolerance, estimator, rings, radius, smooth_iterations, neighbourhood, jet_degree,
+    adapt_to_noise=True,
 ) -> Curvatures:  # fmt: skip
     fit = principal and estimator == "lsq"  # the only estimator that differentiates fit normals
     mesh = MeshPipeline(
@@ -177,11 +186,14 @@ def _compute_curvatures(
     flags = mesh.flags()
     warn_about_orientation(mesh.V, mesh.adj, stacklevel=4)  # caller -> compute_curvatures -> here
     k1 = k2 = dir1 = dir2 = None
+    details: dict = {}
     if principal:
         k1, k2, dir1, dir2, fallback = _estimators.principal_with_estimator(
-            mesh, estimator, rings, radius, smooth_iterations, neighbourhood, jet_degree
-        )
+            mesh, estimator, rings, radius, smooth_iterations, neighbourhood, jet_degree,
+            adapt_to_noise and _adaptive_default(rings, radius, jet_degree), details,
+        )  # fmt: skip
         flags[fallback] |= _flags.FIT_FALLBACK
+    choice = details.get("choice", {})
     adj = mesh.adj
     return Curvatures(
         gaussian=gaussian,
@@ -199,7 +211,15 @@ def _compute_curvatures(
         dir2=dir2,
         mean_edge_length=mesh.mean_edge_length,
         flat_tolerance=float(flat_tolerance),
+        k_error=details.get("k_error"),
+        noise=float(choice.get("noise", float("nan"))),
+        fit_radius=float(choice.get("radius", float("nan"))),
     )
+
+
+def _adaptive_default(rings, radius, jet_degree) -> bool:
+    """Whether the call leaves the jet's patch to the noise-adaptive choice."""
+    return rings is None and radius is None and jet_degree is None
 
 
 # --- one public function per stage ------------------------------------------------------------

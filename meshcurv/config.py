@@ -73,6 +73,38 @@ JET_MIN_NEIGHBOURS = (0, 0, 5, 12, 20)
 #: patch of ``v`` (the fit never reaches across a crease sharper than this).
 CREASE_ANGLE_DEGREES = 60.0
 
+# --- The noise-adaptive jet (:mod:`meshcurv.estimators.adaptive`) ------------------------------
+#: Noise (standard deviation of the positions, as sensed from the fits' residuals) over the mean
+#: edge length at or below which a mesh is clean (0.02% of an edge: below what a scanner resolves).
+NOISE_MIN_RATIO = 2e-4
+
+#: Largest ``kappa h`` (RMS curvature of the cubic 3-ring fit times the mean edge length) of a mesh
+#: the adaptive jet treats as noisy: coarser meshes keep the default fit (a 14 x 8 torus: 0.45).
+NOISE_MAX_KAPPA_H = 0.25
+
+#: The patches the adaptive jet chooses from on a noisy mesh: ``(degree, radius in mean edge
+#: lengths)``, fitted with a constant term.
+NOISE_CANDIDATES = (
+    (3, 3.0), (3, 4.0), (3, 5.0), (3, 6.0), (3, 8.0),
+    (4, 3.0), (4, 4.0), (4, 5.0), (4, 6.0), (4, 7.0), (4, 8.0), (4, 10.0), (4, 12.0),
+)  # fmt: skip
+
+#: Bias constant ``B_d`` of a fit of degree ``d`` over a ball of radius ``rho``: the curvature
+#: error is about ``B_d kappa^(p+1) rho^p`` (``p = 2`` for degree 3, 4 for degree 4), measured on
+#: tori (0.95 and 0.87) and rounded up.
+NOISE_BIAS = {3: 0.5, 4: 0.5}
+
+#: A candidate ball is thinned (every k-th vertex in breadth-first order) to about this many
+#: samples: the standard error still falls as ``rho^-2``, the cost stays that of a 5-ring.
+NOISE_MAX_SAMPLES = 120
+
+#: The adaptive jet takes the smallest candidate ball whose expected error is within this factor
+#: of the smallest expected error.
+NOISE_ERROR_SLACK = 1.25
+
+#: Vertices (an evenly spaced subset, by index) at which every candidate is tried.
+NOISE_SAMPLE_VERTICES = 400
+
 # --- Normal covariance (:mod:`meshcurv.estimators.normal_covariance`) -----------------------------
 #: Smallest normalised spread ``det M / (tr M)^2`` of the face centroids for which the estimate is
 #: trusted (the isotropic maximum is 0.25).

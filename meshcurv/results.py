@@ -55,6 +55,17 @@ class Curvatures:
         ``|k| * mean_edge_length`` at or below which a curvature counts as zero in
         ``shape_class``. Where the mesh has no length scale (every edge of length 0, or
         ``mean_edge_length`` not known) only ``k = 0`` counts as zero: see :attr:`flat_curvature`.
+    k_error : (n,) float64 or None
+        Standard error of ``k1`` and ``k2`` (the RMS of the two) implied by the jet's residuals
+        and sample geometry (:func:`meshcurv.estimators.adaptive.principal_errors`); None for
+        the other estimators and with an explicit ``rings``, ``radius`` or ``jet_degree``.
+        Calibrated on noisy meshes; on clean ones an order of magnitude.
+    noise : float
+        The noise the default jet sensed: median RMS residual of its fits over the mean edge
+        length (NaN when not sensed).
+    fit_radius : float
+        The patch the default jet chose, as a ball radius in mean edge lengths (0: the 3-ring,
+        the mesh is clean; NaN when not chosen).
     """
 
     gaussian: np.ndarray
@@ -72,6 +83,9 @@ class Curvatures:
     dir2: np.ndarray | None = None
     mean_edge_length: float = field(default=float("nan"))
     flat_tolerance: float = DEFAULT_FLAT_TOLERANCE
+    k_error: np.ndarray | None = None
+    noise: float = float("nan")
+    fit_radius: float = float("nan")
 
     @property
     def n_vertices(self) -> int:

@@ -65,10 +65,12 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 
 from ..config import CREASE_ANGLE_DEGREES
 from ..stages.geometry import mean_edge_length_kernel
 from ..stages.principal import principal_curvature_kernel
+from .adaptive import adaptive_jet_tensors
 from .edge_tensors import (
     edge_bending_kernel,
     edge_tensor_patch_kernel,
@@ -114,6 +116,7 @@ __all__ = [
     "check_neighbourhood",
     "curvature_tensors",
     "default_neighbourhood",
+    "fill_fit_fallbacks",
     "jet_degree",
     "principal_with_estimator",
     "support_rings",
@@ -171,7 +174,7 @@ def curvature_tensors(
             math.cos(math.radians(CREASE_ANGLE_DEGREES)),
             degree,
             max(1, min(mesh.V.shape[0], numba.get_num_threads())),
-        )  # fmt: skip
+        )[0]  # fmt: skip
     if estimator in EDGE_MODES and not geodesic:
         g = mesh.geometry
         beta, jump, edge_area = edge_bending_kernel(
@@ -229,16 +232,26 @@ def principal_with_estimator(
     smooth_iterations: int = 0,
     neighbourhood: str = "euclidean",
     jet_degree: int | None = None,
+    adapt_to_noise: bool = True,
+    details: dict | None = None,
 ):
     """``(k1, k2, dir1, dir2, fallback)`` of the chosen estimator on the API's stage cache.
 
     ``jet_degree`` (2, 3 or 4) fixes the degree of the jet's polynomial; None chooses it from
-    the neighbourhood (:func:`.jet_degree`).
+    the neighbourhood (:func:`.jet_degree`). The jet with neither ``rings``, ``radius`` nor
+    ``jet_degree`` given adapts its patch to the noise it senses
+    (:mod:`meshcurv.estimators.adaptive`) unless ``adapt_to_noise`` is False; then ``details``
+    (a dict, if given) receives ``k_error`` and ``choice``. Jet vertices whose fit is not
+    solvable get the fallback of :func:`fill_fit_fallbacks` and stay flagged in ``fallback``.
 
     ``"lsq"`` with one ring and no smoothing calls
     :func:`~meshcurv.stages.principal.principal_curvature_kernel` exactly as the C++ module's fit
     (``MeshPipeline.principal``).
     """
+    adapt = (
+        adapt_to_noise and estimator == "jet" and rings is None and radius is None
+        and jet_degree is None
+    )  # fmt: skip
     estimator, rings, radius, smooth_iterations = check_estimator_options(
         estimator, rings, radius, smooth_iterations
     )
@@ -258,9 +271,49 @@ def principal_with_estimator(
     adj = mesh.adj
     if estimator == "lsq" and rings == 1 and radius is None and smooth_iterations == 0:
         return mesh.principal()
-    tensor = curvature_tensors(mesh, estimator, rings, radius, neighbourhood, jet_degree)
+    if adapt:
+        tensor, k_error, choice = adaptive_jet_tensors(mesh, rings)
+        if details is not None:
+            details.update(k_error=k_error, choice=choice)
+    else:
+        tensor = curvature_tensors(mesh, estimator, rings, radius, neighbourhood, jet_degree)
+    unsolved = None
+    if estimator == "jet":
+        unsolved = fill_fit_fallbacks(mesh, tensor)
     if smooth_iterations:
         tensor = smooth_tensors(
             tensor, mesh.normals, mesh.mixed_area, adj.vv_indptr, adj.vv_indices, smooth_iterations
         )
-    return tensor_principal_kernel(tensor, mesh.normals)
+    k1, k2, dir1, dir2, fallback = tensor_principal_kernel(tensor, mesh.normals)
+    if unsolved is not None:
+        fallback |= unsolved
+    return k1, k2, dir1, dir2, fallback
+
+
+def fill_fit_fallbacks(mesh, tensor):
+    """Give the jet's unsolvable vertices the best lower-order estimate that works, in place.
+
+    A fit fails where the patch has too few usable neighbours: most often a vertex whose normal
+    is more than the crease angle from all its neighbours' (a fold of a badly jittered mesh).
+    Such a vertex (finite normal, NaN tensor) gets, in this order, the first that is finite:
+    the quadric over its 2-ring without the crease test, then the one-ring normal-difference
+    fit (``"lsq"``). Returns the ``(n,)`` mask of the vertices whose own fit failed (they keep
+    the ``FIT_FALLBACK`` flag); NaN remains only where every fallback fails too.
+    """
+    normal_ok = np.isfinite(mesh.normals).all(axis=1)
+    unsolved = ~np.isfinite(tensor).all(axis=1) & normal_ok
+    todo = np.flatnonzero(unsolved)
+    if todo.size == 0:
+        return unsolved
+    adj = mesh.adj
+    quadric, _ = height_fit_tensor_kernel(
+        mesh.V, mesh.normals, adj.vv_indptr, adj.vv_indices, 2, 0.0, -2.0, 2, 1, 1, 1, 0,
+        todo.astype(np.int64),
+    )  # fmt: skip
+    tensor[todo] = quadric
+    todo = todo[~np.isfinite(quadric).all(axis=1)]
+    if todo.size:
+        k1, k2, dir1, _, _ = mesh.principal()
+        lsq = principal_to_tensor_kernel(k1, k2, dir1, mesh.normals)
+        tensor[todo] = lsq[todo]
+    return unsolved

@@ -96,6 +96,7 @@ from .._jit import empty_vectors, kernel, parallel_kernel, prange
 from ..config import JET_MIN_NEIGHBOURS, QUADRIC_MIN_PIVOT
 from ..stages.normals import tangent_frame
 from ._moments import quadratic_moments, quartic_moments
+from .tensor import transport_tensor
 
 
 @kernel
@@ -197,8 +198,14 @@ def basis_exponents(order, ex, ey):
     Degree 1 to ``order``, ``x`` powers decreasing: ``x, y, x^2, xy, y^2, x^3, ...``; returns
     the number of terms ``m = (order + 1)(order + 2) / 2 - 1`` (5, 9, 14).
     """
+    return basis_exponents_from(1, order, ex, ey)
+
+
+@kernel
+def basis_exponents_from(first, order, ex, ey):
+    """:func:`basis_exponents` from degree ``first``: 0 puts the constant ``1`` first."""
     r = 0
-    for d in range(1, order + 1):
+    for d in range(first, order + 1):
         for i in range(d, -1, -1):
             ex[r] = i
             ey[r] = d - i
@@ -246,7 +253,13 @@ def fit_height_polynomial(order, mom, rhs, ex, ey, A):
     The coefficients, in the order of :func:`basis_exponents`, are left in ``A[:m, m]``; returns
     ``m``, or 0 if the system is ill-conditioned.
     """
-    m = basis_exponents(order, ex, ey)
+    return fit_height_polynomial_from(1, order, mom, rhs, ex, ey, A)
+
+
+@kernel
+def fit_height_polynomial_from(first, order, mom, rhs, ex, ey, A):
+    """:func:`fit_height_polynomial` with the monomials from degree ``first`` (0: a constant)."""
+    m = basis_exponents_from(first, order, ex, ey)
     for r in range(m):  # the lower triangle: all that the factorisation reads
         for c in range(r + 1):
             A[r, c] = mom[ex[r] + ex[c], ey[r] + ey[c]]
@@ -311,29 +324,32 @@ def graph_shape_operator(qa, qb, qc, qd, qe):
 
 
 @kernel
-def patch_coordinates(v, V, normals, patch, count, xs, ys, zs):
+def patch_coordinates(v, V, normals, patch, count, stride, xs, ys, zs):
     """Coordinates of the patch's neighbours in the frame of ``v``, divided by their RMS distance.
 
     ``(x_q, y_q, z_q) = ((p_j - p_v) . t1, (p_j - p_v) . t2, (p_j - p_v) . n) / rho`` for the
-    neighbours ``j = patch[1:count]``, with ``rho`` the root mean square of ``|p_j - p_v|``:
-    the fit then sees coordinates of order one whatever the scale of the mesh. Returns ``rho``;
-    0 when every neighbour sits on ``p_v`` (nothing to fit).
+    neighbours ``j = patch[1:count:stride]`` (``stride > 1`` keeps every ``stride``-th vertex
+    of the breadth-first order: a large ball thinned evenly), with ``rho`` the root mean square
+    of ``|p_j - p_v|``: the fit then sees coordinates of order one whatever the scale of the
+    mesh. Returns ``(rho, neighbours)``; ``rho = 0`` when every neighbour sits on ``p_v``
+    (nothing to fit).
     """
     nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
     px, py, pz = V[v, 0], V[v, 1], V[v, 2]
-    neighbours = count - 1
+    neighbours = 0
     sq = 0.0
-    for q in range(1, count):
+    for q in range(1, count, stride):
         j = patch[q]
         dx = V[j, 0] - px
         dy = V[j, 1] - py
         dz = V[j, 2] - pz
-        xs[q - 1] = dx
-        ys[q - 1] = dy
-        zs[q - 1] = dz
+        xs[neighbours] = dx
+        ys[neighbours] = dy
+        zs[neighbours] = dz
+        neighbours += 1
         sq += dx * dx + dy * dy + dz * dz
     if not sq > 0.0:
-        return 0.0
+        return 0.0, neighbours
     rho = math.sqrt(sq / neighbours)
     t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
     for q in range(neighbours):
@@ -343,7 +359,58 @@ def patch_coordinates(v, V, normals, patch, count, xs, ys, zs):
         xs[q] = dx * t1x + dy * t1y + dz * t1z
         ys[q] = dx * t2x + dy * t2y + dz * t2z
         zs[q] = dx * nx + dy * ny + dz * nz
-    return rho
+    return rho, neighbours
+
+
+@kernel
+def fit_statistics(m, o, xs, ys, zs, neighbours, rhs, ex, ey, A, linv, out):
+    r"""Residual and covariance of the quadratic coefficients of a solved fit.
+
+    After :func:`fit_height_polynomial` (``A[:m, :m]`` holds the Cholesky factor ``L`` of the
+    normal matrix ``X^T X``, ``A[:m, m]`` the coefficients ``c``, ``rhs`` the sums ``X^T z``):
+
+    .. math::
+
+        \hat\sigma^2 = \frac{z^T z - c^T X^T z}{N - m},\qquad
+        \operatorname{Cov}(c) = \hat\sigma^2 (X^T X)^{-1} = \hat\sigma^2 L^{-T} L^{-1},
+
+    the textbook least-squares estimates (residuals independent, of equal variance). Only the
+    columns ``o + 2, o + 3, o + 4`` of ``L^{-1}`` (the coefficients ``a, b, c`` of ``x^2, xy,
+    y^2``; ``o = 1`` after a constant term) are needed: three forward substitutions into
+    ``linv`` (3 x m scratch). Writes
+    ``out = (sigma, C_aa, C_ab, C_ac, C_bb, C_bc, C_cc)`` in the fit's scaled coordinates
+    (``sigma`` NaN without degrees of freedom left).
+    """
+    ss = 0.0
+    for q in range(neighbours):
+        ss += zs[q] * zs[q]
+    for r in range(m):
+        ss -= A[r, m] * rhs[ex[r], ey[r]]
+    dof = neighbours - m
+    if dof <= 0:
+        for i in range(7):
+            out[i] = np.nan
+        return
+    var = max(ss, 0.0) / dof
+    out[0] = math.sqrt(var)
+    for i in range(3):  # column col of L^{-1}: L y = e_col, y_k = 0 for k < col
+        col = o + 2 + i
+        for k in range(m):
+            linv[i, k] = 0.0
+        linv[i, col] = 1.0 / A[col, col]
+        for k in range(col + 1, m):
+            acc = 0.0
+            for j in range(col, k):
+                acc -= A[k, j] * linv[i, j]
+            linv[i, k] = acc / A[k, k]
+    slot = 1
+    for i in range(3):
+        for j in range(i, 3):
+            acc = 0.0
+            for k in range(m):
+                acc += linv[i, k] * linv[j, k]
+            out[slot] = var * acc
+            slot += 1
 
 
 @kernel
@@ -356,8 +423,21 @@ def fit_jet(order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A):
     fit that succeeded (they are in ``A[:m, m]``: ``d, e, a, b, c, ...`` for ``x, y, x^2, xy,
     y^2, ...``), or 0 when even the quadric is undetermined.
     """
+    return fit_jet_from(1, order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A)
+
+
+@kernel
+def fit_jet_from(first, order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A):
+    """:func:`fit_jet` with the monomials from degree ``first``.
+
+    ``first = 0`` adds a constant term: the fitted surface need not pass through ``p_v``, so
+    noise in the position of ``v`` itself is averaged with the others instead of bending the
+    whole fit (an offset ``delta`` of the centre alone becomes a curvature error of about
+    ``2 delta / rho^2`` in a fit through it). The coefficients are then ``z0, d, e, a, ...``
+    and one more sample is needed per degree.
+    """
     deg = order
-    while deg > 2 and neighbours < JET_MIN_NEIGHBOURS[deg]:
+    while deg > 2 and neighbours < JET_MIN_NEIGHBOURS[deg] + 1 - first:
         deg -= 1
     if deg == 4:
         quartic_moments(xs, ys, zs, neighbours, mom, rhs)
@@ -367,7 +447,7 @@ def fit_jet(order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A):
         height_moments(deg, xs, ys, zs, neighbours, mom, rhs, w, wx)
     m = 0
     while m == 0 and deg >= 2:
-        m = fit_height_polynomial(deg, mom, rhs, ex, ey, A)
+        m = fit_height_polynomial_from(first, deg, mom, rhs, ex, ey, A)
         deg -= 1
     return m
 
@@ -390,10 +470,51 @@ def jet_at(v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order):
     This is the teaching form: it allocates its own scratch arrays (an ``n``-long visit stamp
     among them), so a loop over all vertices is quadratic. :func:`height_fit_tensor_kernel`
     runs the same steps over every vertex with scratch arrays allocated once per thread, and
-    the tests check that both give the same numbers.
+    the tests check that both give the same numbers. :func:`jet_fit_at` is the same with the
+    fit's residual and standard errors.
+    """
+    stats = np.empty(7)
+    return jet_fit_at(
+        v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, 1, 1, stats
+    )
+
+
+@kernel
+def tensor_covariance(stats, rho):
+    """``stats`` of :func:`fit_statistics` in place -> lengths and curvature units.
+
+    ``sigma`` times ``rho`` (a length); the covariance of ``(a, b, c)`` in scaled coordinates
+    -> that of the tensor ``(s11, s12, s22) ~ -(2a, b, 2c) / rho`` (the slope's factor ``1 / W``
+    and the rotation to the frame of ``n_v`` are left out: both are ``1 + O(slope^2)``).
+    """
+    f = 1.0 / (rho * rho)
+    stats[0] *= rho
+    stats[1] *= 4.0 * f  # var s11
+    stats[2] *= 2.0 * f  # cov s11 s12
+    stats[3] *= 4.0 * f  # cov s11 s22
+    stats[4] *= f  # var s12
+    stats[5] *= 2.0 * f  # cov s12 s22
+    stats[6] *= 4.0 * f  # var s22
+
+
+@kernel
+def jet_fit_at(
+    v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, stride, first, stats
+):
+    """:func:`jet_at` with every ``stride``-th patch vertex, and the fit's statistics.
+
+    ``first = 0`` fits a constant term too (:func:`fit_jet_from`); :func:`jet_at` is
+    ``stride = 1, first = 1``.
+
+    Returns the tensor and writes ``stats = (sigma, var s11, cov s11 s12, cov s11 s22,
+    var s12, cov s12 s22, var s22)``: the RMS residual of the fit (a length) and the covariance
+    of the tensor implied by it (:func:`fit_statistics`, :func:`tensor_covariance`); NaN where
+    the fit fails or leaves no degree of freedom.
     """
     n = V.shape[0]
     nan = np.nan
+    for i in range(7):
+        stats[i] = nan
     if not (
         math.isfinite(normals[v, 0]) and math.isfinite(normals[v, 1])
         and math.isfinite(normals[v, 2])
@@ -402,40 +523,52 @@ def jet_at(v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order):
     stamp = np.zeros(n, np.int64)
     patch = np.empty(n, np.int64)
     count = gather_patch(v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, stamp, patch)
-    neighbours = count - 1
-    if neighbours < JET_MIN_NEIGHBOURS[2]:
+    if (count - 1 + stride - 1) // stride < JET_MIN_NEIGHBOURS[2] + 1 - first:
         return nan, nan, nan
-    xs, ys, zs = np.empty(neighbours), np.empty(neighbours), np.empty(neighbours)
-    rho = patch_coordinates(v, V, normals, patch, count, xs, ys, zs)
+    xs, ys, zs = np.empty(count), np.empty(count), np.empty(count)
+    rho, neighbours = patch_coordinates(v, V, normals, patch, count, stride, xs, ys, zs)
     if rho == 0.0:
         return nan, nan, nan
-    mom, rhs, A = np.zeros((9, 9)), np.zeros((5, 5)), np.zeros((14, 15))
-    ex, ey = np.zeros(14, np.int64), np.zeros(14, np.int64)
-    w, wx = np.empty(neighbours), np.empty(neighbours)
-    m = fit_jet(order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A)
+    mom, rhs, A = np.zeros((9, 9)), np.zeros((5, 5)), np.zeros((15, 16))
+    ex, ey = np.zeros(15, np.int64), np.zeros(15, np.int64)
+    w, wx = np.empty(count), np.empty(count)
+    m = fit_jet_from(first, order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A)
     if m == 0:
         return nan, nan, nan
-    return graph_shape_operator(A[2, m] / rho, A[3, m] / rho, A[4, m] / rho, A[0, m], A[1, m])
+    o = 1 - first
+    fit_statistics(m, o, xs, ys, zs, neighbours, rhs, ex, ey, A, np.empty((3, 15)), stats)
+    tensor_covariance(stats, rho)
+    return graph_shape_operator(
+        A[o + 2, m] / rho, A[o + 3, m] / rho, A[o + 4, m] / rho, A[o, m], A[o + 1, m]
+    )
 
 
 @kernel
 def height_fit_block(
-    V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, start, stop, tensor
-):
-    """:func:`jet_at` for the vertices ``start <= v < stop``, with scratch allocated once.
+    V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, stride, first, vertices,
+    start, stop, tensor, stats,
+):  # fmt: skip
+    """:func:`jet_fit_at` for ``v = vertices[i]``, ``start <= i < stop``, into row ``i``.
 
     One thread's share of :func:`height_fit_tensor_kernel`: the stamp array is not cleared
     between vertices (it marks with ``v + 1``), the sample arrays grow when a patch is larger
-    than they are.
+    than they are. ``stats`` has 7 columns, 2 (residual and ``rho``), 1 (the residual) or 0
+    rows (none).
     """
     n = normals.shape[0]
     stamp = np.zeros(n, np.int64)
     patch = np.empty(n, np.int64)
     xs, ys, zs, w, wx = np.empty(64), np.empty(64), np.empty(64), np.empty(64), np.empty(64)
-    mom, rhs, A = np.zeros((9, 9)), np.zeros((5, 5)), np.zeros((14, 15))
-    ex, ey = np.zeros(14, np.int64), np.zeros(14, np.int64)
-    for v in range(start, stop):
-        tensor[v, 0] = tensor[v, 1] = tensor[v, 2] = np.nan  # unless the fit below succeeds
+    mom, rhs, A = np.zeros((9, 9)), np.zeros((5, 5)), np.zeros((15, 16))
+    ex, ey = np.zeros(15, np.int64), np.zeros(15, np.int64)
+    linv, row = np.empty((3, 15)), np.empty(7)
+    o = 1 - first
+    want = stats.shape[1] if stats.shape[0] > 0 else 0
+    for row_index in range(start, stop):
+        v = vertices[row_index]
+        tensor[row_index, 0] = tensor[row_index, 1] = tensor[row_index, 2] = np.nan
+        for i in range(want):
+            stats[row_index, i] = np.nan
         if not (
             math.isfinite(normals[v, 0]) and math.isfinite(normals[v, 1])
             and math.isfinite(normals[v, 2])
@@ -444,34 +577,45 @@ def height_fit_block(
         count = gather_patch(
             v, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, stamp, patch
         )
-        neighbours = count - 1
-        if neighbours < JET_MIN_NEIGHBOURS[2]:
+        if (count - 1 + stride - 1) // stride < JET_MIN_NEIGHBOURS[2] + 1 - first:
             continue
-        if neighbours > xs.shape[0]:  # rare: a big patch (large radius or many rings)
-            xs, ys, zs = (
-                np.empty(2 * neighbours),
-                np.empty(2 * neighbours),
-                np.empty(2 * neighbours),
-            )
-            w, wx = np.empty(2 * neighbours), np.empty(2 * neighbours)
-        rho = patch_coordinates(v, V, normals, patch, count, xs, ys, zs)
+        if count > xs.shape[0]:  # rare: a big patch (large radius or many rings)
+            xs, ys, zs = np.empty(2 * count), np.empty(2 * count), np.empty(2 * count)
+            w, wx = np.empty(2 * count), np.empty(2 * count)
+        rho, neighbours = patch_coordinates(v, V, normals, patch, count, stride, xs, ys, zs)
         if rho == 0.0:
             continue
-        m = fit_jet(order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A)
+        m = fit_jet_from(first, order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A)
         if m == 0:
             continue
+        if want == 1 or want == 2:  # the residual alone: one pass over the samples
+            ss = 0.0
+            for q in range(neighbours):
+                ss += zs[q] * zs[q]
+            for r in range(m):
+                ss -= A[r, m] * rhs[ex[r], ey[r]]
+            if neighbours > m:
+                stats[row_index, 0] = math.sqrt(max(ss, 0.0) / (neighbours - m)) * rho
+            if want == 2:
+                stats[row_index, 1] = rho
+        elif want == 7:
+            fit_statistics(m, o, xs, ys, zs, neighbours, rhs, ex, ey, A, linv, row)
+            tensor_covariance(row, rho)
+            for i in range(7):
+                stats[row_index, i] = row[i]
         s11, s12, s22 = graph_shape_operator(
-            A[2, m] / rho, A[3, m] / rho, A[4, m] / rho, A[0, m], A[1, m]
+            A[o + 2, m] / rho, A[o + 3, m] / rho, A[o + 4, m] / rho, A[o, m], A[o + 1, m]
         )
-        tensor[v, 0] = s11
-        tensor[v, 1] = s12
-        tensor[v, 2] = s22
+        tensor[row_index, 0] = s11
+        tensor[row_index, 1] = s12
+        tensor[row_index, 2] = s22
 
 
 @parallel_kernel
 def height_fit_tensor_kernel(
-    V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, n_chunks
-):
+    V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, n_chunks, stride=1,
+    first=1, n_stats=0, vertices=None,
+):  # fmt: skip
     """Fit a height polynomial around every vertex; return the curvature tensor of the fit.
 
     Parameters
@@ -492,19 +636,234 @@ def height_fit_tensor_kernel(
         singular.
     n_chunks : int
         Blocks of vertices processed in parallel, each with its own stamp and scratch arrays.
+    stride : int, default 1
+        Fit every ``stride``-th vertex of the patch (in breadth-first order): a large ball
+        thinned to the samples a fit needs.
+    first : {1, 0}, default 1
+        Lowest degree of the polynomial: 0 adds a constant term (:func:`fit_jet_from`).
+    n_stats : {0, 1, 2, 7}, default 0
+        Columns of ``stats``: 1 the RMS residual of each fit, 2 also the RMS distance ``rho``
+        of its samples, 7 the residual and the covariance of the tensor (:func:`jet_fit_at`).
+    vertices : (k,) int64, optional
+        Fit only these vertices (row ``i`` of the results is ``vertices[i]``); default all.
 
     Returns
     -------
     tensor : (n, 3) float64
         ``(s11, s12, s22)`` in the frame ``(t1, t2)`` of each vertex normal; NaN rows where
         the fit fails.
+    stats : (n, n_stats) float64
+        The fit's statistics (``n_stats = 0``: an empty array).
     """
-    n = normals.shape[0]
+    if vertices is None:
+        vertices = np.arange(normals.shape[0])
+    n = vertices.shape[0]
     tensor = empty_vectors(n)
+    stats = np.empty((n if n_stats else 0, max(n_stats, 1)))
     block = (n + n_chunks - 1) // n_chunks
     for chunk in prange(n_chunks):
         height_fit_block(
-            V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order,
-            chunk * block, min(n, (chunk + 1) * block), tensor,
+            V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, stride, first,
+            vertices, chunk * block, min(n, (chunk + 1) * block), tensor, stats,
         )  # fmt: skip
-    return tensor
+    return tensor, stats
+
+
+# --- one fit for a vertex and its neighbours: the fit's surface read off at each of them ---------
+
+
+@kernel
+def polynomial_derivatives(A, m, o, ex, ey, x, y):
+    """``(f_x, f_y, f_xx, f_xy, f_yy)`` at ``(x, y)`` of the fitted ``f = sum A[r, m] x^i y^j``.
+
+    ``ex, ey`` the exponents of the coefficients ``A[:m, m]`` (:func:`basis_exponents_from`;
+    ``o = 1`` when the first is the constant, whose derivatives are 0).
+    """
+    fx = fy = fxx = fxy = fyy = 0.0
+    for r in range(o, m):
+        i, j, c = ex[r], ey[r], A[r, m]
+        if i >= 1:
+            fx += c * i * x ** (i - 1) * y**j
+        if j >= 1:
+            fy += c * j * x**i * y ** (j - 1)
+        if i >= 2:
+            fxx += c * i * (i - 1) * x ** (i - 2) * y**j
+        if i >= 1 and j >= 1:
+            fxy += c * i * j * x ** (i - 1) * y ** (j - 1)
+        if j >= 2:
+            fyy += c * j * (j - 1) * x**i * y ** (j - 2)
+    return fx, fy, fxx, fxy, fyy
+
+
+@kernel
+def offset_shape_operator(A, m, o, ex, ey, rho, V, normals, centre, v):
+    """The fit of ``centre`` read off at vertex ``v``: its tensor in the frame of ``n_v``.
+
+    ``p_v`` in the centre's frame (scaled by ``rho``) gives the point ``(x, y)`` of the fitted
+    graph; the shape operator there (:func:`graph_shape_operator` of the derivatives at that
+    point, in the frame of ``n_centre``) is carried to the frame of ``n_v``
+    (:func:`~meshcurv.estimators.tensor.transport_tensor`). At ``v = centre`` this is exactly
+    the centre's own tensor.
+    """
+    if v == centre:
+        return graph_shape_operator(
+            A[o + 2, m] / rho, A[o + 3, m] / rho, A[o + 4, m] / rho, A[o, m], A[o + 1, m]
+        )
+    nx, ny, nz = normals[centre, 0], normals[centre, 1], normals[centre, 2]
+    t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
+    dx = (V[v, 0] - V[centre, 0]) / rho
+    dy = (V[v, 1] - V[centre, 1]) / rho
+    dz = (V[v, 2] - V[centre, 2]) / rho
+    x = dx * t1x + dy * t1y + dz * t1z
+    y = dx * t2x + dy * t2y + dz * t2z
+    fx, fy, fxx, fxy, fyy = polynomial_derivatives(A, m, o, ex, ey, x, y)
+    s11, s12, s22 = graph_shape_operator(0.5 * fxx / rho, fxy / rho, 0.5 * fyy / rho, fx, fy)
+    return transport_tensor(s11, s12, s22, nx, ny, nz, normals[v, 0], normals[v, 1], normals[v, 2])
+
+
+@kernel
+def cover_by_centres(normals, vv_indptr, vv_indices, min_cos):
+    """Fit centres and who reads which: ``owner[v]`` is the centre whose fit ``v`` uses.
+
+    Greedy, in vertex order: a vertex not yet covered becomes a centre and covers its
+    uncovered one-ring neighbours whose normal is within the crease angle of its own
+    (``n_w . n_v >= min_cos``). Every vertex is a centre or adjacent to its centre; on a
+    triangle mesh about one vertex in four to five is a centre. Depends on connectivity,
+    vertex order and normals only (not on units or orientation).
+    """
+    n = normals.shape[0]
+    owner = np.full(n, -1, np.int64)
+    for v in range(n):
+        if owner[v] >= 0:
+            continue
+        owner[v] = v
+        nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+        if not (math.isfinite(nx) and math.isfinite(ny) and math.isfinite(nz)):
+            continue
+        for p in range(vv_indptr[v], vv_indptr[v + 1]):
+            w = vv_indices[p]
+            if owner[w] < 0 and normals[w, 0] * nx + normals[w, 1] * ny + normals[w, 2] * nz >= (
+                min_cos
+            ):
+                owner[w] = v
+    return owner
+
+
+@kernel
+def jet_offset_at(
+    v, centre, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, stride, first
+):
+    """Teaching form of :func:`height_fit_cover_kernel` at one vertex.
+
+    Fit at ``centre`` (:func:`jet_fit_at`, same patch rules), read off at ``v``
+    (:func:`offset_shape_operator`).
+    """
+    nan = np.nan
+    if not (
+        math.isfinite(normals[centre, 0]) and math.isfinite(normals[centre, 1])
+        and math.isfinite(normals[centre, 2])
+    ):  # fmt: skip
+        return nan, nan, nan
+    n = V.shape[0]
+    stamp = np.zeros(n, np.int64)
+    patch = np.empty(n, np.int64)
+    count = gather_patch(
+        centre, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, stamp, patch
+    )
+    if (count - 1 + stride - 1) // stride < JET_MIN_NEIGHBOURS[2] + 1 - first:
+        return nan, nan, nan
+    xs, ys, zs = np.empty(count), np.empty(count), np.empty(count)
+    rho, neighbours = patch_coordinates(centre, V, normals, patch, count, stride, xs, ys, zs)
+    if rho == 0.0:
+        return nan, nan, nan
+    mom, rhs, A = np.zeros((9, 9)), np.zeros((5, 5)), np.zeros((15, 16))
+    ex, ey = np.zeros(15, np.int64), np.zeros(15, np.int64)
+    w, wx = np.empty(count), np.empty(count)
+    m = fit_jet_from(first, order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A)
+    if m == 0:
+        return nan, nan, nan
+    return offset_shape_operator(A, m, 1 - first, ex, ey, rho, V, normals, centre, v)
+
+
+@kernel
+def cover_fit_block(
+    V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, stride, first, centres,
+    cover_indptr, cover_indices, start, stop, tensor, stats,
+):  # fmt: skip
+    """:func:`jet_offset_at` for the centres ``centres[start:stop]`` and the vertices they cover.
+
+    One fit per centre (with the statistics of :func:`fit_statistics` in the centre's row of
+    ``stats``); ``cover_indices[cover_indptr[i]:cover_indptr[i + 1]]`` are the vertices that
+    read centre ``i``'s fit.
+    """
+    n = normals.shape[0]
+    stamp = np.zeros(n, np.int64)
+    patch = np.empty(n, np.int64)
+    xs, ys, zs, w, wx = np.empty(64), np.empty(64), np.empty(64), np.empty(64), np.empty(64)
+    mom, rhs, A = np.zeros((9, 9)), np.zeros((5, 5)), np.zeros((15, 16))
+    ex, ey = np.zeros(15, np.int64), np.zeros(15, np.int64)
+    linv, row = np.empty((3, 15)), np.empty(7)
+    o = 1 - first
+    for i in range(start, stop):
+        centre = centres[i]
+        for p in range(cover_indptr[i], cover_indptr[i + 1]):
+            v = cover_indices[p]
+            tensor[v, 0] = tensor[v, 1] = tensor[v, 2] = np.nan
+            for k in range(7):
+                stats[v, k] = np.nan
+        if not (
+            math.isfinite(normals[centre, 0]) and math.isfinite(normals[centre, 1])
+            and math.isfinite(normals[centre, 2])
+        ):  # fmt: skip
+            continue
+        count = gather_patch(
+            centre, V, normals, vv_indptr, vv_indices, rings, radius, min_cos, stamp, patch
+        )
+        if (count - 1 + stride - 1) // stride < JET_MIN_NEIGHBOURS[2] + 1 - first:
+            continue
+        if count > xs.shape[0]:
+            xs, ys, zs = np.empty(2 * count), np.empty(2 * count), np.empty(2 * count)
+            w, wx = np.empty(2 * count), np.empty(2 * count)
+        rho, neighbours = patch_coordinates(centre, V, normals, patch, count, stride, xs, ys, zs)
+        if rho == 0.0:
+            continue
+        m = fit_jet_from(first, order, xs, ys, zs, neighbours, mom, rhs, w, wx, ex, ey, A)
+        if m == 0:
+            continue
+        fit_statistics(m, o, xs, ys, zs, neighbours, rhs, ex, ey, A, linv, row)
+        tensor_covariance(row, rho)
+        for k in range(7):
+            stats[centre, k] = row[k]
+        for p in range(cover_indptr[i], cover_indptr[i + 1]):
+            v = cover_indices[p]
+            s11, s12, s22 = offset_shape_operator(A, m, o, ex, ey, rho, V, normals, centre, v)
+            tensor[v, 0] = s11
+            tensor[v, 1] = s12
+            tensor[v, 2] = s22
+
+
+@parallel_kernel
+def height_fit_cover_kernel(
+    V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, stride, first, centres,
+    cover_indptr, cover_indices, n_chunks,
+):  # fmt: skip
+    """:func:`height_fit_tensor_kernel` with one fit per centre, read at the vertices it covers.
+
+    The centres are those of :func:`cover_by_centres`: about a fifth of the fits for a large
+    patch.
+
+    Returns ``(tensor, stats)``: ``tensor`` ``(n, 3)`` for every covered vertex (NaN where its
+    centre's fit fails), ``stats`` ``(n, 7)`` in the centres' rows (NaN elsewhere).
+    """
+    n = normals.shape[0]
+    tensor = empty_vectors(n)
+    stats = np.empty((n, 7))
+    k = centres.shape[0]
+    block = (k + n_chunks - 1) // n_chunks
+    for chunk in prange(n_chunks):
+        cover_fit_block(
+            V, normals, vv_indptr, vv_indices, rings, radius, min_cos, order, stride, first,
+            centres, cover_indptr, cover_indices, chunk * block, min(k, (chunk + 1) * block),
+            tensor, stats,
+        )  # fmt: skip
+    return tensor, stats

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .._jit import empty_bools, empty_floats, empty_vectors, parallel_kernel, prange
+from .._jit import empty_bools, empty_floats, empty_vectors, kernel, parallel_kernel, prange
 from ..stages.normals import tangent_frame
 from ..stages.principal import symmetric_eigen_2x2
 
@@ -94,3 +94,36 @@ def principal_to_tensor_kernel(k1, k2, dir1, normals):
         tensor[v, 1] = (k1[v] - k2[v]) * cs * sn
         tensor[v, 2] = k1[v] * sn * sn + k2[v] * cs * cs
     return tensor
+
+
+@kernel
+def transport_tensor(s11, s12, s22, mx, my, mz, nx, ny, nz):
+    """A tangent tensor in the frame of unit normal ``m``, carried to the frame of ``n``.
+
+    The smallest rotation ``R`` taking ``m`` to ``n`` (Rodrigues' formula; the same transport as
+    :func:`meshcurv.estimators.smoothing.smooth_tensor_step`): the components in the frame
+    ``(t1, t2)`` of ``n`` are ``(R^T t_a)^T S (R^T t_b)``. Requires ``m . n > -1``.
+    """
+    t1x, t1y, t1z, t2x, t2y, t2z = tangent_frame(nx, ny, nz)
+    c = nx * mx + ny * my + nz * mz
+    kx = ny * mz - nz * my
+    ky = nz * mx - nx * mz
+    kz = nx * my - ny * mx
+    kt = (kx * t1x + ky * t1y + kz * t1z) / (1.0 + c)
+    ax = c * t1x + (ky * t1z - kz * t1y) + kt * kx
+    ay = c * t1y + (kz * t1x - kx * t1z) + kt * ky
+    az = c * t1z + (kx * t1y - ky * t1x) + kt * kz
+    kt = (kx * t2x + ky * t2y + kz * t2z) / (1.0 + c)
+    bx = c * t2x + (ky * t2z - kz * t2y) + kt * kx
+    by = c * t2y + (kz * t2x - kx * t2z) + kt * ky
+    bz = c * t2z + (kx * t2y - ky * t2x) + kt * kz
+    u1x, u1y, u1z, u2x, u2y, u2z = tangent_frame(mx, my, mz)
+    a1 = ax * u1x + ay * u1y + az * u1z
+    a2 = ax * u2x + ay * u2y + az * u2z
+    b1 = bx * u1x + by * u1y + bz * u1z
+    b2 = bx * u2x + by * u2y + bz * u2z
+    return (
+        s11 * a1 * a1 + 2.0 * s12 * a1 * a2 + s22 * a2 * a2,
+        s11 * a1 * b1 + s12 * (a1 * b2 + a2 * b1) + s22 * a2 * b2,
+        s11 * b1 * b1 + 2.0 * s12 * b1 * b2 + s22 * b2 * b2,
+    )

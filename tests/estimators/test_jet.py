@@ -360,7 +360,9 @@ def test_the_parallel_kernel_equals_the_per_vertex_teaching_function(name, rings
         V, F = grid(9, z=lambda x, y: np.where(x > 4, 1.2 * (x - 4), 0.0))
     V, normals, indptr, indices = _jet_inputs(V, F, rings, radius)
     min_cos = math.cos(math.radians(CREASE_ANGLE_DEGREES))
-    fast = height_fit_tensor_kernel(V, normals, indptr, indices, rings, radius, min_cos, order, 3)
+    fast = height_fit_tensor_kernel(V, normals, indptr, indices, rings, radius, min_cos, order, 3)[
+        0
+    ]
     slow = np.array(
         [
             jet_at(v, V, normals, indptr, indices, rings, radius, min_cos, order)
