@@ -179,7 +179,11 @@ def big_comparisons(repeats: int):
     out["jittered"] = measure(jit, configs, repeats)
     clean = torus(448, 224)
     noise = noisy(clean)
-    configs = {"default, `rings=5`": ours("jet", rings=5), "default (3 rings)": ours("jet")}
+    configs = {
+        "default (adapts to noise)": ours("jet"),
+        "`rings=5`": ours("jet", rings=5),
+        "`adapt_to_noise=False` (3 rings)": ours("jet", adapt_to_noise=False),
+    }
     if igl is not None:
         configs["libigl `principal_curvature(V, F, 5)`"] = libigl(5)
         configs["libigl `principal_curvature(V, F, 2)`"] = libigl(2)
@@ -256,7 +260,8 @@ def big_tables(big):
 
 
 NOISE_OPTIONS = [
-    ("default (`jet`, 3 rings)", "jet", {}),
+    ("default (adapts to noise)", "jet", {}),
+    ("`adapt_to_noise=False` (`jet`, 3 rings)", "jet", {"adapt_to_noise": False}),
     ("`rings=5`", "jet", {"rings": 5}),
     ("`rings=5, smooth_iterations=2`", "jet", {"rings": 5, "smooth_iterations": 2}),
     ("`rings=8`", "jet", {"rings": 8}),
@@ -286,6 +291,32 @@ def noise_table(levels=(0.0, 0.001, 0.01, 0.05)):
             cells.append(fmt(float(np.sqrt(np.mean(np.square(rel_errors(mesh, k1, k2)))))))
         rows.append(f"| {label} | " + " | ".join(cells) + " |")
     return head + rows
+
+
+def noisy_scans_section():
+    """The tables of ``bench/accuracy_noise.py`` from its last run (``accuracy_noise.json``)."""
+    path = REPO / "bench" / "accuracy_noise.json"
+    if not path.exists():
+        return []
+    import json
+
+    from accuracy_noise import markdown
+
+    data = json.loads(path.read_text())
+    return [
+        "",
+        "## Noisy scans: the default against fixed choices and the peers",
+        "",
+        "From `bench/accuracy_noise.py` (its last run, `bench/accuracy_noise.json`; load average "
+        f"{data.get('load', float('nan')):.2f} at its start). Torus R = 3, r = 1, noise along "
+        "the normal as a fraction of the mean edge length h (seed 7); cells: the worse of the "
+        "k1 and k2 RMS relative errors; bold: the default where it is the best of its row. "
+        "pymeshlab's scale-dependent quadric: the best of scales 3h, 6h and 12h. Then the "
+        "calibration of `k_error`, the pointwise K and H against the textbook ones on clean "
+        "meshes, and one-thread medians at 100k vertices with 1% noise (and clean).",
+        "",
+        markdown(data["rows"], data["calibration"], data["kh"], data["times"]),
+    ]
 
 
 def main(argv=None):
@@ -346,6 +377,7 @@ def main(argv=None):
             "run."
         ]
         lines += big_tables(big)
+    lines += noisy_scans_section()
     info = machine_info()
     lines += [
         "",
