@@ -33,6 +33,18 @@ def _stats(c, selected: np.ndarray) -> dict[str, dict | None]:
     return out
 
 
+def _shape(c) -> dict | None:
+    """Shape index and normalised curvedness (:func:`.shape_summary`); None without ``k1, k2``."""
+    from ..applications.shape_analysis import shape_distribution, shape_summary
+
+    if c.k1 is None:
+        return None
+    try:
+        return shape_summary(shape_distribution(None, None, curvatures=c))
+    except ValueError:  # no usable vertex
+        return None
+
+
 def jsonable(value):
     """``value`` as JSON data: arrays as lists, NumPy scalars as numbers, NaN and inf as None."""
     if isinstance(value, dict):
@@ -75,6 +87,7 @@ def _info_json(path, V, F, c, report) -> dict:
             "vertex_flags": count_flags(c.flags),
             "n_usable_vertices": int(np.count_nonzero(usable)),
             "curvature": _stats(c, usable),
+            "shape": _shape(c),
             "gauss_bonnet": {
                 "sum_angle_defects": total,
                 "two_pi_chi": target,

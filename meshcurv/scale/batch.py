@@ -10,7 +10,9 @@ cluster of N processes) or ``--scheduler ADDRESS`` (an existing cluster) runs it
 * **Summary.** Every run writes ``OUTDIR/summary.csv`` (and ``summary.parquet`` when pyarrow is
   installed): path, status (``ok``, ``failed: <reason>``, ``skipped``), vertices, faces,
   components, genus, boundary loops, flagged-vertex counts, percentiles of K, H, k1, k2 over the
-  interior vertices, wall time, output path. A bad file is a failed row, never a stopped batch.
+  interior vertices, the area-weighted mean shape index and normalised curvedness and the shape
+  descriptor (:mod:`meshcurv.applications.shape_analysis`), wall time, output path. A bad file
+  is a failed row, never a stopped batch.
 * **Resume.** The summary is written row by row as files finish (flushed, so a killed run
   loses no finished file) and records, for each output, its size and a fingerprint of the
   options that made it. An input is skipped only when the summary recorded its output as
@@ -57,6 +59,11 @@ def _flag_columns() -> list[str]:
     return [f"n_{name.lower()}" for name in FLAG_NAMES.values()]
 
 
+#: Shape analysis (:mod:`meshcurv.applications.shape_analysis`): area-weighted means of the shape
+#: index and the normalised curvedness over the usable vertices, and the descriptor as text
+#: (:meth:`.ShapeDescriptor.to_text`).
+_SHAPE_COLUMNS = ("shape_index_mean", "curvedness_mean", "shape_descriptor")
+
 #: Columns of ``summary.csv``, in order.
 SUMMARY_COLUMNS: tuple[str, ...] = (
     "path",
@@ -69,6 +76,7 @@ SUMMARY_COLUMNS: tuple[str, ...] = (
     "flagged_vertices",
     *_flag_columns(),
     *(f"{label}_p{p}" for _, label in _CURVATURES for p in PERCENTILES),
+    *_SHAPE_COLUMNS,
     "seconds",
     "output",
     "output_bytes",
@@ -79,7 +87,9 @@ _INT_COLUMNS = {
     "output_bytes",
 }  # fmt: skip
 _INT_COLUMNS |= set(_flag_columns())
-_FLOAT_COLUMNS = {f"{label}_p{p}" for _, label in _CURVATURES for p in PERCENTILES} | {"seconds"}
+_FLOAT_COLUMNS = {f"{label}_p{p}" for _, label in _CURVATURES for p in PERCENTILES} | {
+    "seconds", "shape_index_mean", "curvedness_mean",
+}  # fmt: skip
 
 
 # --------------------------------------------------------------------------------------------
@@ -158,6 +168,21 @@ def _stats(row: dict, c, n_faces: int, topology: tuple) -> None:
         q = np.percentile(v, PERCENTILES) if v is not None and v.size else [None] * 3
         for p, x in zip(PERCENTILES, q, strict=True):
             row[f"{label}_p{p}"] = None if x is None else float(x)
+    _shape_stats(row, c)
+
+
+def _shape_stats(row: dict, c) -> None:
+    """The shape-analysis columns (None without ``k1, k2`` or without a usable vertex)."""
+    from ..applications.shape_analysis import shape_descriptor, shape_distribution
+
+    if c.k1 is None:
+        return
+    try:
+        dist = shape_distribution(None, None, curvatures=c)
+    except ValueError:
+        return
+    row["shape_index_mean"], row["curvedness_mean"] = dist.mean()
+    row["shape_descriptor"] = shape_descriptor(dist).to_text()
 
 
 def _with_radius(options: dict, relative_radius: float | None, V, F) -> dict:

@@ -579,6 +579,10 @@ def test_info_json(npz, capsys):
         data["gauss_bonnet"]["two_pi_chi"] == 0 and abs(data["gauss_bonnet"]["difference"]) < 1e-9
     )
     assert len(data["bounding_box"]["min"]) == 3
+    shape = data["shape"]  # shape index and normalised curvedness (applications.shape_analysis)
+    assert shape["n_vertices"] == 128 and shape["descriptor"].startswith("16x12:")
+    assert -1 <= shape["shape_index"]["p5"] <= shape["shape_index"]["p95"] <= 1
+    assert 0 < shape["normalised_curvedness"]["mean"]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -725,6 +729,7 @@ def test_no_weld_stl_keeps_every_facet_corner(tmp_path, capsys):
     assert welded["n_vertices"] == s.vertices.shape[0]
     assert corners["n_vertices"] == 3 * s.faces.shape[0]
     assert "k1" not in corners["curvature"]  # --no-principal: no k1 statistics
+    assert corners["shape"] is None
     out = tmp_path / "r.html"
     pytest.importorskip("plotly")
     assert main(["render", str(stl), "-o", str(out), "--no-weld-stl", "--title", "corners"]) == 0
@@ -782,6 +787,7 @@ def test_info_of_a_mesh_without_usable_vertices(tmp_path, capsys):
     data = _json_out(capsys)
     assert data["n_usable_vertices"] == 0
     assert data["curvature"] == {"K": None, "H": None, "k1": None, "k2": None}
+    assert data["shape"] is None
     assert main(["info", str(path)]) == 0
     assert "surface area    0.866025" in capsys.readouterr().out
 

@@ -71,6 +71,12 @@ def test_summary_rows_match_the_mesh(tmp_path):
     assert saddle["K_p50"] == pytest.approx(float(np.percentile(c.gaussian[interior], 50)))
     assert saddle["k2_p5"] == pytest.approx(float(np.percentile(c.k2[interior], 5)))
     assert report.n_boundary_loops == 1
+    from meshcurv.applications.shape_analysis import shape_descriptor, shape_distribution
+
+    dist = shape_distribution(V, F, curvatures=c)
+    assert saddle["shape_index_mean"] == pytest.approx(dist.mean()[0])
+    assert saddle["curvedness_mean"] == pytest.approx(dist.mean()[1])
+    assert saddle["shape_descriptor"] == shape_descriptor(dist).to_text()
     tor = by_path(rows)[str(inputs[0])]
     assert (tor["genus"], tor["boundary_loops"], tor["n_boundary"]) == (1, 0, 0)
     out = np.load(tor["output"])
@@ -84,6 +90,8 @@ def test_summary_rows_match_the_mesh(tmp_path):
     again = batch.read_summary(tmp_path / "out" / "summary.csv")
     assert [r["status"] for r in again] == [r["status"] for r in rows]
     assert again[0]["K_p95"] == pytest.approx(rows[0]["K_p95"], rel=1e-15)
+    assert again[0]["shape_descriptor"] == rows[0]["shape_descriptor"]
+    assert again[0]["curvedness_mean"] == rows[0]["curvedness_mean"]
     pq = pytest.importorskip("pyarrow.parquet")
     table = pq.read_table(tmp_path / "out" / "summary.parquet").to_pylist()
     assert [r["path"] for r in table] == [r["path"] for r in rows]
