@@ -308,12 +308,13 @@ def main(argv=None):
         "default neighbourhood, no smoothing, through `compute_curvatures`; libigl 2.6 "
         "`principal_curvature` measured in the same process.",
         "",
-        "* Default neighbourhoods: `jet` 3 rings, `quadric` 2 rings, `lsq` one ring; the edge "
-        "tensors (`normal_cycle`, `edge_tensor`, `edge_tensor_literal`) the k-ring with "
-        "k = max(2, ceil(n^(1/4) / 4.5)) for n vertices (2 rings on every mesh of this table); "
-        "`normal_covariance` the ball of radius 0.25 h n^(1/4), h the mean edge length "
-        "(1.1 h to 2.1 h here). `rings=1` gives the one-ring of the edge tensors and the normal "
-        "covariance.",
+        "* Default neighbourhoods: `jet` 3 rings, `quadric` 2 rings, `lsq` one ring; "
+        "`normal_cycle` and `edge_tensor` the ball of radius 0.28 h n^(1/4) for n vertices, h "
+        "the mean edge length, and the 2-ring below 2,604 vertices (2 rings on the coarse "
+        "meshes of this table, a ball of 2.3 h on the fine tori); `edge_tensor_literal` the "
+        "k-ring with k = max(2, ceil(n^(1/4) / 4.5)) (2 rings here); `normal_covariance` the "
+        "ball of radius 0.25 h n^(1/4) (1.1 h to 2.1 h here). `rings=1` gives the one-ring of "
+        "the edge tensors and the normal covariance.",
         "* **k1 / k2**: RMS error over the interior vertices divided by the RMS curvature "
         "`sqrt(mean(k1² + k2²) / 2)`. `normal_covariance` is compared with the magnitudes `|k|`.",
         "* **fine / coarse**: ratio of the combined errors at 4x the vertices (below 1: the "

@@ -84,9 +84,11 @@ def compute_curvatures(
         magnitudes); see :mod:`meshcurv.estimators`.
     rings : int, optional
         Neighbourhood of the estimator as a k-ring (default: the estimator's own: 3 for
-        ``"jet"``, 2 for ``"quadric"``, 1 for ``"lsq"``; for the edge tensors a k-ring and for
-        ``"normal_covariance"`` a ball that grow with the mesh,
-        :func:`.default_neighbourhood`). For noisy scans ``rings=5``.
+        ``"jet"``, 2 for ``"quadric"``, 1 for ``"lsq"``; for ``"normal_cycle"``,
+        ``"edge_tensor"`` and ``"normal_covariance"`` a Euclidean ball of radius
+        ``c h n^{1/4}`` (``h`` the mean edge length, ``n`` the vertex count; the edge tensors use
+        the 2-ring below 2,604 vertices) and for ``"edge_tensor_literal"`` a k-ring, both
+        growing with the mesh, :func:`.default_neighbourhood`). For noisy scans ``rings=5``.
     radius : float, optional
         Neighbourhood as a Euclidean ball of this radius instead (a length, like ``vertices``).
     smooth_iterations : int, default 0

@@ -79,14 +79,26 @@ CREASE_ANGLE_DEGREES = 60.0
 COVARIANCE_MIN_SPREAD = 1e-8
 
 # --- Neighbourhoods of the estimators (:mod:`meshcurv.estimators`) --------------------------------
-#: ``k = ceil(n ** 0.25 / RING_SCALE_DIVISOR)``: 2 rings up to 6.5k vertices, 4 at 100k, 8 at 1M.
+#: ``k = ceil(n ** 0.25 / RING_SCALE_DIVISOR)`` (``"edge_tensor_literal"``): 2 rings up to 6.5k
+#: vertices, 4 at 100k, 8 at 1M.
 RING_SCALE_DIVISOR = 4.5
 
 #: Fewest rings of a default that grows with the mesh (see :func:`.default_neighbourhood`).
 SCALED_MIN_RINGS = 2
 
-#: ``radius = RADIUS_SCALE * h * n ** 0.25``: 1.5 h at 1k vertices, 4.4 h at 100k.
+#: ``radius = RADIUS_SCALE * h * n ** 0.25`` (``"normal_covariance"``): 1.5 h at 1k vertices,
+#: 4.4 h at 100k.
 RADIUS_SCALE = 0.25
+
+#: ``radius = EDGE_RADIUS_SCALE * h * n ** 0.25`` (``"normal_cycle"``, ``"edge_tensor"``): 3.0 h at
+#: 12.8k vertices, 5.0 h at 100k, 8.9 h at 1M. The best of 0.28, 0.30 and 0.33 on tori of 3.2k to
+#: 51.2k vertices (``docs/accuracy.md``).
+EDGE_RADIUS_SCALE = 0.28
+
+#: Smallest default ball of the edge tensors, in mean edge lengths: below it (``n < 2,603``
+#: vertices) their default is the :data:`SCALED_MIN_RINGS`-ring (a ball of one or two edges
+#: samples the mesh too coarsely: on 128- and 512-vertex tori its error is 0.18-0.26).
+EDGE_MIN_BALL = 2.0
 
 #: Largest accepted ``rings`` (Numba's int64 holds it; a ring that wide covers any mesh).
 MAX_RINGS = 2**31 - 1

@@ -45,10 +45,12 @@ Euclidean ball of radius ``r`` (in the units of the vertices; scale it with the 
 one of them may be given; with neither, the estimator's default (:func:`.default_neighbourhood`):
 a fixed ring count for the point fits (:data:`.DEFAULT_RINGS`: ``jet`` 3, ``quadric`` 2,
 ``lsq`` 1), and a neighbourhood that grows with the mesh for the estimators that do not
-converge on a patch of fixed size in edges: the edge tensors use the k-ring with
-``k = max(2, ceil(n^{1/4} / 4.5))`` for ``n`` vertices (2 rings up to about 6,500 vertices,
-4 at 100k), ``normal_covariance`` the ball of radius ``0.25 h n^{1/4}`` (``h`` the mean edge
-length). ``rings=1`` gives their former one-ring. What "the k-ring" means per family:
+converge on a patch of fixed size in edges: ``normal_cycle`` and ``edge_tensor`` use the
+Euclidean ball of radius ``0.28 h n^{1/4}`` for ``n`` vertices (``h`` the mean edge length:
+3.0 h at 12,800 vertices, 5.0 h at 100k) and the 2-ring below 2,604 vertices (where that ball
+would be under two edges), ``normal_covariance`` the ball of radius ``0.25 h n^{1/4}``,
+``edge_tensor_literal`` the k-ring with ``k = max(2, ceil(n^{1/4} / 4.5))``. ``rings=1`` gives
+their former one-ring. What "the k-ring" means per family:
 
 * point fits (``jet``, ``quadric``, ``lsq``): the vertices of the closed k-ring;
 * edge tensors: the edges with an endpoint in the closed ``(k - 1)``-ring (``k = 1``: the edges
@@ -87,9 +89,11 @@ from .normal_covariance import normal_covariance_patch_kernel, normal_covariance
 from .options import (
     DEFAULT_ESTIMATOR,
     DEFAULT_RINGS,
+    EDGE_BALL_ESTIMATORS,
     EDGE_MODES,
     ESTIMATORS,
     NEIGHBOURHOODS,
+    RADIUS_SCALES,
     SCALED_RADIUS_ESTIMATORS,
     SCALED_RING_ESTIMATORS,
     UNSIGNED_ESTIMATORS,
@@ -105,8 +109,10 @@ from .tensor import principal_to_tensor_kernel, tensor_principal_kernel
 __all__ = [
     "DEFAULT_ESTIMATOR",
     "DEFAULT_RINGS",
+    "EDGE_BALL_ESTIMATORS",
     "ESTIMATORS",
     "NEIGHBOURHOODS",
+    "RADIUS_SCALES",
     "SCALED_RADIUS_ESTIMATORS",
     "SCALED_RING_ESTIMATORS",
     "UNSIGNED_ESTIMATORS",

@@ -63,8 +63,8 @@ where ``|B|`` (twice the barycentric area for the one-ring) plays the role of th
 ``2 A_v``. Since ``\Delta n_e \approx 2 \sin(\beta/2)\, d_e`` this is the binormal form of the
 normal cycle with ``2 \sin(\beta / 2)`` in place of ``\beta``.
 
-Default neighbourhood: a k-ring that grows with the mesh
---------------------------------------------------------
+Default neighbourhood: a ball that grows with the mesh
+------------------------------------------------------
 On a regular (valence-6) mesh the one-ring tensors converge (their error falls as ``h^2``), but
 on the meshes people have they do not: on a grid split along alternating diagonals (valence 4
 and 8) the one-ring is lopsided and the estimate is off by about 55% (RMS, relative) at every
@@ -72,19 +72,16 @@ resolution, on a jittered mesh by about 19%. The error of the normal cycle over 
 radius ``r`` is ``O(h / r + r)`` (Cohen-Steiner and Morvan 2003): the first term, the patch's
 boundary cutting the mesh, only falls if the patch grows in edges; the second, the surface
 turning inside the patch, only if it shrinks in length. So with neither ``rings`` nor
-``radius`` the patch is the k-ring with ``k = max(2, ceil(n^{1/4} / 4.5))`` on a mesh of ``n``
-vertices (:func:`.default_neighbourhood`): ``r = k h`` grows like
-``sqrt(h L)`` (``L ~ h sqrt(n)`` a length of the mesh), which balances the two terms. That is
-2 rings up to about 6,500 vertices, 3 at 10k, 4 at 100k, 8 at 1M. Never one ring: from one
-ring to two at four times the vertices the patch keeps its size in length, and on regular
-meshes the error would grow at that step. Measured on tori of 1152 and 4608 vertices
-(``docs/accuracy.md``): the error falls on every mesh type (alternating diagonals 0.20 ->
-0.18, jittered 0.083 -> 0.068, regular 0.049 -> 0.013), where the one-ring stays at 0.56 and
-0.20 on the first two; on regular meshes the one-ring itself is more accurate (0.0031 at 4608
-vertices). The cost per vertex grows with the patch, ``~ k^2``: at 100k vertices the default
-call took 1.6-1.8 times the time of the jet's default call (measured, one thread), at 1M it would
-take about eight times (from the growth of the patch; not measured). ``rings=1`` is the one-ring;
-``rings=k`` or ``radius=r`` any other patch.
+``radius`` the patch of ``"normal_cycle"`` and ``"edge_tensor"`` is the Euclidean ball of
+radius ``r = 0.28 h n^{1/4}`` on a mesh of ``n`` vertices with mean edge length ``h``
+(:func:`.default_neighbourhood`): ``r`` grows like ``sqrt(h L)`` (``L ~ h sqrt(n)`` a length
+of the mesh), which balances the two terms. That is 3.0 h at 12,800 vertices, 5.0 h at 100k,
+8.9 h at 1M; below 2,604 vertices, where the ball would be under two edges wide, the 2-ring.
+A ball rather than a k-ring: on the alternating-diagonal grid a k-ring is not round, and at
+12,800 vertices no ring count brings the error under 6.5%, where the ball of 3.0 h gives
+2.4-2.6%. Measured on tori of 3,200 to 204,800 vertices and ellipsoids (``docs/accuracy.md``).
+``"edge_tensor_literal"`` keeps the k-ring with ``k = max(2, ceil(n^{1/4} / 4.5))``.
+``rings=1`` is the one-ring; ``rings=k`` or ``radius=r`` any other patch.
 
 References
 ----------

@@ -11,6 +11,8 @@ import math
 import numbers
 
 from ..config import (
+    EDGE_MIN_BALL,
+    EDGE_RADIUS_SCALE,
     JET_HIGH_DEGREE_MAX_RINGS,
     MAX_RINGS,
     MAX_SMOOTH_ITERATIONS,
@@ -41,14 +43,27 @@ DEFAULT_RINGS = {
     "jet": 3,
 }
 
-#: Estimators whose default neighbourhood grows with the mesh: the k-ring with
+#: Estimators whose default neighbourhood is a k-ring that grows with the mesh: the k-ring with
 #: ``k = max(2, ceil(n ** 0.25 / RING_SCALE_DIVISOR))`` on a mesh of ``n`` vertices
 #: (:func:`default_neighbourhood`).
-SCALED_RING_ESTIMATORS = ("normal_cycle", "edge_tensor", "edge_tensor_literal")
+SCALED_RING_ESTIMATORS = ("edge_tensor_literal",)
 
-#: Estimators whose default neighbourhood is a ball that grows with the mesh: radius
-#: ``RADIUS_SCALE * h * n ** 0.25`` (``h`` the mean edge length; :func:`default_neighbourhood`).
-SCALED_RADIUS_ESTIMATORS = ("normal_covariance",)
+#: Estimators whose default neighbourhood is a ball that grows with the mesh, and the constant
+#: ``c`` of its radius ``c * h * n ** 0.25`` (``h`` the mean edge length;
+#: :func:`default_neighbourhood`).
+RADIUS_SCALES = {
+    "normal_cycle": EDGE_RADIUS_SCALE,
+    "edge_tensor": EDGE_RADIUS_SCALE,
+    "normal_covariance": RADIUS_SCALE,
+}
+
+#: Estimators whose default neighbourhood is a ball that grows with the mesh
+#: (:data:`RADIUS_SCALES`).
+SCALED_RADIUS_ESTIMATORS = tuple(RADIUS_SCALES)
+
+#: Estimators whose default is the :data:`~meshcurv.config.SCALED_MIN_RINGS`-ring on small
+#: meshes and the ball beyond (:data:`~meshcurv.config.EDGE_MIN_BALL`).
+EDGE_BALL_ESTIMATORS = ("normal_cycle", "edge_tensor")
 
 #: The edge-tensor estimators and their ``mode`` in :func:`.edge_tensor_patch_kernel`.
 EDGE_MODES = {"normal_cycle": 0, "edge_tensor": 1, "edge_tensor_literal": 2}
@@ -85,45 +100,65 @@ def default_neighbourhood(
     Exactly one of the two is not None:
 
     * ``"jet"``, ``"quadric"``, ``"lsq"``: the fixed k-ring of :data:`.DEFAULT_RINGS`;
-    * the edge tensors (:data:`.SCALED_RING_ESTIMATORS`): the k-ring with
-      ``k = max(2, ceil(n^{1/4} / RING_SCALE_DIVISOR))``;
-    * ``"normal_covariance"`` (:data:`.SCALED_RADIUS_ESTIMATORS`): the ball of radius
-      ``RADIUS_SCALE * h * n^{1/4}``, ``h = mean_edge`` the mean edge length (the one ring
-      where ``h`` is not a positive finite length).
+    * ``"normal_cycle"``, ``"edge_tensor"`` and ``"normal_covariance"``
+      (:data:`.SCALED_RADIUS_ESTIMATORS`): the Euclidean ball of radius ``c h n^{1/4}``,
+      ``h = mean_edge`` the mean edge length, ``c`` from :data:`.RADIUS_SCALES` (0.28 for the
+      edge tensors, :data:`~meshcurv.config.EDGE_RADIUS_SCALE`; 0.25 for the normal covariance);
+      where ``h`` is not a positive finite length (or not given), the one ring for the normal
+      covariance and the 2-ring for the edge tensors. The edge tensors use the 2-ring also while
+      ``c n^{1/4}`` is below :data:`~meshcurv.config.EDGE_MIN_BALL` = 2 (``n < 2,603``);
+    * ``"edge_tensor_literal"`` (:data:`.SCALED_RING_ESTIMATORS`): the k-ring with
+      ``k = max(2, ceil(n^{1/4} / RING_SCALE_DIVISOR))``.
 
     Why they grow: on irregular meshes (valence 4 and 8, jittered vertices) these estimators
     have an error of order one on a patch of fixed size in edges, whatever the resolution
-    (the bound of Cohen-Steiner and Morvan 2003 for the normal cycle over a ball of radius
-    ``r`` is ``O(h / r + r)``), so their patch must grow in edges while it shrinks in length:
-    ``r ~ sqrt(h L)`` for a length ``L`` of the mesh. With ``L = h sqrt(n)`` (the side of a
-    square of the mesh's area, up to a constant) that is ``r / h ~ n^{1/4}``. The constants are
-    the measured best on 1k-5k-vertex meshes (``docs/accuracy.md``) whose 100k-vertex call stays
-    within 2.3 times the jet's. A count of vertices, not a length, sets the rings, so the
-    default is exactly the same for the mesh scaled, rotated or relabelled.
+    (the bound of Cohen-Steiner and Morvan 2003, "Restricted Delaunay triangulations and normal
+    cycle", for the normal cycle over a ball of radius ``r`` is ``O(h / r + r)``), so their
+    patch must grow in edges while it shrinks in length: ``r ~ sqrt(h L)`` for a length ``L``
+    of the mesh. With ``L = h sqrt(n)`` (the side of a square of the mesh's area, up to a
+    constant) that is ``r / h ~ n^{1/4}``. The radius is a multiple of the mean edge length
+    set by a count of vertices, so the default scales with the mesh and is the same for the
+    mesh rotated or relabelled.
 
-    The k-ring never has fewer than :data:`.SCALED_MIN_RINGS` = 2 rings: going from one ring to
-    two at four times the vertices keeps the patch's size in length, which on regular
-    (valence-6) meshes trades the one ring's small error for the larger bias of a two-ring patch
-    of the same size (measured for ``"edge_tensor"`` on tori of 288 and 1152 vertices: 0.030 at
-    one ring, 0.048 at two), so the error would grow at that step. From two rings on, every
-    step of the rule shrinks the patch in length and the error falls.
+    Why a ball for the edge tensors: on the alternating-diagonal torus (valence 4 and 8) the
+    k-ring is not round, and no ring count reaches 5% at 12,800 vertices (the best, 5 and 6
+    rings, 6.5% for ``"normal_cycle"`` and 8.4% for ``"edge_tensor"``); the ball of ``3.0 h``
+    gives 2.4-2.6%, and 1.3-1.6% at 51,200 vertices (``4.2 h``). Its cost: on meshes where a
+    small ring is already accurate (regular grids, the icosphere-based ellipsoid, whose
+    curvature varies 27-fold) the ball is larger in length than they need, and their error
+    falls more slowly than with rings (``docs/accuracy.md``); and at 100k vertices the ball of
+    5.0 h holds more edges than the 4-ring, so the call took 2.8-3.6 times as long (one thread).
+
+    Never fewer than :data:`.SCALED_MIN_RINGS` = 2 rings: going from one ring to two at four
+    times the vertices keeps the patch's size in length, which on regular (valence-6) meshes
+    trades the one ring's small error for the larger bias of a two-ring patch of the same size
+    (measured for ``"edge_tensor"`` on tori of 288 and 1152 vertices: 0.030 at one ring, 0.048
+    at two), so the error would grow at that step.
 
     >>> default_neighbourhood("jet", 100_000)
     (3, None)
-    >>> [default_neighbourhood("normal_cycle", n)[0] for n in (500, 10_000, 100_000, 10**6)]
-    [2, 3, 4, 8]
+    >>> [round(default_neighbourhood("normal_cycle", n, 1.0)[1], 2) for n in (12_800, 100_000)]
+    [2.98, 4.98]
+    >>> [default_neighbourhood("edge_tensor_literal", n)[0] for n in (500, 10_000, 10**6)]
+    [2, 3, 8]
     >>> default_neighbourhood("normal_covariance", 10_000, 0.01)
     (None, 0.025)
+    >>> default_neighbourhood("edge_tensor", 2_000, 1.0)  # a small mesh: the 2-ring
+    (2, None)
+    >>> default_neighbourhood("edge_tensor", 10_000)  # no length known
+    (2, None)
     """
     if estimator in DEFAULT_RINGS:
         return DEFAULT_RINGS[estimator], None
     size = max(int(n_vertices), 1) ** 0.25
     if estimator in SCALED_RING_ESTIMATORS:
         return max(SCALED_MIN_RINGS, math.ceil(size / RING_SCALE_DIVISOR)), None
-    if estimator in SCALED_RADIUS_ESTIMATORS:
-        if mean_edge is None or not (math.isfinite(mean_edge) and mean_edge > 0.0):
-            return 1, None
-        return None, RADIUS_SCALE * float(mean_edge) * size
+    if estimator in RADIUS_SCALES:
+        ratio = RADIUS_SCALES[estimator] * size  # the radius in mean edge lengths
+        small = estimator in EDGE_BALL_ESTIMATORS and ratio < EDGE_MIN_BALL
+        if small or mean_edge is None or not (math.isfinite(mean_edge) and mean_edge > 0.0):
+            return (SCALED_MIN_RINGS if estimator in EDGE_BALL_ESTIMATORS else 1), None
+        return None, ratio * float(mean_edge)
     raise ValueError(f"estimator must be one of {ESTIMATORS}; got {estimator!r}")
 
 
@@ -154,14 +189,19 @@ def support_rings(
 
     ``smooth_iterations = s`` adds ``s`` (each step averages the one-ring's tensors).
 
-    The default k-ring of the edge tensors grows with the mesh (:func:`default_neighbourhood`):
-    without ``rings`` their support needs ``n_vertices``. The default of
-    ``"normal_covariance"`` is a ball: None.
+    The default neighbourhoods of the edge tensors grow with the mesh
+    (:func:`default_neighbourhood`): without ``rings`` their support needs ``n_vertices``; it is
+    None where the default is a ball (``"normal_cycle"`` and ``"edge_tensor"`` from 2,603
+    vertices on, ``"normal_covariance"`` always).
 
     >>> support_rings(), support_rings("lsq"), support_rings("normal_cycle", rings=2)
     (4, 2, 2)
-    >>> support_rings("normal_cycle", n_vertices=100_000)
+    >>> support_rings("edge_tensor_literal", n_vertices=100_000)
     4
+    >>> support_rings("normal_cycle", n_vertices=1_000)
+    2
+    >>> support_rings("edge_tensor", n_vertices=100_000) is None
+    True
     >>> support_rings("jet", radius=0.1) is None, support_rings("normal_covariance") is None
     (True, True)
     """
@@ -169,10 +209,10 @@ def support_rings(
         estimator, rings, radius, smooth_iterations
     )
     if rings is None and radius is None:
-        if estimator in SCALED_RING_ESTIMATORS and n_vertices is None:
+        if estimator in SCALED_RING_ESTIMATORS + EDGE_BALL_ESTIMATORS and n_vertices is None:
             raise ValueError(
-                f"the default k-ring of estimator={estimator!r} grows with the mesh; pass "
-                "n_vertices= (the mesh's vertex count) or rings="
+                f"the default neighbourhood of estimator={estimator!r} grows with the mesh; "
+                "pass n_vertices= (the mesh's vertex count) or rings="
             )
         rings, radius = default_neighbourhood(estimator, n_vertices or 1, 1.0)
     if radius is not None:

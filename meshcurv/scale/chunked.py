@@ -156,13 +156,15 @@ def pin_default_neighbourhood(
 ) -> dict[str, Any]:
     """``options`` with a default neighbourhood that grows with the mesh written out.
 
-    The edge tensors' default k-ring and the normal covariance's default ball depend on the
+    The edge tensors' and the normal covariance's default neighbourhoods depend on the
     whole mesh (its vertex count ``n_vertices`` and mean edge length ``mean_edge``, see
     :func:`.default_neighbourhood`); a chunk, a submesh, must get them from
     the whole mesh, as ``rings=`` or ``radius=``. Other options are returned unchanged.
 
-    >>> pin_default_neighbourhood({"estimator": "normal_cycle"}, 100_000)
-    {'estimator': 'normal_cycle', 'rings': 4}
+    >>> pin_default_neighbourhood({"estimator": "edge_tensor_literal"}, 100_000)
+    {'estimator': 'edge_tensor_literal', 'rings': 4}
+    >>> pin_default_neighbourhood({"estimator": "normal_cycle"}, 100_000, 0.5)
+    {'estimator': 'normal_cycle', 'radius': 2.49}
     >>> pin_default_neighbourhood({"estimator": "jet"}, 100_000)
     {'estimator': 'jet'}
     """

@@ -266,7 +266,8 @@ def test_support_rings_table():
     assert support_rings("lsq") == 2
     assert support_rings("quadric") == 3
     assert support_rings("normal_cycle", n_vertices=1000) == 2
-    assert support_rings("edge_tensor", n_vertices=100_000) == 4
+    assert support_rings("edge_tensor", n_vertices=100_000) is None  # a ball from 2604 on
+    assert support_rings("edge_tensor_literal", n_vertices=100_000) == 4
     assert support_rings("normal_covariance") is None  # a ball
     with pytest.raises(ValueError, match="n_vertices"):
         support_rings("normal_cycle")

@@ -118,14 +118,26 @@ def test_every_estimator_and_neighbourhood(mesh, estimator, neighbourhood):
 @pytest.mark.slow
 @pytest.mark.parametrize("estimator", ["normal_cycle", "normal_covariance"])
 def test_default_neighbourhood_that_grows_with_the_mesh(estimator):
-    # 7200 vertices: the edge tensors' default is the 3-ring, the normal covariance's a ball of
-    # 2.3 mean edges; a chunk (a submesh) must use the whole mesh's, not its own
+    # 7200 vertices: the normal cycle's default is a ball of 2.6 mean edges, the normal
+    # covariance's of 2.3; a chunk (a submesh) must use the whole mesh's, not its own
     t = torus(120, 60, jitter=0.3, seed=3)
-    assert meshcurv.estimators.default_neighbourhood(estimator, t.n_vertices, 1.0) in (
-        (3, None),
-        (None, meshcurv.config.RADIUS_SCALE * t.n_vertices**0.25),
+    scale = meshcurv.estimators.RADIUS_SCALES[estimator]
+    assert meshcurv.estimators.default_neighbourhood(estimator, t.n_vertices, 1.0) == (
+        None,
+        scale * t.n_vertices**0.25,
     )
-    assert_same(*whole_and_chunked(t.vertices, t.faces, n_chunks=3, estimator=estimator))
+    whole, parts = whole_and_chunked(t.vertices, t.faces, n_chunks=3, estimator=estimator)
+    if estimator == "normal_covariance":  # faces in or out of the ball: the same faces
+        assert_same(whole, parts)
+        return
+    # the chunks' mean edge length, and so the radius, agrees to rounding; the normal cycle
+    # clips every edge at the ball, so its tensors follow the radius to rounding too
+    assert parts.mean_edge_length == pytest.approx(whole.mean_edge_length, rel=1e-13)
+    a, b = whole.as_dict(), parts.as_dict()
+    assert list(a) == list(b)
+    for name in a:
+        np.testing.assert_allclose(b[name], a[name], rtol=1e-11, atol=1e-12, err_msg=name)
+    np.testing.assert_array_equal(parts.flags, whole.flags)
 
 
 @pytest.mark.slow
