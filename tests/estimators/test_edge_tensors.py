@@ -101,6 +101,7 @@ def test_default_ball_radius_grows_as_h_times_the_fourth_root_of_the_vertex_coun
     assert support_rings(estimator, n_vertices=2604) is None
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("estimator", EDGE_BALL_ESTIMATORS)
 def test_default_equals_the_explicit_ball(estimator):
     mesh = torus(80, 40, diagonal="alternate")  # 3200 vertices: a ball of 2.1 mean edges
