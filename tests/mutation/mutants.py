@@ -41,6 +41,7 @@ MUTANTS = [
         "return cx, cy, cz, twice_area, ab, bb - ab, aa - ab, degenerate",
         "the dot products of corners 1 and 2 swapped",
         *STAGES,
+        "tests/stages/test_corner_formulas.py",
     ),
     _m(
         "normals-max-weight-index",
@@ -49,6 +50,7 @@ MUTANTS = [
         "ww += (V[j, d] - V[v, d]) ** 2",
         "the max weighting uses the same edge twice",
         *STAGES,
+        "tests/stages/test_corner_formulas.py",
     ),
     _m(
         "areas-obtuse-elsewhere",
@@ -57,6 +59,7 @@ MUTANTS = [
         "if cot_q < 0.0:",
         "the mixed area misses an obtuse angle at the third corner",
         *STAGES,
+        "tests/stages/test_corner_formulas.py",
     ),
     _m(
         "gaussian-zero-area",
