@@ -266,10 +266,11 @@ class ShapeDescriptor:
 
     Attributes
     ----------
-    histogram : (bins_S, bins_C) float64
-        Non-negative, sums to 1. Rows follow ``S`` (from -1 to 1), columns ``ln(C L)``.
-    shape_index_edges : (bins_S + 1,) float64
-    log_curvedness_edges : (bins_C + 1,) float64
+    histogram : (s, c) float64
+        Non-negative, sums to 1. Rows follow ``S`` (from -1 to 1), columns ``ln(C L)``; ``s``
+        and ``c`` are the numbers of bins.
+    shape_index_edges : (s + 1,) float64
+    log_curvedness_edges : (c + 1,) float64
     smoothing : float
         Standard deviation of the smoothing Gaussian, in bins.
     """
