@@ -3,8 +3,9 @@
 ``meshcurv.compat``, ``meshcurv.meshes``, ``meshcurv.flags``, ``meshcurv.shape`` and the
 application and scale-out modules (``meshcurv.geodesic``, ``meshcurv.flow``,
 ``meshcurv.multiscale``, ``meshcurv.features``, ``meshcurv.segment``, ``meshcurv.batch``,
-``meshcurv.chunked``) are the names the README and the first examples use. Each is the module
-it names under its new path, imported on first use: ``import meshcurv.compat`` and
+``meshcurv.chunked``) are the names the README and the first examples use;
+``meshcurv.shape_analysis`` is the application module of the same kind added since. Each is
+the module it names under its new path, imported on first use: ``import meshcurv.compat`` and
 ``from meshcurv.meshes import torus`` give ``meshcurv.reference.btm`` and
 ``meshcurv.reference.meshes`` themselves, not copies.
 """
@@ -27,6 +28,7 @@ ALIASES = {
     "multiscale": "meshcurv.applications.multiscale",
     "features": "meshcurv.applications.features",
     "segment": "meshcurv.applications.segment",
+    "shape_analysis": "meshcurv.applications.shape_analysis",
     "batch": "meshcurv.scale.batch",
     "chunked": "meshcurv.scale.chunked",
 }

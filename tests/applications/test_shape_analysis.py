@@ -212,3 +212,14 @@ def test_no_usable_vertex():
 def test_descriptor_text_round_numbers():
     d = ShapeDescriptor(np.eye(2) / 2, np.linspace(-1, 1, 3), np.linspace(-3, 3, 3), 0.0)
     assert d.to_text() == "2x2:5000 0 0 5000"
+
+
+def test_alias_is_the_module():
+    import meshcurv.shape_analysis
+
+    import meshcurv.applications.shape_analysis as module
+
+    assert meshcurv.shape_analysis is module
+    from meshcurv.shape_analysis import shape_descriptor as f
+
+    assert f is shape_descriptor
