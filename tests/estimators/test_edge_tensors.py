@@ -115,12 +115,14 @@ def test_default_equals_the_explicit_ball(estimator):
 
 
 @pytest.mark.parametrize(
-    ("n_major", "rings"), [(24, 2), pytest.param(120, 3, marks=pytest.mark.slow)]
+    ("estimator", "n_major", "rings"),
+    [
+        *[(name, 24, 2) for name in SCALED_RING_ESTIMATORS + EDGE_BALL_ESTIMATORS],
+        # at 7200 vertices only the literal tensor's default is a k-ring (the others' a ball)
+        *[pytest.param(name, 120, 3, marks=pytest.mark.slow) for name in SCALED_RING_ESTIMATORS],
+    ],
 )
-@pytest.mark.parametrize("estimator", SCALED_RING_ESTIMATORS + EDGE_BALL_ESTIMATORS)
 def test_default_equals_the_explicit_ring_count(estimator, n_major, rings):
-    if estimator in EDGE_BALL_ESTIMATORS and n_major > 24:
-        pytest.skip("7200 vertices: the edge tensors' default is a ball")
     mesh = torus(n_major, n_major // 2, jitter=0.3, seed=2)  # 288 or 7200 vertices
     assert default_neighbourhood(estimator, mesh.n_vertices) == (rings, None)
     default = _run(mesh, estimator)
