@@ -292,6 +292,39 @@ class ShapeDescriptor:
         values = np.rint(self.histogram.ravel() * 1e4).astype(np.int64)
         return f"{b0}x{b1}:" + " ".join(str(v) for v in values)
 
+    @classmethod
+    def from_text(cls, text: str, smoothing: float = DEFAULT_SMOOTHING) -> ShapeDescriptor:
+        """The descriptor of :meth:`to_text` (the ``shape_descriptor`` column of a batch summary).
+
+        The values are renormalised to sum 1 (they were rounded to 1/10000); the bin edges are
+        those of :func:`shape_descriptor` (:data:`LOG_CURVEDNESS_RANGE`). ``smoothing`` is
+        recorded as given: the text does not hold it.
+
+        >>> d = ShapeDescriptor.from_text("2x2:5000 0 0 5000")
+        >>> d.histogram.tolist(), d.log_curvedness_edges.tolist()
+        ([[0.5, 0.0], [0.0, 0.5]], [-3.0, 0.0, 3.0])
+        """
+        try:
+            head, body = str(text).split(":")
+            b0, b1 = (int(x) for x in head.split("x"))
+            values = np.array([int(v) for v in body.split()], dtype=np.float64)
+        except ValueError:
+            raise ValueError(
+                f"not a shape descriptor text ('16x12:' and 192 integers); got {str(text)[:40]!r}"
+            ) from None
+        if b0 < 2 or b1 < 2 or values.size != b0 * b1 or (values < 0).any() or values.sum() <= 0:
+            raise ValueError(
+                f"shape descriptor text {head!r} needs {b0 * b1} non-negative values, not all 0; "
+                f"got {values.size}"
+            )
+        lo, hi = LOG_CURVEDNESS_RANGE
+        return cls(
+            (values / values.sum()).reshape(b0, b1),
+            np.linspace(-1.0, 1.0, b0 + 1),
+            np.linspace(lo, hi, b1 + 1),
+            float(smoothing),
+        )
+
 
 def _check_bins(bins) -> tuple[int, int]:
     if isinstance(bins, numbers.Integral) and not isinstance(bins, bool):

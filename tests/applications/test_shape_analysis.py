@@ -223,3 +223,14 @@ def test_alias_is_the_module():
     from meshcurv.shape_analysis import shape_descriptor as f
 
     assert f is shape_descriptor
+
+
+def test_descriptor_text_round_trip():
+    V, F, d = _small()
+    back = ShapeDescriptor.from_text(d.to_text())
+    assert back.histogram.shape == d.histogram.shape
+    assert descriptor_distance(back, d) < 2e-3  # values rounded to 1/10000
+    np.testing.assert_array_equal(back.log_curvedness_edges, d.log_curvedness_edges)
+    for bad in ("", "16x12", "16x12:1 2", "axb:1", "2x2:1 1 1 -1", "2x2:0 0 0 0", "1x4:1 1 1 1"):
+        with pytest.raises(ValueError, match="shape descriptor text"):
+            ShapeDescriptor.from_text(bad)
