@@ -192,7 +192,7 @@ def _compute_curvatures(
     if principal:
         k1, k2, dir1, dir2, fallback = _estimators.principal_with_estimator(
             mesh, estimator, rings, radius, smooth_iterations, neighbourhood, jet_degree,
-            adapt_to_noise and _adaptive_default(rings, radius, jet_degree), details,
+            adapt_to_noise, details,
         )  # fmt: skip
         flags[fallback] |= _flags.FIT_FALLBACK
     choice = details.get("choice", {})
@@ -217,11 +217,6 @@ def _compute_curvatures(
         noise=float(choice.get("noise", float("nan"))),
         fit_radius=float(choice.get("radius", float("nan"))),
     )
-
-
-def _adaptive_default(rings, radius, jet_degree) -> bool:
-    """Whether the call leaves the jet's patch to the noise-adaptive choice."""
-    return rings is None and radius is None and jet_degree is None
 
 
 # --- one public function per stage ------------------------------------------------------------

@@ -58,7 +58,8 @@ class Curvatures:
     k_error : (n,) float64 or None
         Standard error of ``k1`` and ``k2`` (the RMS of the two) implied by the jet's residuals
         and sample geometry (:func:`meshcurv.estimators.adaptive.principal_errors`); None for
-        the other estimators and with an explicit ``rings``, ``radius`` or ``jet_degree``.
+        the other estimators and for the jet with an explicit ``rings``, ``radius`` or
+        ``jet_degree``.
         Calibrated on noisy meshes; on clean ones an order of magnitude.
     noise : float
         The noise the default jet sensed: median RMS residual of its fits over the mean edge

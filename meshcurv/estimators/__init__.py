@@ -72,7 +72,7 @@ import numpy as np
 from ..config import CREASE_ANGLE_DEGREES
 from ..stages.geometry import mean_edge_length_kernel
 from ..stages.principal import principal_curvature_kernel
-from .adaptive import adaptive_jet_tensors
+from .adaptive import adaptive_jet_tensors, fixed_jet_tensors
 from .edge_tensors import (
     edge_bending_kernel,
     edge_tensor_patch_kernel,
@@ -246,18 +246,16 @@ def principal_with_estimator(
     ``jet_degree`` (2, 3 or 4) fixes the degree of the jet's polynomial; None chooses it from
     the neighbourhood (:func:`.jet_degree`). The jet with neither ``rings``, ``radius`` nor
     ``jet_degree`` given adapts its patch to the noise it senses
-    (:mod:`meshcurv.estimators.adaptive`) unless ``adapt_to_noise`` is False; then ``details``
-    (a dict, if given) receives ``k_error`` and ``choice``. Jet vertices whose fit is not
+    (:mod:`meshcurv.estimators.adaptive`) unless ``adapt_to_noise`` is False; ``details`` (a
+    dict, if given) receives ``k_error`` (and ``choice``, when the choice was made). Jet vertices whose fit is not
     solvable get the fallback of :func:`fill_fit_fallbacks` and stay flagged in ``fallback``.
 
     ``"lsq"`` with one ring and no smoothing calls
     :func:`~meshcurv.stages.principal.principal_curvature_kernel` exactly as the C++ module's fit
     (``MeshPipeline.principal``).
     """
-    adapt = (
-        adapt_to_noise and estimator == "jet" and rings is None and radius is None
-        and jet_degree is None
-    )  # fmt: skip
+    default_jet = estimator == "jet" and rings is None and radius is None and jet_degree is None
+    adapt = adapt_to_noise and default_jet
     estimator, rings, radius, smooth_iterations = check_estimator_options(
         estimator, rings, radius, smooth_iterations
     )
@@ -281,6 +279,10 @@ def principal_with_estimator(
         tensor, k_error, choice = adaptive_jet_tensors(mesh, rings)
         if details is not None:
             details.update(k_error=k_error, choice=choice)
+    elif default_jet:  # the same fit, without the choice
+        tensor, k_error = fixed_jet_tensors(mesh, rings)
+        if details is not None:
+            details.update(k_error=k_error)
     else:
         tensor = curvature_tensors(mesh, estimator, rings, radius, neighbourhood, jet_degree)
     unsolved = None

@@ -86,7 +86,13 @@ from ..config import (
 )
 from .jet import cover_by_centres, height_fit_cover_kernel, height_fit_tensor_kernel
 
-__all__ = ["NoiseChoice", "adaptive_jet_tensors", "principal_errors"]
+__all__ = [
+    "NoiseChoice",
+    "adaptive_jet_tensors",
+    "clean_errors",
+    "fixed_jet_tensors",
+    "principal_errors",
+]
 
 
 class NoiseChoice(dict):
@@ -161,25 +167,31 @@ def adaptive_jet_tensors(mesh, rings: int = 3):
         choice["noise"] = noise
         if trials:
             return _refit(mesh, h, kappa, trials, choice)
+    return (*fixed_jet_tensors(mesh, rings), choice)
+
+
+def fixed_jet_tensors(mesh, rings: int = 3):
+    """The default fit without the noise choice: ``(tensor, k_error)`` (:func:`clean_errors`)."""
     tensor, stats = _fit(mesh, rings, 0.0, 4, 1, 1, 2)
-    return tensor, clean_errors(tensor, stats, h), choice
+    return tensor, clean_errors(tensor, stats)
 
 
-def clean_errors(tensor: np.ndarray, stats: np.ndarray, h: float) -> np.ndarray:
+def clean_errors(tensor: np.ndarray, stats: np.ndarray) -> np.ndarray:
     """``k_error`` of the default fit on a clean mesh: an order of magnitude.
 
     ``sqrt((Q sigma / rho^2)^2 + bias^2)`` with ``sigma``, ``rho`` the residual and RMS sample
     distance of each fit (``stats``, 2 columns), ``Q = 4`` (the median ratio of the covariance
-    standard error to ``sigma / rho^2`` for the 3-ring degree-4 fit) and the bias model at
-    ``rho = 2 h``. Where the residual is the polynomial's truncation rather than noise, this
-    is its size, not a calibrated standard error.
+    standard error to ``sigma / rho^2`` for the 3-ring degree-4 fit) and the bias model
+    ``B kappa (kappa rho)^4`` with the vertex's own RMS curvature ``kappa``. Where the residual
+    is the polynomial's truncation rather than noise, this is its size, not a calibrated
+    standard error. Every term is the vertex's own, so a submesh that contains a vertex's
+    patch gives it the same value.
     """
-    kappa = _rms_curvature(tensor)
-    bias = NOISE_BIAS[4] * kappa * (2.0 * kappa * h) ** 4 if math.isfinite(h) else 0.0
-    se = 4.0 * stats[:, 0] / stats[:, 1] ** 2
-    out = np.sqrt(se * se + bias * bias)
-    out[~np.isfinite(tensor).all(axis=1)] = np.nan
-    return out
+    kappa = np.sqrt(0.5 * (tensor[:, 0] ** 2 + 2.0 * tensor[:, 1] ** 2 + tensor[:, 2] ** 2))
+    rho = stats[:, 1]
+    bias = NOISE_BIAS[4] * kappa * (kappa * rho) ** 4
+    se = 4.0 * stats[:, 0] / rho**2
+    return np.sqrt(se * se + bias * bias)
 
 
 def _sense(mesh, rings, h, sample):

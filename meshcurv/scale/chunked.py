@@ -71,7 +71,9 @@ LOCAL_OPTIONS = frozenset(
     {"principal", "normal_weighting", "fit_normal_weighting", "flat_tolerance"}
 )
 #: Options that set how far the principal-curvature estimate looks (see :func:`halo_support`).
-SUPPORT_OPTIONS = frozenset({"estimator", "rings", "radius", "smooth_iterations", "jet_degree"})
+SUPPORT_OPTIONS = frozenset(
+    {"estimator", "rings", "radius", "smooth_iterations", "jet_degree", "adapt_to_noise"}
+)
 
 #: Rows per block when reading inputs and writing outputs (about 6 MB of (n, 3) float64).
 BLOCK_ROWS = 1 << 18
@@ -138,6 +140,19 @@ def _check_known_options(options: Mapping[str, Any]) -> None:
         )
 
 
+def _adaptive_jet(options: Mapping[str, Any]) -> bool:
+    """The call would leave the jet's patch to the noise-adaptive choice."""
+    opts = {**_api_defaults(), **options}
+    return (
+        bool(opts.get("principal", True))
+        and opts.get("estimator") == "jet"
+        and opts.get("rings") is None
+        and opts.get("radius") is None
+        and opts.get("jet_degree") is None
+        and bool(opts.get("adapt_to_noise", True))
+    )
+
+
 def _default_grows_with_the_mesh(options: Mapping[str, Any]) -> bool:
     """No ``rings``/``radius`` for an estimator whose default neighbourhood grows with the mesh."""
     from ..estimators import DEFAULT_RINGS
@@ -166,11 +181,18 @@ def pin_default_neighbourhood(
     >>> pin_default_neighbourhood({"estimator": "normal_cycle"}, 100_000, 0.5)
     {'estimator': 'normal_cycle', 'radius': 2.49}
     >>> pin_default_neighbourhood({"estimator": "jet"}, 100_000)
-    {'estimator': 'jet'}
+    {'estimator': 'jet', 'adapt_to_noise': False}
+
+    The default jet's noise-adaptive choice (:mod:`meshcurv.estimators.adaptive`) is made
+    from the whole mesh and its cover follows the vertex order, neither of which a chunk has:
+    chunks use the fixed 3-ring fit (``adapt_to_noise=False``, the default's own result on
+    every clean mesh). For a noisy mesh, pass the neighbourhood explicitly (``radius=``).
     """
     from ..estimators import default_neighbourhood
 
     options = dict(options)
+    if _adaptive_jet(options):
+        return {**options, "adapt_to_noise": False}
     if not _default_grows_with_the_mesh(options):
         return options
     estimator = {**_api_defaults(), **options}["estimator"]

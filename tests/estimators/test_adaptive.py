@@ -282,6 +282,7 @@ def test_unsolvable_fits_get_the_fallback_and_keep_the_flag(monkeypatch):
     monkeypatch.setattr(estimators, "CREASE_ANGLE_DEGREES", 180.0)  # no crease test
     quadric = meshcurv.compute_curvatures(mesh.vertices, mesh.faces, estimator="quadric")
     monkeypatch.setattr(estimators, "CREASE_ANGLE_DEGREES", 1e-6)
+    monkeypatch.setattr(adaptive, "CREASE_ANGLE_DEGREES", 1e-6)
     c = meshcurv.compute_curvatures(mesh.vertices, mesh.faces, adapt_to_noise=False)
     assert (c.flags & flags.FIT_FALLBACK).all()
     assert np.isfinite(c.k1).all() and np.isfinite(c.k2).all()

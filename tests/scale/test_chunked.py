@@ -69,6 +69,10 @@ def assert_same(whole, parts):
         np.testing.assert_array_equal(b[name], a[name], err_msg=name)
     for f in dataclasses.fields(whole):
         x, y = getattr(whole, f.name), getattr(parts, f.name)
+        if f.name in ("noise", "fit_radius"):  # chunks do not sense noise: the fixed fit
+            assert np.isnan(y), f.name
+            assert not whole.fit_radius > 0.0  # the whole mesh is clean: the same values
+            continue
         if isinstance(x, np.ndarray) or x is None:
             assert (x is None) == (y is None), f.name
         else:
