@@ -247,8 +247,9 @@ def principal_with_estimator(
     the neighbourhood (:func:`.jet_degree`). The jet with neither ``rings``, ``radius`` nor
     ``jet_degree`` given adapts its patch to the noise it senses
     (:mod:`meshcurv.estimators.adaptive`) unless ``adapt_to_noise`` is False; ``details`` (a
-    dict, if given) receives ``k_error`` (and ``choice``, when the choice was made). Jet vertices whose fit is not
-    solvable get the fallback of :func:`fill_fit_fallbacks` and stay flagged in ``fallback``.
+    dict, if given) receives ``k_error`` (and ``choice``, when the choice was made). Jet
+    vertices whose fit is not solvable get the fallback of :func:`fill_fit_fallbacks` and stay
+    flagged in ``fallback``.
 
     ``"lsq"`` with one ring and no smoothing calls
     :func:`~meshcurv.stages.principal.principal_curvature_kernel` exactly as the C++ module's fit
