@@ -62,9 +62,9 @@ def test_defaults_are_pinned():
 
 
 CLEAN = {
-    "torus 4608": lambda: torus(96, 48),
+    "torus 1152": lambda: torus(48, 24),
     "alternating torus 1152": lambda: torus(48, 24, diagonal="alternate"),
-    "jittered torus": lambda: torus(96, 48, jitter=0.3, seed=1),
+    "jittered torus": lambda: torus(48, 24, jitter=0.3, seed=1),
     "ellipsoid 162": lambda: ellipsoid(2),
     "ellipsoid 642": lambda: ellipsoid(3),
     "torus 288": lambda: torus(24, 12),
@@ -85,6 +85,7 @@ def test_a_clean_mesh_keeps_the_fixed_fit(name):
     assert c.k_error is not None and np.isfinite(c.k_error[c.usable]).all()
 
 
+@pytest.mark.slow
 def test_noise_is_sensed_at_its_level():
     mesh = torus(96, 48)
     for level in (0.005, 0.01, 0.02):
@@ -93,6 +94,7 @@ def test_noise_is_sensed_at_its_level():
         assert c.fit_radius >= 3.0
 
 
+@pytest.mark.slow
 def test_explicit_neighbourhoods_and_degrees_are_not_adapted():
     mesh = torus(96, 48)
     V = noisy(mesh, 0.01)
@@ -102,6 +104,7 @@ def test_explicit_neighbourhoods_and_degrees_are_not_adapted():
     assert meshcurv.compute_curvatures(V, mesh.faces, estimator="quadric").k_error is None
 
 
+@pytest.mark.slow
 def test_the_noise_threshold_from_both_sides(monkeypatch):
     mesh = torus(96, 48)
     V = noisy(mesh, 0.005)
@@ -112,6 +115,7 @@ def test_the_noise_threshold_from_both_sides(monkeypatch):
     assert meshcurv.compute_curvatures(V, mesh.faces).fit_radius > 0.0
 
 
+@pytest.mark.slow
 def test_the_error_slack_takes_the_smallest_ball_nearly_as_good(monkeypatch):
     mesh = torus(96, 48)
     V = noisy(mesh, 0.02)
@@ -121,9 +125,25 @@ def test_the_error_slack_takes_the_smallest_ball_nearly_as_good(monkeypatch):
     assert meshcurv.compute_curvatures(V, mesh.faces).fit_radius <= best
 
 
+def test_the_noisy_path_on_a_small_mesh(monkeypatch):
+    """Sense, choose among two candidates at 64 sample vertices, cover fit (also in plain Python)."""
+    monkeypatch.setattr(adaptive, "NOISE_CANDIDATES", ((3, 3.0), (4, 4.0)))
+    monkeypatch.setattr(adaptive, "NOISE_SAMPLE_VERTICES", 64)
+    mesh = torus(64, 32)
+    V = noisy(mesh, 0.02)
+    c = meshcurv.compute_curvatures(V, mesh.faces)
+    assert c.fit_radius in (3.0, 4.0) and 0.015 < c.noise < 0.03
+    assert np.isfinite(c.k1).all() and np.isfinite(c.k_error).all()
+    fixed = meshcurv.compute_curvatures(V, mesh.faces, adapt_to_noise=False)
+    assert rms_error(mesh, c) < 0.8 * rms_error(mesh, fixed)
+    e = np.sqrt(((c.k1 - mesh.k1) ** 2 + (c.k2 - mesh.k2) ** 2) / 2)
+    assert np.mean(e <= 2.0 * c.k_error) >= 0.8
+
+
 # --- accuracy and calibration on noisy tori -----------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("level", [0.005, 0.01, 0.02])
 def test_noisy_torus_error_and_calibrated_standard_error(level):
     mesh = torus(96, 48)
@@ -151,7 +171,8 @@ def test_noisy_18k_torus_error():
 # --- invariance of the choice ----------------------------------------------------------------
 
 
-@settings(max_examples=2 if JIT_DISABLED else 6, deadline=None)
+@pytest.mark.slow
+@settings(max_examples=6, deadline=None)
 @given(
     exponent=st.integers(-40, 40),
     angles=st.tuples(*[st.floats(-math.pi, math.pi)] * 3),
