@@ -11,7 +11,6 @@ import math
 
 import numpy as np
 import pytest
-from conftest import JIT_DISABLED
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
@@ -126,7 +125,7 @@ def test_the_error_slack_takes_the_smallest_ball_nearly_as_good(monkeypatch):
 
 
 def test_the_noisy_path_on_a_small_mesh(monkeypatch):
-    """Sense, choose among two candidates at 64 sample vertices, cover fit (also in plain Python)."""
+    """Sense, choose from two candidates at 64 sample vertices, cover fit (also plain Python)."""
     monkeypatch.setattr(adaptive, "NOISE_CANDIDATES", ((3, 3.0), (4, 4.0)))
     monkeypatch.setattr(adaptive, "NOISE_SAMPLE_VERTICES", 64)
     mesh = torus(64, 32)
