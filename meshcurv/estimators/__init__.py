@@ -248,7 +248,7 @@ def principal_with_estimator(
     ``jet_degree`` given adapts its patch to the noise it senses
     (:mod:`meshcurv.estimators.adaptive`) unless ``adapt_to_noise`` is False; ``details`` (a
     dict, if given) receives ``k_error`` (and ``choice``, when the choice was made). Jet
-    vertices whose fit is not solvable get the fallback of :func:`fill_fit_fallbacks` and stay
+    vertices whose fit is not solvable get the fallback of :func:`.fill_fit_fallbacks` and stay
     flagged in ``fallback``.
 
     ``"lsq"`` with one ring and no smoothing calls

@@ -12,7 +12,7 @@ across the patch). The choice, in three steps:
 1. **Sense.** A fit's RMS residual is noise and truncation (what the polynomial leaves out)
    together; truncation grows with the patch as a power of its size, noise does not. Cubic
    fits over the 2-ring and the 3-ring at a sample of vertices separate the two
-   (:func:`_sense`). The mesh is *noisy* when the noise, over the mean edge length ``h``,
+   (``_sense``). The mesh is *noisy* when the noise, over the mean edge length ``h``,
    exceeds :data:`~meshcurv.config.NOISE_MIN_RATIO` and dominates the residual of the default
    patch, on a mesh fine enough for its curvature (:data:`~meshcurv.config.NOISE_MAX_KAPPA_H`).
    Clean meshes -- coarse ones included, whose residuals are large but are truncation -- keep
