@@ -67,6 +67,7 @@ MUTANTS = [
         "    if mixed_area > 0.0:\n        return angle_defect, angle_defect / mixed_area",
         "    if mixed_area >= 0.0:\n        return angle_defect, angle_defect / mixed_area",
         "K divides by a zero mixed area instead of giving NaN",
+        "tests/stages/test_curvature_formulas.py",
         "tests/stages/test_thresholds.py",
         *STAGES,
     ),
@@ -76,6 +77,7 @@ MUTANTS = [
         "cot_weight_ij = 0.5 * cot_k",
         "cot_weight_ij = 0.5 * cot_j",
         "the cotangent weight of edge ij taken from the wrong corner",
+        "tests/stages/test_curvature_formulas.py",
         *STAGES,
     ),
     _m(
