@@ -111,8 +111,76 @@ def _rank(status: int) -> int:
     return {0: 0, 2: 1, 1: 2}.get(status, 3)
 
 
+def _chunk_inputs(inp: Path, reporter: Reporter):
+    """Vertices and faces of ``inp`` for a chunked run: a binary PLY mapped, else read whole."""
+    if inp.suffix.lower() == ".ply":
+        from ..io.ply_rows import binary_ply_rows
+
+        try:
+            return binary_ply_rows(inp)
+        except ValueError as exc:
+            reporter.note(f"{exc}; reading {inp.name} whole")
+    return common.read(inp, reporter)
+
+
+def run_chunks(args, reporter: Reporter) -> int:
+    """``compute IN -o OUT.zarr --chunks N``: one mesh, in N pieces (:mod:`meshcurv.scale.chunked`).
+
+    A binary PLY input is memory-mapped (:mod:`meshcurv.io.ply_rows`): this process reads it in
+    row blocks and never holds the whole mesh. ``OUT`` is a zarr store (``.zarr``) or a folder of
+    ``FIELD.npy`` files; ``--workers`` / ``--scheduler`` run the chunks on Dask.
+    """
+    from ..scale import batch, chunked
+
+    if len(args.inputs) != 1:
+        raise ValueError(f"--chunks takes one input file; got {len(args.inputs)}")
+    if not args.output:
+        raise ValueError("--chunks needs -o OUT (a .zarr store or a folder of .npy files)")
+    if args.chunks < 1:
+        raise ValueError(f"--chunks must be 1 or more; got {args.chunks}")
+    if args.workers is not None and args.scheduler is not None:
+        raise ValueError("give one of --workers N (a local cluster) and --scheduler ADDRESS")
+    inp, out = Path(args.inputs[0]), Path(args.output)
+    if out.suffix.lower() in {f".{f.lstrip('.')}" for f in OUTPUT_FORMATS}:
+        raise ValueError(
+            f"-o {out}: with --chunks the output is a .zarr store or a folder of .npy files"
+        )
+    if out.resolve() == inp.resolve():
+        raise ValueError(f"-o {out} is the input; choose another name")
+    options = batch._cli_options(args)
+    if "relative_radius" in options:
+        raise ValueError("--radius in mean edge lengths is not available with --chunks")
+    t0 = time.perf_counter()
+    V, F = _chunk_inputs(inp, reporter)
+    client = cluster = None
+    if args.scheduler is not None:
+        client = batch.connect(args.scheduler)
+    elif args.workers:
+        cluster = batch.local_cluster(args.workers)
+        client = batch._require_distributed().Client(cluster)
+    stats: dict = {}
+    try:
+        chunked.compute_curvatures(
+            V, F, n_chunks=args.chunks, client=client, out=out, overwrite=args.overwrite,
+            progress=not args.no_progress, stats=stats, **options,
+        )  # fmt: skip
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    n_chunks = stats.get("n_chunks", args.chunks)
+    reporter.say(
+        f"{inp} -> {out}  ({len(V)} vertices, {len(F)} faces in {n_chunks} chunks; "
+        f"{time.perf_counter() - t0:.2f} s)"
+    )
+    return 0
+
+
 def run(args, reporter: Reporter) -> int:
     """Compute every input; return the worst status."""
+    if getattr(args, "chunks", None) is not None:
+        return run_chunks(args, reporter)
     if args.workers is not None or args.scheduler is not None or args.force:
         from ..scale.batch import run_cli  # many files on Dask, with summary.csv and resume
 
@@ -181,4 +249,9 @@ def add_arguments(subparsers, parents) -> None:
     p.add_argument(
         "--force", action="store_true", help="with --workers/--scheduler: recompute every input"
     )
+    p.add_argument(
+        "--chunks", type=int, metavar="N",
+        help="one large mesh in N pieces (halos make every value equal to the whole-mesh "
+        "call); -o OUT.zarr or OUT/ (a folder of FIELD.npy); a binary PLY input is memory-mapped",
+    )  # fmt: skip
     p.set_defaults(func=run)
