@@ -86,6 +86,7 @@ MUTANTS = [
         "scale = -0.5 / mixed_area if",
         "scale = 0.5 / mixed_area if",
         "the mean curvature normal with the wrong sign",
+        "tests/stages/test_curvature_formulas.py",
         *STAGES,
     ),
     _m(
