@@ -38,7 +38,8 @@ modeling", Symposium on Geometry Processing 2004, with per-vertex target lengths
 2. collapses every edge shorter than ``4/5`` of it, unless that would make an edge longer than
    ``4/3``, fold a face, break the manifold (the link condition) or move a crease, a corner or
    the boundary;
-3. flips edges to bring the valences towards 6 (4 on the boundary);
+3. flips edges to bring the valences towards 6 (4 on the boundary), then flips the edges
+   opposite an angle above 120 degrees where that widens the smallest angle;
 4. moves each vertex by tangential smoothing (area-weighted, :mod:`~.remesh_surface`);
 5. projects each vertex to the closest point of the input surface, and sets its target length
    to the input's sizing field interpolated there.
@@ -66,7 +67,7 @@ from ..api import compute_curvatures
 from ..mesh.adjacency import vertex_face_csr
 from ..mesh.flags import usable
 from . import remesh_ops as ops
-from .remesh_surface import project_to_input, tangential_smoothing
+from .remesh_surface import keep_unfolded, project_to_input, tangential_smoothing
 
 __all__ = [
     "DEFAULT_GRADATION",
@@ -116,7 +117,9 @@ def _corner_table(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return FV, OPP
 
 
-def _crease_halfedges(V, F, FV, OPP, feature_angle: float) -> np.ndarray:
+def _crease_halfedges(V, F, FV, OPP, feature_angle: float | None) -> np.ndarray:
+    if feature_angle is None:
+        return OPP < 0
     normals = _face_normals(V, F)
     h = np.arange(FV.shape[0])
     inner = OPP >= 0
@@ -124,7 +127,7 @@ def _crease_halfedges(V, F, FV, OPP, feature_angle: float) -> np.ndarray:
     return ~inner | (cos < math.cos(math.radians(feature_angle)))
 
 
-def crease_edges(vertices, faces, feature_angle: float = 30.0) -> np.ndarray:
+def crease_edges(vertices, faces, feature_angle: float | None = 30.0) -> np.ndarray:
     """Edges whose two faces meet at a dihedral angle above ``feature_angle``, and boundary edges.
 
     Parameters
@@ -238,7 +241,7 @@ def sizing_field(
     min_length: float | None = None,
     max_length: float | None = None,
     gradation: float = DEFAULT_GRADATION,
-    feature_angle: float = 30.0,
+    feature_angle: float | None = 30.0,
     curvatures=None,
 ) -> np.ndarray:
     r"""Per-vertex target edge length keeping the chord error below ``tolerance``.
@@ -261,8 +264,9 @@ def sizing_field(
         and a twentieth of its bounding-box diagonal.
     gradation : float, default :data:`DEFAULT_GRADATION`
         Largest change of the target length per unit of distance between neighbours.
-    feature_angle : float, default 30.0
-        Crease vertices (see :func:`crease_edges`) take their size from their neighbours.
+    feature_angle : float or None, default 30.0
+        Crease vertices (see :func:`crease_edges`) take their size from their neighbours (None:
+        no creases but the boundary).
     curvatures : Curvatures, optional
         Result of :func:`meshcurv.compute_curvatures` for this mesh (computed when None).
 
@@ -353,7 +357,9 @@ def _count(value, name: str) -> int:
     return int(value)
 
 
-def _check_angle(value) -> float:
+def _check_angle(value) -> float | None:
+    if value is None:
+        return None
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0 < value < 180:
         raise ValueError(f"feature_angle must be in degrees, between 0 and 180; got {value!r}")
     return float(value)
@@ -438,7 +444,8 @@ def _vertex_types(V, surface: _Surface, feature_angle: float) -> np.ndarray:
     cos = np.einsum("ij,ij->i", d1, d2) / np.maximum(
         np.linalg.norm(d1, axis=1) * np.linalg.norm(d2, axis=1), 1e-300
     )
-    vtype[line[cos < math.cos(math.radians(feature_angle))]] = 2
+    turn = 30.0 if feature_angle is None else feature_angle
+    vtype[line[cos < math.cos(math.radians(turn))]] = 2
     return vtype
 
 
@@ -513,14 +520,18 @@ def _round(mesh: _Mesh, surface: _Surface, stamp: np.ndarray) -> None:
     )
     mesh.compact()
     ops.flip_to_valence(mesh.P, mesh.FV, mesh.OPP, mesh.FEAT, mesh.VHE, *mesh.counts)
+    ops.flip_obtuse(mesh.P, mesh.FV, mesh.OPP, mesh.FEAT, mesh.VHE, mesh.counts[1])
     Q = np.empty_like(mesh.P)
     tangential_smoothing(
         mesh.P, Q, mesh.FV, mesh.OPP, mesh.FEAT, mesh.VHE, mesh.VTYPE, mesh.counts[0]
     )
+    before = mesh.P.copy()
     project_to_input(
         Q, mesh.P, mesh.T, mesh.VTYPE, mesh.HFACE, mesh.HEDGE, mesh.counts[0], surface.V,
-        surface.F, surface.S, surface.vf, surface.E, surface.EF, surface.ve,
+        surface.F, surface.S, surface.vf, surface.E, surface.EF, surface.ve, surface.corner,
     )  # fmt: skip
+    keep_unfolded(before, mesh.P, mesh.FV, mesh.OPP, mesh.VHE, mesh.VTYPE, mesh.counts[0], Q)
+    mesh.P = Q
     return stamp
 
 
@@ -533,7 +544,7 @@ def remesh(
     uniform: bool = False,
     target_length: float | None = None,
     sizes=None,
-    feature_angle: float = 30.0,
+    feature_angle: float | None = 30.0,
     iterations: int = 10,
     gradation: float = DEFAULT_GRADATION,
     min_length: float | None = None,
@@ -558,8 +569,10 @@ def remesh(
         The length of a uniform remesh (implies ``uniform``).
     sizes : (n,) array_like of float, optional
         A target length per input vertex, used as given (overrides the other size options).
-    feature_angle : float, default 30.0
-        Dihedral angle (degrees) above which an input edge is a crease and kept.
+    feature_angle : float or None, default 30.0
+        Dihedral angle (degrees) above which an input edge is a crease and kept; None for no
+        creases but the boundary (for scans, whose noise makes sharp dihedral angles here and
+        there).
     iterations : int, default 10
         Rounds of split, collapse, flip, smooth, project.
     gradation, min_length, max_length : float, optional
@@ -595,6 +608,7 @@ def remesh(
     feat = _crease_halfedges(V, F, FV, OPP, feature_angle)
     surface = _Surface(V, F, S, FV, OPP, feat)
     vtype = _vertex_types(V, surface, feature_angle)
+    surface.corner = vtype == 2
     mesh = _Mesh(V, S, FV, OPP, feat, vtype, surface)
     stamp = np.zeros(2 * V.shape[0] + 1, np.int64)
     for _ in range(int(iterations)):

@@ -179,48 +179,43 @@ def split_edge(FV, OPP, FEAT, VHE, VTYPE, h, m, f2, g2):
     """Split the edge of half-edge ``h`` at the new vertex ``m``, adding faces ``f2`` (and ``g2``).
 
     Face ``(a, b, c)`` of ``h`` becomes ``(a, m, c)`` and ``(m, b, c)``; the face ``(b, a, d)``
-    across, if any, becomes ``(m, a, d)`` and ``(b, m, d)``. ``m`` is a crease vertex when the
-    edge is a crease.
+    across, if any, becomes ``(m, a, d)`` and ``(b, m, d)``. The old faces keep their corner
+    slots, so ``h`` is then ``(a, m)`` and every other old half-edge keeps its edge but
+    ``next(h)`` and ``prev(OPP[h])``, which become the new edges ``(m, c)`` and ``(d, m)``. ``m`` is
+    a crease vertex when the edge is a crease.
     """
-    f = h // 3
     n, p = nxt(h), prv(h)
     a, b, c = FV[h], FV[n], FV[p]
     o = OPP[h]
     feat = FEAT[h]
-    o_n, o_p, f_n, f_p = OPP[n], OPP[p], FEAT[n], FEAT[p]
-    set_face(FV, f, a, m, c)
+    o_n, f_n = OPP[n], FEAT[n]
+    FV[n] = m
     set_face(FV, f2, m, b, c)
-    relink(OPP, 3 * f + 1, 3 * f2 + 2)
-    relink(OPP, 3 * f + 2, o_p)
+    relink(OPP, n, 3 * f2 + 2)
     relink(OPP, 3 * f2 + 1, o_n)
-    FEAT[3 * f], FEAT[3 * f + 1], FEAT[3 * f + 2] = feat, False, f_p
+    FEAT[n] = False
     FEAT[3 * f2], FEAT[3 * f2 + 1], FEAT[3 * f2 + 2] = feat, f_n, False
     VTYPE[m] = 1 if feat else 0
+    d = -1
     if o < 0:
-        OPP[3 * f] = -1
         OPP[3 * f2] = -1
-        touched = (a, b, c, m, m)
     else:
-        g = o // 3
-        on, op = nxt(o), prv(o)
+        op = prv(o)
         d = FV[op]
-        o_on, o_op, f_on, f_op = OPP[on], OPP[op], FEAT[on], FEAT[op]
-        set_face(FV, g, m, a, d)
+        o_op, f_op = OPP[op], FEAT[op]
+        FV[o] = m
         set_face(FV, g2, b, m, d)
-        relink(OPP, 3 * g + 1, o_on)
-        relink(OPP, 3 * g + 2, 3 * g2 + 1)
+        relink(OPP, op, 3 * g2 + 1)
         relink(OPP, 3 * g2 + 2, o_op)
-        relink(OPP, 3 * f, 3 * g)
         relink(OPP, 3 * f2, 3 * g2)
-        FEAT[3 * g], FEAT[3 * g + 1], FEAT[3 * g + 2] = feat, f_on, False
+        FEAT[op] = False
         FEAT[3 * g2], FEAT[3 * g2 + 1], FEAT[3 * g2 + 2] = feat, False, f_op
-        touched = (a, b, c, m, d)
-    for v in touched:
-        for ff in (f, f2, o // 3 if o >= 0 else f, g2 if o >= 0 else f2):
-            e = leaving_vertex(FV, v, ff)
-            if e >= 0:
-                settle_vhe(FV, OPP, VHE, v, e)
-                break
+    settle_vhe(FV, OPP, VHE, m, 3 * f2)
+    settle_vhe(FV, OPP, VHE, a, h)
+    settle_vhe(FV, OPP, VHE, b, 3 * f2 + 1)
+    settle_vhe(FV, OPP, VHE, c, p)
+    if d >= 0:
+        settle_vhe(FV, OPP, VHE, d, op)
 
 
 @kernel
@@ -235,7 +230,7 @@ def split_long_edges(P, T, FV, OPP, FEAT, VHE, VTYPE, HFACE, HEDGE, counts):
     h = 0
     while h < 3 * counts[1]:
         o = OPP[h]
-        if FV[h - h % 3] < 0 or (0 <= o < h):
+        if FV[h - h % 3] < 0 or o > h:  # each edge from its later half-edge: see split_edge
             h += 1
             continue
         a, b = FV[h], FV[nxt(h)]
@@ -524,5 +519,53 @@ def flip_to_valence(P, FV, OPP, FEAT, VHE, n_vertices, n_faces):
         VAL[b] -= 1
         VAL[c] += 1
         VAL[d] += 1
+        flips += 1
+    return flips
+
+
+@kernel
+def corner_cosine(P, v, a, b):
+    """Cosine of the angle at ``v`` of the triangle ``(v, a, b)`` (1 when degenerate)."""
+    u0, u1, u2 = P[a, 0] - P[v, 0], P[a, 1] - P[v, 1], P[a, 2] - P[v, 2]
+    w0, w1, w2 = P[b, 0] - P[v, 0], P[b, 1] - P[v, 1], P[b, 2] - P[v, 2]
+    size = np.sqrt((u0 * u0 + u1 * u1 + u2 * u2) * (w0 * w0 + w1 * w1 + w2 * w2))
+    if not size > 0.0:
+        return 1.0
+    return (u0 * w0 + u1 * w1 + u2 * w2) / size
+
+
+@kernel
+def largest_cosine(P, a, b, c):
+    """Cosine of the smallest angle of triangle ``(a, b, c)``."""
+    return max(corner_cosine(P, a, b, c), corner_cosine(P, b, c, a), corner_cosine(P, c, a, b))
+
+
+@kernel
+def flip_obtuse(P, FV, OPP, FEAT, VHE, n_faces):
+    """Flip each inner non-crease edge opposite an angle above 120 degrees if that widens.
+
+    Flipped when the smallest angle of its two faces grows (the valence flips leave such
+    slivers along creases). Returns the number of flips.
+    """
+    ring = np.empty(MAX_RING, np.int64)
+    flips = 0
+    for h in range(3 * n_faces):
+        o = OPP[h]
+        if o < h or FV[h - h % 3] < 0 or FEAT[h]:
+            continue
+        a, b, c, d = FV[h], FV[nxt(h)], FV[prv(h)], FV[prv(o)]
+        if min(corner_cosine(P, c, a, b), corner_cosine(P, d, b, a)) > -0.5 or c == d:
+            continue
+        before = max(largest_cosine(P, a, b, c), largest_cosine(P, b, a, d))
+        after = max(largest_cosine(P, a, d, c), largest_cosine(P, d, b, c))
+        if after >= before:
+            continue
+        count = ring_vertices(FV, OPP, VHE, c, ring)
+        linked = count < 0
+        for i in range(max(count, 0)):
+            linked = linked or ring[i] == d
+        if linked or not flip_keeps_shape(P, a, b, c, d):
+            continue
+        flip_edge(FV, OPP, FEAT, VHE, h)
         flips += 1
     return flips

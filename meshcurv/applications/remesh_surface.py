@@ -99,14 +99,20 @@ def walk_to_closest_face(x0, x1, x2, V, F, vf_indptr, vf_indices, start):
 
 
 @kernel
-def walk_to_closest_crease(x0, x1, x2, V, E, ve_indptr, ve_indices, start):
-    """Input crease edge closest to ``x`` found by walking from ``start``; its parameter."""
+def walk_to_closest_crease(x0, x1, x2, V, E, ve_indptr, ve_indices, corner, start):
+    """Input crease edge closest to ``x`` found by walking from ``start``; its parameter.
+
+    The walk does not pass through an input corner (``corner[i]``): a crease vertex stays on its
+    own crease line.
+    """
     best = start
     bt, bd = closest_on_segment(x0, x1, x2, V[E[start, 0]], V[E[start, 1]])
     for _ in range(MAX_WALK):
         current = best
         for i in range(2):
             c = E[current, i]
+            if corner[c]:
+                continue
             for s in range(ve_indptr[c], ve_indptr[c + 1]):
                 e = ve_indices[s]
                 t, d = closest_on_segment(x0, x1, x2, V[E[e, 0]], V[E[e, 1]])
@@ -118,18 +124,20 @@ def walk_to_closest_crease(x0, x1, x2, V, E, ve_indptr, ve_indices, start):
 
 
 @parallel_kernel
-def project_to_input(Q, P, T, VTYPE, HFACE, HEDGE, n_vertices, V, F, S, vf, E, EF, ve):
+def project_to_input(Q, P, T, VTYPE, HFACE, HEDGE, n_vertices, V, F, S, vf, E, EF, ve, corner):
     """Move each vertex from ``Q`` to the closest input point into ``P``, with its target length.
 
     ``vf = (indptr, indices)`` is the input's vertex -> face table, ``E`` the input crease edges
-    with a face ``EF`` of each and ``ve`` their vertex -> edge table, ``S`` the input sizing.
+    with a face ``EF`` of each and ``ve`` their vertex -> edge table, ``corner`` the input's
+    corners, ``S`` the input sizing.
     """
     for v in prange(n_vertices):
         t = VTYPE[v]
         if t < 0 or t == 2:
             continue
         if t == 1:
-            e, s = walk_to_closest_crease(Q[v, 0], Q[v, 1], Q[v, 2], V, E, ve[0], ve[1], HEDGE[v])
+            x0, x1, x2 = Q[v, 0], Q[v, 1], Q[v, 2]
+            e, s = walk_to_closest_crease(x0, x1, x2, V, E, ve[0], ve[1], corner, HEDGE[v])
             i, j = E[e, 0], E[e, 1]
             for k in range(3):
                 P[v, k] = (1.0 - s) * V[i, k] + s * V[j, k]
@@ -200,3 +208,29 @@ def tangential_smoothing(P, Q, FV, OPP, FEAT, VHE, VTYPE, n_vertices):
         n0, n1, n2 = n0 / norm, n1 / norm, n2 / norm
         along = n0 * (P[v, 0] - q0) + n1 * (P[v, 1] - q1) + n2 * (P[v, 2] - q2)
         Q[v, 0], Q[v, 1], Q[v, 2] = q0 + along * n0, q1 + along * n1, q2 + along * n2
+
+
+@parallel_kernel
+def keep_unfolded(P_old, P, FV, OPP, VHE, VTYPE, n_vertices, out):
+    """``P[v]`` where moving ``v`` alone there turns none of its faces over, else ``P_old[v]``.
+
+    A face turns over when its normal after the move makes an angle of more than about 84
+    degrees with the normal before (cosine below 0.1), or vanishes.
+    """
+    for v in prange(n_vertices):
+        ring = np.empty(SMOOTH_RING, np.int64)
+        keep = VTYPE[v] >= 0
+        count = ring_halfedges(OPP, VHE, v, ring) if keep else 0
+        keep = keep and count >= 0
+        for i in range(max(count, 0)):
+            e = ring[i]
+            b, c = FV[nxt(e)], FV[prv(e)]
+            n0, n1, n2 = face_normal(P_old, v, b, c)
+            u0, u1, u2 = P_old[b, 0] - P[v, 0], P_old[b, 1] - P[v, 1], P_old[b, 2] - P[v, 2]
+            w0, w1, w2 = P_old[c, 0] - P[v, 0], P_old[c, 1] - P[v, 1], P_old[c, 2] - P[v, 2]
+            m0, m1, m2 = u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0
+            dot = n0 * m0 + n1 * m1 + n2 * m2
+            size = np.sqrt((n0 * n0 + n1 * n1 + n2 * n2) * (m0 * m0 + m1 * m1 + m2 * m2))
+            keep = keep and dot > 0.1 * size
+        for k in range(3):
+            out[v, k] = P[v, k] if keep else P_old[v, k]

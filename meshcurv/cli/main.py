@@ -2,9 +2,9 @@
 
 The entry point :func:`main`, the top-level parser assembled from the verbs (one module each:
 :mod:`~meshcurv.cli.compute`, :mod:`~meshcurv.cli.info`, :mod:`~meshcurv.cli.render`,
-:mod:`~meshcurv.cli.demo`, :mod:`~meshcurv.cli.sample`, and :mod:`~meshcurv.cli.tools` for geodesic,
-flow, features and segment; each with ``add_arguments`` and ``run``), the exit statuses and the
-signal handlers.
+:mod:`~meshcurv.cli.demo`, :mod:`~meshcurv.cli.sample`, :mod:`~meshcurv.cli.tools` for geodesic,
+flow, features and segment, and :mod:`~meshcurv.cli.remesh`; each with ``add_arguments`` and
+``run``), the exit statuses and the signal handlers.
 
 Outputs: every verb decides and checks its outputs before it reads anything
 (:func:`meshcurv.io.plan_outputs`, :func:`meshcurv.io.plan_output`): an input is never
@@ -31,14 +31,14 @@ import warnings
 from collections.abc import Callable, Sequence
 
 from ..io.write import ACTIVE_TEMPORARIES
-from . import common, compute, demo, info, render, sample, tools
+from . import common, compute, demo, info, remesh, render, sample, tools
 from .common import INPUT_FORMATS, Reporter, one_line
 from .common import interrupted as _interrupted
 
 __all__ = ["main"]
 
 #: The verbs, in the order of ``meshcurv --help``; each has add_arguments() and run().
-VERBS = (compute, info, render, demo, sample, tools)
+VERBS = (compute, info, render, demo, sample, tools, remesh)
 
 
 class _UsageError(Exception):
@@ -80,7 +80,7 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     parents = {
         compute: [verbose, curvature], info: [verbose, curvature], render: [verbose, curvature],
-        demo: [verbose], sample: [verbose], tools: [verbose, reading],
+        demo: [verbose], sample: [verbose], tools: [verbose, reading], remesh: [verbose, reading],
     }  # fmt: skip
     for verb in VERBS:
         verb.add_arguments(sub, parents[verb])
