@@ -1,4 +1,5 @@
 """What is built on curvature.
 
-Geodesic distance, curvature flow, multi-scale curvature, ridge and valley lines, segmentation.
+Geodesic distance, curvature flow, multi-scale curvature, ridge and valley lines, segmentation,
+curvature-adaptive remeshing.
 """

@@ -14,9 +14,10 @@ the principal curvatures of :func:`meshcurv.compute_curvatures`). The lengths ar
 
 .. math:: \ell_j \le \ell_i + g \, |p_i - p_j| \quad \text{for every edge } (i, j).
 
-Vertices whose curvature cannot be trusted (not :func:`meshcurv.flags.usable`) and vertices on a
-crease (where the curvature of a smooth fit says nothing about the faces on either side) start
-at ``max_length`` and take their size from their neighbours through the same limit.
+Vertices whose curvature cannot be trusted (not :func:`meshcurv.mesh.flags.usable`) and
+vertices on a crease (where the curvature of a smooth fit says nothing about the faces on
+either side) start at ``max_length`` and take their size from their neighbours through the
+same limit.
 
 Instead of :math:`\varepsilon`, a vertex count ``N`` can be asked for: :math:`\varepsilon` is
 found by bisection so that the predicted count (:func:`predicted_vertex_count`)
@@ -40,7 +41,8 @@ modeling", Symposium on Geometry Processing 2004, with per-vertex target lengths
    the boundary;
 3. flips edges to bring the valences towards 6 (4 on the boundary), then flips the edges
    opposite an angle above 120 degrees where that widens the smallest angle;
-4. moves each vertex by tangential smoothing (area-weighted, :mod:`~.remesh_surface`);
+4. moves each vertex by tangential smoothing (area-weighted,
+   :mod:`~meshcurv.applications.remesh_surface`);
 5. projects each vertex to the closest point of the input surface, and sets its target length
    to the input's sizing field interpolated there.
 
@@ -49,7 +51,8 @@ are creases: they are split along the crease only, never flipped, and a crease v
 collapsed along its crease and is smoothed and projected along the input crease polylines.
 Vertices with other than two crease edges, or where the crease turns by more than
 ``feature_angle``, are corners and stay where they are. Uniform remeshing is the same with one
-target length everywhere. The local operations are the kernels of :mod:`~.remesh_ops`.
+target length everywhere. The local operations are the kernels of
+:mod:`~meshcurv.applications.remesh_ops`.
 """
 
 from __future__ import annotations
@@ -450,7 +453,7 @@ def _vertex_types(V, surface: _Surface, feature_angle: float) -> np.ndarray:
 
 
 class _Mesh:
-    """The corner table being remeshed, with room to grow (see :mod:`~.remesh_ops`)."""
+    """The corner table being remeshed, with room to grow (see ``remesh_ops``)."""
 
     NAMES = ("P", "T", "VHE", "VTYPE", "HFACE", "HEDGE")
     FACE_NAMES = ("FV", "OPP", "FEAT")
