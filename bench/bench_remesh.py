@@ -17,6 +17,7 @@ the input with ``k = max(|k1|, |k2|)`` (analytic on the ellipsoids, the default 
 scan and the CAD part, crease vertices left out).
 
 A last case times a uniform remesh of a 100k-vertex torus (R = 3, r = 1) to about 20k vertices
+(each remesher's target length adjusted as above, the time of its last call reported)
 with one Numba thread (``NUMBA_NUM_THREADS=1`` is set before Numba loads) against pymeshlab's
 isotropic remeshing with 10 iterations. The load average is printed first; times taken on a
 loaded machine are not comparable.
@@ -244,16 +245,15 @@ def torus_case(smoke):
     t = torus(n_major, n_minor, 3.0, 1.0)
     target = 640 if smoke else 20_000
     L = uniform_length(t.vertices, t.faces, target)
-    t0 = time.perf_counter()
-    r = remesh(t.vertices, t.faces, target_length=L, iterations=10)
-    ours = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    W, _ = pymeshlab_remesh(t.vertices, t.faces, L, 30.0)
-    theirs = time.perf_counter() - t0
+    V, F = t.vertices, t.faces
+    mine, _, ours, _ = matched(lambda x: (*_rm(V, F, target_length=x), "length"), L, target)
+    theirs_W, _, theirs, _ = matched(
+        lambda x: (*pymeshlab_remesh(V, F, x, 30.0), "length"), L, target
+    )
     return {
-        "input_vertices": int(t.vertices.shape[0]),
-        "meshcurv_vertices": r.n_vertices,
-        "pymeshlab_vertices": int(W.shape[0]),
+        "input_vertices": int(V.shape[0]),
+        "meshcurv_vertices": int(mine.shape[0]),
+        "pymeshlab_vertices": int(theirs_W.shape[0]),
         "meshcurv_seconds": ours,
         "pymeshlab_seconds": theirs,
         "threads": numba.get_num_threads(),
@@ -270,8 +270,9 @@ def main(argv=None) -> int:
     print(f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}", flush=True)
     target = args.vertices or (300 if args.smoke else 5000)
     samples = args.samples or (2000 if args.smoke else 200_000)
-    e = ellipsoid(2)
-    remesh(e.vertices, e.faces, vertices_target=200, iterations=1)  # compile first
+    for s in (2, 3 if args.smoke else 6):  # compile first: serial kernels, then the parallel ones
+        e = ellipsoid(s)
+        remesh(e.vertices, e.faces, vertices_target=200, iterations=1)
     rows = []
     for name, V, F, kappa, angle in models(args.smoke):
         row = compare(name, V, F, kappa, angle, target, samples)

@@ -32,6 +32,7 @@ SMOKE = {
     "accuracy": "accuracy.py --quick --repeats 1 --md OUT/a.md --out OUT/a.json",
     "compat": "compat_differences.py",
     "like": "bench_like.py --smoke --out OUT/l.json",
+    "remesh": "bench_remesh.py --smoke --out OUT/rm.json",
 }
 
 
