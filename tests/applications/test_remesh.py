@@ -79,6 +79,7 @@ def test_limit_gradation_kernel_lowers_neighbours_only():
     np.testing.assert_allclose(out, [0.1, 0.6, 1.1])
 
 
+@pytest.mark.slow
 def test_target_count_is_met_within_15_percent():
     e = ellipsoid(4, (4.0, 1.0, 1.0))
     sizes = sizing_field(e.vertices, e.faces, vertices_target=1500)
