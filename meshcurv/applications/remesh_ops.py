@@ -28,8 +28,10 @@ import numpy as np
 
 from .._jit import kernel
 
-#: Split above this multiple of the target length, collapse below :data:`SHORT`.
+#: Split above this multiple of the target length.
 LONG = 4.0 / 3.0
+
+#: Collapse below this multiple of the target length.
 SHORT = 4.0 / 5.0
 
 #: Most faces around one vertex that a ring walk visits (a guard against a broken table).
