@@ -160,7 +160,7 @@ def test_demo_refuses_to_replace_its_picture_and_saves_its_mesh(tmp_path, monkey
 
 
 @pytest.mark.parametrize("verb", ["compute", "render", "demo", "sample", "geodesic", "flow",
-                                  "features", "segment"])  # fmt: skip
+                                  "features", "segment", "remesh"])  # fmt: skip
 def test_every_verb_that_writes_lists_its_formats_and_overwrite(verb, capsys):
     with pytest.raises(SystemExit):
         from meshcurv.cli.main import _parser
