@@ -151,22 +151,33 @@ def pymeshlab_remesh(V, F, length, feature_angle, iterations=10):
     return m.vertex_matrix().astype(np.float64), m.face_matrix().astype(np.int64)
 
 
-def matched(run, first, target, tries=4):
+def matched(run, first, target, tries=6):
     """Call ``run(x)``, adjusting ``x`` until the vertex count is within 2 % of ``target``.
 
-    ``x`` is a length (scaled by sqrt(count / target)) or a count (scaled by target / count).
-    Returns the last output, its time, and the number of calls.
+    ``x`` is a length (first scaled by sqrt(count / target)) or a count (scaled by target /
+    count); once calls on both sides of ``target`` are known, the next ``x`` interpolates
+    between the closest two in log-log. Returns the last output, its time, and the number of
+    calls.
     """
-    x, calls = first, 0
+    x, history = first, []
     while True:
         t0 = time.perf_counter()
         W, G, kind = run(x)
         seconds = time.perf_counter() - t0
-        calls += 1
+        history.append((x, W.shape[0]))
         ratio = W.shape[0] / target
-        if abs(ratio - 1) <= 0.02 or calls == tries:
-            return W, G, seconds, calls
-        x = x * np.sqrt(ratio) if kind == "length" else int(round(x / ratio))
+        if abs(ratio - 1) <= 0.02 or len(history) == tries:
+            return W, G, seconds, len(history)
+        below = [h for h in history if h[1] < target]
+        above = [h for h in history if h[1] > target]
+        if below and above:
+            (x1, n1), (x2, n2) = max(below, key=lambda h: h[1]), min(above, key=lambda h: h[1])
+            t = np.log(target / n1) / np.log(n2 / n1)
+            x = float(np.exp(np.log(x1) + t * np.log(x2 / x1)))
+        else:
+            x = x * np.sqrt(ratio) if kind == "length" else x / ratio
+        if kind == "count":
+            x = int(round(x))
 
 
 def bounds(V, F, exact_kappa, feature_angle):
