@@ -4,7 +4,8 @@
 application and scale-out modules (``meshcurv.geodesic``, ``meshcurv.flow``,
 ``meshcurv.multiscale``, ``meshcurv.features``, ``meshcurv.segment``, ``meshcurv.batch``,
 ``meshcurv.chunked``) are the names the README and the first examples use;
-``meshcurv.shape_analysis`` is the application module of the same kind added since. Each is
+``meshcurv.shape_analysis`` and ``meshcurv.remesh`` are the application modules of the same
+kind added since. Each is
 the module it names under its new path, imported on first use: ``import meshcurv.compat`` and
 ``from meshcurv.meshes import torus`` give ``meshcurv.reference.btm`` and
 ``meshcurv.reference.meshes`` themselves, not copies.
@@ -29,6 +30,7 @@ ALIASES = {
     "features": "meshcurv.applications.features",
     "segment": "meshcurv.applications.segment",
     "shape_analysis": "meshcurv.applications.shape_analysis",
+    "remesh": "meshcurv.applications.remesh",
     "batch": "meshcurv.scale.batch",
     "chunked": "meshcurv.scale.chunked",
 }

@@ -1,5 +1,5 @@
 """What is built on curvature.
 
 Geodesic distance, curvature flow, multi-scale curvature, ridge and valley lines, segmentation,
-shape analysis.
+shape analysis, curvature-adaptive remeshing.
 """
