@@ -1,0 +1,34 @@
+"""Single steps of the fits, called directly: the crease test at its threshold, handedness."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import meshcurv
+from meshcurv.estimators.jet import gather_patch
+from meshcurv.reference.meshes import torus
+
+
+def _two_vertex_patch(n_w, min_cos):
+    V = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    normals = np.array([[0.0, 0.0, 1.0], n_w])
+    indptr = np.array([0, 1, 2], np.int64)
+    indices = np.array([1, 0], np.int64)
+    stamp = np.zeros(2, np.int64)
+    patch = np.empty(2, np.int64)
+    return gather_patch(0, V, normals, indptr, indices, 1, 0.0, min_cos, stamp, patch)
+
+
+def test_a_neighbour_exactly_at_the_crease_angle_is_kept():
+    n_w = [math.sqrt(3.0) / 2.0, 0.0, 0.5]  # n_v . n_w = 0.5 exactly
+    assert _two_vertex_patch(n_w, 0.5) == 2
+    assert _two_vertex_patch(n_w, math.nextafter(0.5, 1.0)) == 1
+
+
+def test_dir2_is_n_cross_dir1_for_the_one_ring_fit():
+    t = torus(24, 12, jitter=0.3, seed=2)
+    c = meshcurv.compute_curvatures(t.vertices, t.faces, estimator="lsq")
+    ok = c.usable
+    np.testing.assert_allclose(c.dir2[ok], np.cross(c.normals[ok], c.dir1[ok]), rtol=0, atol=1e-12)
