@@ -32,3 +32,22 @@ def test_dir2_is_n_cross_dir1_for_the_one_ring_fit():
     c = meshcurv.compute_curvatures(t.vertices, t.faces, estimator="lsq")
     ok = c.usable
     np.testing.assert_allclose(c.dir2[ok], np.cross(c.normals[ok], c.dir1[ok]), rtol=0, atol=1e-12)
+
+
+def test_principal_to_tensor_and_back():
+    from meshcurv.estimators.tensor import principal_to_tensor_kernel, tensor_principal_kernel
+    from meshcurv.stages.normals import tangent_frame
+
+    rng = np.random.default_rng(3)
+    n = rng.normal(size=(50, 3))
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    k2 = rng.normal(size=50)
+    k1 = k2 + rng.uniform(0.1, 2.0, size=50)
+    phi = rng.uniform(0.1, 1.4, size=50)  # away from the frame's axes
+    frames = np.array([tangent_frame(*v) for v in n])
+    dir1 = np.cos(phi)[:, None] * frames[:, :3] + np.sin(phi)[:, None] * frames[:, 3:]
+    tensor = principal_to_tensor_kernel(k1, k2, dir1, n)
+    b1, b2, d1, _, _ = tensor_principal_kernel(tensor, n)
+    np.testing.assert_allclose(b1, k1, rtol=1e-12)
+    np.testing.assert_allclose(b2, k2, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(np.abs(np.sum(d1 * dir1, axis=1)), 1.0, rtol=1e-12)

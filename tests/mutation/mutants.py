@@ -232,6 +232,7 @@ MUTANTS = [
         "tensor[v, 1] = (k1[v] - k2[v]) * cs * sn",
         "tensor[v, 1] = (k1[v] + k2[v]) * cs * sn",
         "the tensor of (k1, k2, dir1) with a sum instead of a difference",
+        "tests/estimators/test_jet_units.py",
         "tests/estimators/test_thresholds.py",
         "tests/estimators/test_estimators.py",
     ),
@@ -251,6 +252,7 @@ MUTANTS = [
         "if not mixed_area > 0.0:",
         "if mixed_area < 0.0:",
         "a zero (or NaN) mixed area not flagged",
+        "tests/mesh/test_flags_at.py",
         "tests/mesh/test_flags.py",
     ),
     _m(
