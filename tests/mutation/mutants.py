@@ -280,6 +280,7 @@ MUTANTS = [
         'if need > have + (header.format == "ascii"):',
         'if need >= have + (header.format == "ascii"):',
         "a binary PLY of exactly the announced size refused",
+        "tests/io/test_ply_header_sizes.py",
         "tests/io/test_io_ply.py",
         "tests/io/test_reader_checks.py",
     ),
