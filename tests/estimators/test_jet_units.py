@@ -51,3 +51,26 @@ def test_principal_to_tensor_and_back():
     np.testing.assert_allclose(b1, k1, rtol=1e-12)
     np.testing.assert_allclose(b2, k2, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(np.abs(np.sum(d1 * dir1, axis=1)), 1.0, rtol=1e-12)
+
+
+def test_the_degree_threshold_from_both_sides():
+    """Exactly ``JET_MIN_NEIGHBOURS[d]`` samples keep degree ``d``; one fewer lowers it."""
+    from meshcurv.config import JET_MIN_NEIGHBOURS
+    from meshcurv.estimators.jet import fit_jet, fit_jet_from
+
+    rng = np.random.default_rng(5)
+    for degree, terms, lower in ((4, 14, 9), (3, 9, 5)):
+        for first, extra in ((1, 0), (0, 1)):  # a constant term needs one sample more
+            need = JET_MIN_NEIGHBOURS[degree] + extra
+            for count, expected in ((need, terms), (need - 1, lower)):
+                xs, ys = rng.uniform(-1, 1, count), rng.uniform(-1, 1, count)
+                zs = 0.3 * xs**2 - 0.2 * ys**2
+                scratch = np.empty(count), np.empty(count)
+                A = np.zeros((15, 16))
+                ex, ey = np.zeros(15, np.int64), np.zeros(15, np.int64)
+                mom, rhs = np.zeros((9, 9)), np.zeros((5, 5))
+                if first == 1:
+                    m = fit_jet(degree, xs, ys, zs, count, mom, rhs, *scratch, ex, ey, A)
+                else:
+                    m = fit_jet_from(0, degree, xs, ys, zs, count, mom, rhs, *scratch, ex, ey, A)
+                assert m == expected + (1 - first), (degree, first, count)

@@ -155,6 +155,7 @@ MUTANTS = [
         "while deg > 2 and neighbours < JET_MIN_NEIGHBOURS[deg] + 1 - first:",
         "while deg > 2 and neighbours <= JET_MIN_NEIGHBOURS[deg] + 1 - first:",
         "a patch with exactly the minimum neighbours gets the lower degree",
+        "tests/estimators/test_jet_units.py",
         "tests/estimators/test_thresholds.py",
         *JET,
     ),
