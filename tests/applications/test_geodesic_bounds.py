@@ -60,3 +60,22 @@ def test_sources_on_different_components_are_each_zero():
         d[a.n_vertices :], heat.distance([a.n_vertices + 17])[a.n_vertices :]
     )
     assert np.isinf(heat.distance([5])[a.n_vertices :]).all()
+
+
+def test_many_sources_on_two_components_each_measured_from_its_own():
+    """More sources than are solved one by one: one joint solve, shifted per component, so
+    one component's distances do not depend on the sources of the other."""
+    a = icosphere(3)
+    b = icosphere(3, radius=2.0)
+    V = np.vstack([a.vertices, b.vertices + [10.0, 0.0, 0.0]])
+    F = np.vstack([a.faces, b.faces + a.n_vertices])
+    heat = HeatGeodesics(V, F)
+    n = a.n_vertices
+    many = list(range(0, 2 * SEPARATE_SOURCES_MAX + 2, 2))  # on a, more than solved one by one
+    others = list(range(1, 2 * SEPARATE_SOURCES_MAX + 3, 2))
+    d1 = heat.distance(many + [n + 3])
+    d2 = heat.distance(others + [n + 3])  # other sources on a, the same on b
+    d3 = heat.distance(many + [n + 7])  # the same on a, another on b
+    np.testing.assert_allclose(d1[n:], d2[n:], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(d1[:n], d3[:n], rtol=1e-9, atol=1e-12)
+    assert d1[n + 3] == 0.0 and d1[n:].max() > 1.0  # b is measured from its own source
