@@ -79,3 +79,16 @@ def test_many_sources_on_two_components_each_measured_from_its_own():
     np.testing.assert_allclose(d1[n:], d2[n:], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(d1[:n], d3[:n], rtol=1e-9, atol=1e-12)
     assert d1[n + 3] == 0.0 and d1[n:].max() > 1.0  # b is measured from its own source
+
+
+def test_many_sources_joint_solve_equals_each_component_alone():
+    """Two equal spheres: the joint solve equals each sphere computed on its own."""
+    a = icosphere(3)
+    V = np.vstack([a.vertices, a.vertices + [10.0, 0.0, 0.0]])
+    F = np.vstack([a.faces, a.faces + a.n_vertices])
+    n = a.n_vertices
+    many = list(range(0, 2 * SEPARATE_SOURCES_MAX + 2, 2))
+    joint = HeatGeodesics(V, F).distance(many + [n + 3])
+    alone = HeatGeodesics(a.vertices, a.faces)
+    np.testing.assert_allclose(joint[:n], alone.distance(many), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(joint[n:], alone.distance([3]), rtol=1e-9, atol=1e-12)
