@@ -511,3 +511,134 @@ MUTANTS = [
         "tests/render/test_render_titles.py",
     ),
 ]
+
+ADAPTIVE = ["tests/estimators/test_adaptive.py", "tests/estimators/test_jet_units.py"]
+REMESH = ["tests/applications/test_remesh.py"]
+
+#: A second set, written after the first and over code the first does not touch: the noise-adaptive
+#: jet, its statistics and fallbacks, the memory-mapped PLY rows and ``compute --chunks``, shape
+#: analysis and the remesher. ``run_mutants.py --only`` with these ids scores it alone.
+FRESH = [
+    _m(
+        "adaptive-bias-power",
+        "meshcurv/estimators/adaptive.py",
+        "return NOISE_BIAS[degree] * kappa * (kappa * u * h) ** p",
+        "return NOISE_BIAS[degree] * kappa * (kappa * u * h) ** 2",
+        "the bias model of the degree-4 candidates grows as rho^2 instead of rho^4",
+        *ADAPTIVE,
+    ),
+    _m(
+        "adaptive-constant-term",
+        "meshcurv/estimators/adaptive.py",
+        "tensor, stats = height_fit_cover_kernel(\n        mesh.V, mesh.normals, adj.vv_indptr, "
+        "adj.vv_indices, n, radius, min_cos, degree,\n        stride, 0,",
+        "tensor, stats = height_fit_cover_kernel(\n        mesh.V, mesh.normals, adj.vv_indptr, "
+        "adj.vv_indices, n, radius, min_cos, degree,\n        stride, 1,",
+        "the chosen patch fitted without its constant term (through the noisy centre)",
+        *ADAPTIVE,
+    ),
+    _m(
+        "adaptive-sense-power",
+        "meshcurv/estimators/adaptive.py",
+        "q = (np.median(st3[ok, 1]) / np.median(st2[ok, 1])) ** 8",
+        "q = (np.median(st3[ok, 1]) / np.median(st2[ok, 1])) ** 2",
+        "truncation taken to grow as rho (not rho^4): coarse clean meshes sensed noisy",
+        *ADAPTIVE,
+    ),
+    _m(
+        "fit-statistics-eigvec",
+        "meshcurv/estimators/adaptive.py",
+        "var2 = variance(s * s, -2.0 * c * s, c * c)",
+        "var2 = variance(c * c, 2.0 * c * s, s * s)",
+        "the variance of k2 computed along k1's eigenvector",
+        *ADAPTIVE,
+    ),
+    _m(
+        "tensor-covariance-offdiag",
+        "meshcurv/estimators/jet.py",
+        "    stats[4] *= f  # var s12",
+        "    stats[4] *= 4.0 * f  # var s12",
+        "the variance of s12 scaled like that of s11",
+        *ADAPTIVE,
+    ),
+    _m(
+        "offset-second-derivative",
+        "meshcurv/estimators/jet.py",
+        "s11, s12, s22 = graph_shape_operator(0.5 * fxx / rho, fxy / rho, 0.5 * fyy / rho, fx, fy)",
+        "s11, s12, s22 = graph_shape_operator(fxx / rho, fxy / rho, 0.5 * fyy / rho, fx, fy)",
+        "the read-off curvature uses f_xx where the fit's a = f_xx / 2",
+        *ADAPTIVE,
+    ),
+    _m(
+        "offset-mixed-derivative",
+        "meshcurv/estimators/jet.py",
+        "fxy += c * i * j * x ** (i - 1) * y ** (j - 1)",
+        "fxy += c * i * j * x**i * y ** (j - 1)",
+        "the mixed derivative of the fitted polynomial with a wrong power of x",
+        *ADAPTIVE,
+    ),
+    _m(
+        "cover-crease",
+        "meshcurv/estimators/jet.py",
+        "normals[w, 0] * nx + normals[w, 1] * ny + normals[w, 2] * nz >= (",
+        "normals[w, 0] * nx + normals[w, 1] * ny + normals[w, 2] * nz <= (",
+        "a centre covers the neighbours across a crease instead of those beside it",
+        *ADAPTIVE,
+    ),
+    _m(
+        "fallback-crease",
+        "meshcurv/estimators/__init__.py",
+        "mesh.V, mesh.normals, adj.vv_indptr, adj.vv_indices, 2, 0.0, -2.0, 2, 1, 1, 1, 0,",
+        "mesh.V, mesh.normals, adj.vv_indptr, adj.vv_indices, 2, 0.0, 0.5, 2, 1, 1, 1, 0,",
+        "the fallback quadric keeps the crease test that made the fit fail",
+        *ADAPTIVE,
+    ),
+    _m(
+        "ply-rows-triangles",
+        "meshcurv/io/ply_rows.py",
+        "bad = np.flatnonzero(block != 3)",
+        "bad = np.flatnonzero(block < 3)",
+        "quads mapped as if they were triangles",
+        "tests/cli/test_cli_chunks.py",
+    ),
+    _m(
+        "ply-rows-offset",
+        "meshcurv/io/ply_rows.py",
+        "        offset += element.count * dtype.itemsize",
+        "        offset += element.count",
+        "the face records mapped at the wrong offset",
+        "tests/cli/test_cli_chunks.py",
+    ),
+    _m(
+        "chunks-overwrite",
+        "meshcurv/cli/compute.py",
+        "V, F, n_chunks=args.chunks, client=client, out=out, overwrite=args.overwrite,",
+        "V, F, n_chunks=args.chunks, client=client, out=out, overwrite=True,",
+        "compute --chunks replaces an existing output without --overwrite",
+        "tests/cli/test_cli_chunks.py",
+    ),
+    _m(
+        "shape-distance-half",
+        "meshcurv/applications/shape_analysis.py",
+        "return float(0.5 * np.abs(a.histogram - b.histogram).sum())",
+        "return float(np.abs(a.histogram - b.histogram).sum())",
+        "the descriptor distance is twice the total variation (above 1)",
+        "tests/applications/test_shape_analysis.py",
+    ),
+    _m(
+        "remesh-split-threshold",
+        "meshcurv/applications/remesh_ops.py",
+        "if distance(P, a, b) <= LONG * 0.5 * (T[a] + T[b]):",
+        "if distance(P, a, b) <= 2.0 * LONG * 0.5 * (T[a] + T[b]):",
+        "edges split only when twice as long as allowed",
+        *REMESH,
+    ),
+    _m(
+        "sizing-chord",
+        "meshcurv/applications/remesh.py",
+        "            raw = np.sqrt(8.0 * eps / kappa)",
+        "            raw = np.sqrt(2.0 * eps / kappa)",
+        "the sizing field from a chord error of k l^2 / 2 instead of k l^2 / 8",
+        *REMESH,
+    ),
+]
