@@ -75,6 +75,10 @@ SUPPORT_OPTIONS = frozenset(
     {"estimator", "rings", "radius", "smooth_iterations", "jet_degree", "adapt_to_noise"}
 )
 
+#: Rings the jet's fallback for an unsolvable fit reads (the 2-ring quadric,
+#: :func:`meshcurv.estimators.fill_fit_fallbacks`): the halo of a jet covers at least these.
+FIT_FALLBACK_RINGS = 2
+
 #: Rows per block when reading inputs and writing outputs (about 6 MB of (n, 3) float64).
 BLOCK_ROWS = 1 << 18
 
@@ -217,7 +221,10 @@ def halo_support(options: Mapping[str, Any] | None = None) -> Support:
     * ``radius=r``: the part of the mesh connected to the vertex inside the ball of radius
       ``r``, and the stars of its vertices;
     * ``smooth_iterations=s``: the tensors of the s-ring, so the neighbourhoods grow by ``s``
-      rings first.
+      rings first;
+    * the jet, where a vertex's fit cannot be solved: the quadric over its 2-ring
+      (:data:`FIT_FALLBACK_RINGS`, :func:`meshcurv.estimators.fill_fit_fallbacks`), so a jet's
+      halo has at least 2 rings (plus ``s``) whatever its neighbourhood.
 
     Parameters
     ----------
@@ -239,7 +246,7 @@ def halo_support(options: Mapping[str, Any] | None = None) -> Support:
     >>> halo_support({"estimator": "lsq", "rings": 2, "smooth_iterations": 1})
     Support(rings=3, radius=None)
     >>> halo_support({"radius": 0.5, "smooth_iterations": 2})
-    Support(rings=2, radius=0.5)
+    Support(rings=4, radius=0.5)
     """
     options = dict(options or {})
     _check_known_options(options)
@@ -253,13 +260,15 @@ def halo_support(options: Mapping[str, Any] | None = None) -> Support:
     if not opts.get("principal", True):
         return Support(rings=0)
     smooth = int(opts.get("smooth_iterations") or 0)
+    # a jet vertex whose fit fails takes the 2-ring quadric (meshcurv.estimators.fill_fit_fallbacks)
+    fallback = FIT_FALLBACK_RINGS if opts.get("estimator") == "jet" else 0
     radius = opts.get("radius")
     if radius is not None:
-        return Support(rings=smooth, radius=float(radius))
+        return Support(rings=max(smooth, fallback + smooth), radius=float(radius))
     rings = opts.get("rings")
     if rings is None:
         rings = _estimator_rings(opts.get("estimator", "lsq"))
-    return Support(rings=int(rings) + smooth)
+    return Support(rings=max(int(rings), fallback) + smooth)
 
 
 # --------------------------------------------------------------------------------------------

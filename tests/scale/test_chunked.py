@@ -198,7 +198,13 @@ def test_halo_support_of_options():
             assert pinned == {"estimator": name, "radius": radius}
             assert chunked.halo_support(pinned) == chunked.Support(rings=0, radius=radius)
     assert chunked.halo_support({"rings": 2, "smooth_iterations": 2}).rings == 4
-    assert chunked.halo_support({"radius": 0.25}) == chunked.Support(rings=0, radius=0.25)
+    # the jet's fallback reads the 2-ring: a jet's halo has 2 rings at least
+    assert chunked.halo_support({"radius": 0.25}) == chunked.Support(rings=2, radius=0.25)
+    assert chunked.halo_support({"rings": 1}) == chunked.Support(rings=2)
+    assert chunked.halo_support({"rings": 1, "smooth_iterations": 1}) == chunked.Support(rings=3)
+    assert chunked.halo_support({"estimator": "lsq", "radius": 0.25}) == chunked.Support(
+        rings=0, radius=0.25
+    )
     assert chunked.halo_support({"principal": False}) == chunked.Support(rings=0)
 
 
