@@ -102,6 +102,10 @@ NOISE_MAX_SAMPLES = 120
 #: of the smallest expected error.
 NOISE_ERROR_SLACK = 1.25
 
+#: Vertices of that subset where the default fit's residual is looked at first: a mesh whose
+#: median residual is at most NOISE_MIN_RATIO of an edge is clean without further fits.
+NOISE_GATE_VERTICES = 64
+
 #: Vertices (an evenly spaced subset, by index) at which every candidate is tried.
 NOISE_SAMPLE_VERTICES = 400
 

@@ -62,8 +62,8 @@ class Curvatures:
         ``jet_degree``.
         Calibrated on noisy meshes; on clean ones an order of magnitude.
     noise : float
-        The noise the default jet sensed: median RMS residual of its fits over the mean edge
-        length (NaN when not sensed).
+        The noise the default jet sensed, over the mean edge length (NaN when not sensed; on a
+        mesh whose fits leave almost no residual, the whole median residual: an upper bound).
     fit_radius : float
         The patch the default jet chose, as a ball radius in mean edge lengths (0: the 3-ring,
         the mesh is clean; NaN when not chosen).

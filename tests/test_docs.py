@@ -44,6 +44,8 @@ SLOW_PAGES = {
     "getting-started.md",
     "multiscale.md",
     "flow.md",
+    "remesh.md",
+    "shape-analysis.md",
 }
 
 #: pages whose examples another test runs

@@ -79,6 +79,7 @@ from ..config import (
     NOISE_BIAS,
     NOISE_CANDIDATES,
     NOISE_ERROR_SLACK,
+    NOISE_GATE_VERTICES,
     NOISE_MAX_KAPPA_H,
     NOISE_MAX_SAMPLES,
     NOISE_MIN_RATIO,
@@ -197,7 +198,10 @@ def clean_errors(tensor: np.ndarray, stats: np.ndarray) -> np.ndarray:
 def _sense(mesh, rings, h, sample):
     """``(noise, kappa, trials)`` from fits at the sample; ``trials`` empty on a clean mesh.
 
-    The residual of a fit is noise plus truncation: ``r^2 = sigma^2 + t^2``. Truncation grows
+    First the default fit at :data:`.NOISE_GATE_VERTICES` of the sample: where its median
+    residual (noise and truncation together) is already at most :data:`.NOISE_MIN_RATIO` of
+    an edge, the mesh is clean and nothing else is fitted. The residual of a fit is noise plus
+    truncation: ``r^2 = sigma^2 + t^2``. Truncation grows
     with the patch as ``rho^4`` (degree 3: the quartic part the fit leaves out), noise does
     not; from the degree-3 fits over the 2-ring and over the ``rings``-ring (medians over the
     sample of ``r^2`` and ``rho``), ``t_2^2 = (r_3^2 - r_2^2) / (q - 1)`` with
@@ -207,6 +211,11 @@ def _sense(mesh, rings, h, sample):
     (``kappa h < NOISE_MAX_KAPPA_H``, :data:`.NOISE_MAX_KAPPA_H`: on coarser meshes the rings
     wrap around the shape, the power law fails, and no larger patch could help anyway).
     """
+    gate = sample[:: max(1, sample.size // NOISE_GATE_VERTICES)]
+    _, st0 = _fit(mesh, rings, 0.0, 4, 1, 1, 1, gate)  # the default fit's residual: noise and more
+    r0 = st0[np.isfinite(st0[:, 0]), 0]
+    if r0.size and not float(np.median(r0)) / h > NOISE_MIN_RATIO:
+        return float(np.median(r0)) / h, 0.0, []  # not even the whole residual is noise-sized
     t2, st2 = _fit(mesh, 2, 0.0, 3, 1, 1, 2, sample)
     t3, st3 = _fit(mesh, rings, 0.0, 3, 1, 1, 2, sample)
     ok = np.isfinite(st2).all(axis=1) & np.isfinite(st3).all(axis=1)
