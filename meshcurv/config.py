@@ -103,7 +103,7 @@ NOISE_MAX_SAMPLES = 120
 NOISE_ERROR_SLACK = 1.25
 
 #: Vertices of that subset where the default fit's residual is looked at first: a mesh whose
-#: median residual is at most NOISE_MIN_RATIO of an edge is clean without further fits.
+#: median residual is at most half of NOISE_MIN_RATIO of an edge is clean without further fits.
 NOISE_GATE_VERTICES = 64
 
 #: Vertices (an evenly spaced subset, by index) at which every candidate is tried.

@@ -199,8 +199,9 @@ def _sense(mesh, rings, h, sample):
     """``(noise, kappa, trials)`` from fits at the sample; ``trials`` empty on a clean mesh.
 
     First the default fit at :data:`.NOISE_GATE_VERTICES` of the sample: where its median
-    residual (noise and truncation together) is already at most :data:`.NOISE_MIN_RATIO` of
-    an edge, the mesh is clean and nothing else is fitted. The residual of a fit is noise plus
+    residual (noise and truncation together) is already at most half of
+    :data:`.NOISE_MIN_RATIO` of an edge (half: a margin for the median over so few vertices),
+    the mesh is clean and nothing else is fitted. The residual of a fit is noise plus
     truncation: ``r^2 = sigma^2 + t^2``. Truncation grows
     with the patch as ``rho^4`` (degree 3: the quartic part the fit leaves out), noise does
     not; from the degree-3 fits over the 2-ring and over the ``rings``-ring (medians over the
@@ -214,7 +215,7 @@ def _sense(mesh, rings, h, sample):
     gate = sample[:: max(1, sample.size // NOISE_GATE_VERTICES)]
     _, st0 = _fit(mesh, rings, 0.0, 4, 1, 1, 1, gate)  # the default fit's residual: noise and more
     r0 = st0[np.isfinite(st0[:, 0]), 0]
-    if r0.size and not float(np.median(r0)) / h > NOISE_MIN_RATIO:
+    if r0.size and not float(np.median(r0)) / h > 0.5 * NOISE_MIN_RATIO:
         return float(np.median(r0)) / h, 0.0, []  # not even the whole residual is noise-sized
     t2, st2 = _fit(mesh, 2, 0.0, 3, 1, 1, 2, sample)
     t3, st3 = _fit(mesh, rings, 0.0, 3, 1, 1, 2, sample)

@@ -327,3 +327,18 @@ def test_no_nan_on_the_jittered_100k_torus():
     mesh = torus(448, 224, jitter=0.3, seed=1)
     c = meshcurv.compute_curvatures(mesh.vertices, mesh.faces)
     assert np.isfinite(c.k1).all() and np.isfinite(c.k2).all()
+
+
+def test_the_residual_gate_from_both_sides(monkeypatch):
+    """A mesh whose whole residual is below half the noise threshold is not sensed further."""
+    mesh = torus(96, 48)
+    V = noisy(mesh, 0.005)
+    calls = []
+    real = adaptive._fit
+    monkeypatch.setattr(adaptive, "_fit", lambda *a, **k: calls.append(a[3]) or real(*a, **k))
+    meshcurv.compute_curvatures(V, mesh.faces)
+    assert 3 in calls  # the cubic sensing fits ran
+    calls.clear()
+    monkeypatch.setattr(adaptive, "NOISE_MIN_RATIO", 1.0)  # far above any residual
+    c = meshcurv.compute_curvatures(V, mesh.faces)
+    assert calls == [4, 4] and c.fit_radius == 0.0  # the gate, then the default fit
