@@ -49,6 +49,13 @@ from meshcurv.applications.remesh import crease_edges, remesh, uniform_length  #
 from meshcurv.reference.meshes import ellipsoid, torus  # noqa: E402
 
 DATA = ROOT / "tests" / "data" / "remesh"
+# pymeshlab is the peer, not a dependency: without it the rows compare meshcurv with itself.
+try:
+    import pymeshlab  # noqa: F401
+
+    HAVE_PYMESHLAB = True
+except ImportError:
+    HAVE_PYMESHLAB = False
 
 
 @numba.njit(cache=True)
@@ -225,6 +232,8 @@ def compare(name, V, F, kappa, angle, target, samples):
         "uniform": lambda x: (*_rm(V, F, target_length=x, feature_angle=angle), "length"),
         "pymeshlab": lambda x: (*pymeshlab_remesh(V, F, x, angle), "length"),
     }
+    if not HAVE_PYMESHLAB:
+        del runs["pymeshlab"]
     first = {"adaptive": target, "uniform": L, "pymeshlab": L}
     for method, run in runs.items():
         W, G, seconds, calls = matched(run, first[method], target)
@@ -240,9 +249,14 @@ def compare(name, V, F, kappa, angle, target, samples):
             "seconds": seconds,
             "calls": calls,
         }
-    a, u, p = row["adaptive"], row["uniform"], row["pymeshlab"]
+    a, u = row["adaptive"], row["uniform"]
     row["adaptive_over_uniform"] = {"rms": a["rms"] / u["rms"], "p999": a["p999"] / u["p999"]}
-    row["adaptive_over_pymeshlab"] = {"rms": a["rms"] / p["rms"], "p999": a["p999"] / p["p999"]}
+    if HAVE_PYMESHLAB:
+        p = row["pymeshlab"]
+        row["adaptive_over_pymeshlab"] = {
+            "rms": a["rms"] / p["rms"],
+            "p999": a["p999"] / p["p999"],
+        }
     return row
 
 
@@ -258,17 +272,19 @@ def torus_case(smoke):
     L = uniform_length(t.vertices, t.faces, target)
     V, F = t.vertices, t.faces
     mine, _, ours, _ = matched(lambda x: (*_rm(V, F, target_length=x), "length"), L, target)
-    theirs_W, _, theirs, _ = matched(
-        lambda x: (*pymeshlab_remesh(V, F, x, 30.0), "length"), L, target
-    )
-    return {
+    out = {
         "input_vertices": int(V.shape[0]),
         "meshcurv_vertices": int(mine.shape[0]),
-        "pymeshlab_vertices": int(theirs_W.shape[0]),
         "meshcurv_seconds": ours,
-        "pymeshlab_seconds": theirs,
         "threads": numba.get_num_threads(),
     }
+    if HAVE_PYMESHLAB:
+        theirs_W, _, theirs, _ = matched(
+            lambda x: (*pymeshlab_remesh(V, F, x, 30.0), "length"), L, target
+        )
+        out["pymeshlab_vertices"] = int(theirs_W.shape[0])
+        out["pymeshlab_seconds"] = theirs
+    return out
 
 
 def main(argv=None) -> int:
@@ -288,25 +304,33 @@ def main(argv=None) -> int:
     for name, V, F, kappa, angle in models(args.smoke):
         row = compare(name, V, F, kappa, angle, target, samples)
         rows.append(row)
-        a, u, p = row["adaptive"], row["uniform"], row["pymeshlab"]
         print(f"\n{name}: {row['input_vertices']} vertices in, about {target} out", flush=True)
         print(f"  {'method':<10} {'verts':>6} {'RMS':>10} {'p99.9':>10} {'<25deg %':>9} {'s':>7}")
-        for method, m in (("adaptive", a), ("uniform", u), ("pymeshlab", p)):
+        for method in ("adaptive", "uniform", "pymeshlab"):
+            if method not in row:
+                continue
+            m = row[method]
             print(
                 f"  {method:<10} {m['vertices']:>6} {m['rms']:>10.3e} {m['p999']:>10.3e} "
                 f"{m['pct_min_angle_below_25']:>9.3f} {m['seconds']:>7.2f}"
             )
-        au, ap = row["adaptive_over_uniform"], row["adaptive_over_pymeshlab"]
+        au = row["adaptive_over_uniform"]
         print(
             f"  adaptive/uniform: RMS {au['rms']:.3f} (bound {row['rms_bound']:.3f}), p99.9 "
             f"{au['p999']:.3f} (max bound {row['max_bound']:.3f})"
         )
-        print(f"  adaptive/pymeshlab: RMS {ap['rms']:.3f}, p99.9 {ap['p999']:.3f}", flush=True)
+        if "adaptive_over_pymeshlab" in row:
+            ap = row["adaptive_over_pymeshlab"]
+            print(f"  adaptive/pymeshlab: RMS {ap['rms']:.3f}, p99.9 {ap['p999']:.3f}", flush=True)
     tc = torus_case(args.smoke)
+    theirs = (
+        f", pymeshlab {tc['pymeshlab_seconds']:.2f} s ({tc['pymeshlab_vertices']} vertices)"
+        if HAVE_PYMESHLAB
+        else ", pymeshlab not installed"
+    )
     print(
         f"\ntorus {tc['input_vertices']} -> ~{tc['meshcurv_vertices']} vertices, uniform, "
-        f"{tc['threads']} thread: meshcurv {tc['meshcurv_seconds']:.2f} s, pymeshlab "
-        f"{tc['pymeshlab_seconds']:.2f} s ({tc['pymeshlab_vertices']} vertices)"
+        f"{tc['threads']} thread: meshcurv {tc['meshcurv_seconds']:.2f} s{theirs}"
     )
     load = os.getloadavg()
     print(f"load average at end: {' '.join(f'{x:.2f}' for x in load)}")
