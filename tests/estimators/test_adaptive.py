@@ -124,6 +124,43 @@ def test_the_error_slack_takes_the_smallest_ball_nearly_as_good(monkeypatch):
     assert meshcurv.compute_curvatures(V, mesh.faces).fit_radius <= best
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("level", [0.01, 0.02])
+def test_noise_is_separated_from_truncation_on_a_coarse_torus(level):
+    """On 1152 vertices truncation is a large part of the 3-ring's residual: the split of the
+    residuals into noise and truncation (truncation growing as rho^4) still finds the level."""
+    mesh = torus(48, 24)
+    c = meshcurv.compute_curvatures(noisy(mesh, level), mesh.faces)
+    assert 0.8 * level < c.noise < 1.25 * level
+
+
+def test_principal_errors_follow_each_eigenvector():
+    """The variances of k1 and k2 are those of the eigenvalues' first-order change along their
+    own eigenvectors, checked against numerical derivatives on an anisotropic covariance."""
+    rng = np.random.default_rng(3)
+    tensors = np.array([[1.0, 0.0, 0.0], [2.0, 0.7, -1.0], [-0.5, 1.5, 0.25], [0.3, -0.4, 2.0]])
+    A = rng.standard_normal((4, 3, 3))
+    cov = A @ A.transpose(0, 2, 1) + np.diag([0.1, 4.0, 9.0])  # anisotropic on (s11, s12, s22)
+    stats = np.zeros((4, 7))
+    for i, (a, b) in enumerate([(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]):
+        stats[:, i + 1] = cov[:, a, b]
+    got = adaptive.principal_errors(tensors, stats, 0.0)
+
+    def eigenvalues(t):
+        return np.linalg.eigvalsh(np.array([[t[0], t[1]], [t[1], t[2]]]))[::-1]
+
+    for t, C, g in zip(tensors, cov, got, strict=True):
+        d = 1e-6
+        J = np.array(
+            [(eigenvalues(t + d * e) - eigenvalues(t - d * e)) / (2 * d) for e in np.eye(3)]
+        )
+        var = [J[:, k] @ C @ J[:, k] for k in range(2)]  # k1 then k2
+        assert g == pytest.approx(math.sqrt(0.5 * (var[0] + var[1])), rel=1e-6)
+    # the bias is added in quadrature
+    with_bias = adaptive.principal_errors(tensors, stats, 0.5)
+    assert np.allclose(with_bias, np.sqrt(got**2 + 0.25), rtol=1e-14)
+
+
 def test_the_noisy_path_on_a_small_mesh(monkeypatch):
     """Sense, choose from two candidates at 64 sample vertices, cover fit (also plain Python)."""
     monkeypatch.setattr(adaptive, "NOISE_CANDIDATES", ((3, 3.0), (4, 4.0)))
