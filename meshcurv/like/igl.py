@@ -236,6 +236,115 @@ def cotmatrix_kernel(V, F):
     return indptr, indices[:nnz], data[:nnz]
 
 
+# --- the fast path of cotmatrix: the cotangents and the columns in parallel ---------------------
+#
+# cotmatrix_kernel is the teaching version: one loop over face corners that writes each weight
+# into its two columns. The fast path computes the weights of all faces in a parallel loop,
+# scatters them in the same order (so every column holds the same entries in the same order),
+# and sorts and merges the columns in parallel: the values are those of cotmatrix_kernel bit
+# for bit.
+
+
+@parallel_kernel
+def cot_weights(V, F):
+    r"""``(m, 3)``: :math:`\tfrac12 \cot` of each corner's angle, as :func:`cotmatrix_kernel`."""
+    m = F.shape[0]
+    W = np.empty((m, 3))
+    for f in prange(m):
+        for c in range(3):
+            k = F[f, c]
+            i = F[f, (c + 1) % 3]
+            j = F[f, (c + 2) % 3]
+            ax, ay, az, bx, by, bz = corner_edges(V, k, i, j)
+            cx, cy, cz = cross(ax, ay, az, bx, by, bz)
+            W[f, c] = 0.5 * (ax * bx + ay * by + az * bz) / math.sqrt(cx * cx + cy * cy + cz * cz)
+    return W
+
+
+@kernel
+def cot_columns(F, W, n):
+    """The unsorted columns of :func:`cotmatrix_kernel` from the weights, in its order."""
+    m = F.shape[0]
+    indptr = np.zeros(n + 1, np.int64)
+    for f in range(m):
+        for c in range(3):
+            indptr[F[f, c] + 1] += 2
+    has_diagonal = indptr[1:] > 0
+    for j in range(n):
+        indptr[j + 1] += indptr[j] + (1 if has_diagonal[j] else 0)
+    fill = indptr[:-1].copy()
+    indices = empty_ints(indptr[n])
+    data = empty_floats(indptr[n])
+    diagonal = np.zeros(n)
+    for f in range(m):
+        for c in range(3):
+            i = F[f, (c + 1) % 3]
+            j = F[f, (c + 2) % 3]
+            w = W[f, c]
+            indices[fill[j]] = i
+            data[fill[j]] = w
+            fill[j] += 1
+            indices[fill[i]] = j
+            data[fill[i]] = w
+            fill[i] += 1
+            diagonal[i] -= w
+            diagonal[j] -= w
+    for j in range(n):
+        if has_diagonal[j]:
+            indices[fill[j]] = j
+            data[fill[j]] = diagonal[j]
+    return indptr, indices, data
+
+
+@parallel_kernel
+def merge_columns_parallel(indptr, indices, data):
+    """:func:`merge_columns` with the columns sorted and merged in parallel, then packed."""
+    n = indptr.shape[0] - 1
+    size = np.empty(n, np.int64)
+    for j in prange(n):
+        start = indptr[j]
+        stop = indptr[j + 1]
+        for a in range(start + 1, stop):  # the insertion sort of merge_columns
+            r = indices[a]
+            v = data[a]
+            b = a - 1
+            while b >= start and indices[b] > r:
+                indices[b + 1] = indices[b]
+                data[b + 1] = data[b]
+                b -= 1
+            indices[b + 1] = r
+            data[b + 1] = v
+        a = start
+        out = start
+        while a < stop:
+            r = indices[a]
+            total = 0.0
+            while a < stop and indices[a] == r:
+                total += data[a]
+                a += 1
+            indices[out] = r
+            data[out] = total
+            out += 1
+        size[j] = out - start
+    packed_ptr = np.empty(n + 1, np.int64)
+    packed_ptr[0] = 0
+    for j in range(n):
+        packed_ptr[j + 1] = packed_ptr[j] + size[j]
+    packed_indices = empty_ints(packed_ptr[n])
+    packed_data = empty_floats(packed_ptr[n])
+    for j in prange(n):
+        for s in range(size[j]):
+            packed_indices[packed_ptr[j] + s] = indices[indptr[j] + s]
+            packed_data[packed_ptr[j] + s] = data[indptr[j] + s]
+    return packed_ptr, packed_indices, packed_data
+
+
+def cotmatrix_fast(V, F):
+    """:func:`cotmatrix_kernel`'s arrays, the weights and the column sort in parallel."""
+    indptr, indices, data = cot_columns(F, cot_weights(V, F), V.shape[0])
+    return merge_columns_parallel(indptr, indices, data)
+
+
 def cotmatrix(V, F) -> scipy.sparse.csc_matrix:
     r"""Libigl's cotangent Laplacian: negative semi-definite, :math:`(\cot\alpha+\cot\beta)/2`.
 
@@ -268,7 +377,8 @@ def cotmatrix(V, F) -> scipy.sparse.csc_matrix:
     True
     """
     V, F = checked_arrays(V, F)
-    indptr, indices, data = cotmatrix_kernel(V, F)
+    with threads_for(V.shape[0]):
+        indptr, indices, data = cotmatrix_fast(V, F)
     return scipy.sparse.csc_matrix((data, indices, indptr), shape=(V.shape[0], V.shape[0]))
 
 

@@ -37,7 +37,14 @@ import math
 
 import numpy as np
 
-from .._jit import empty_floats, empty_ints, kernel
+from .._jit import (
+    empty_floats,
+    empty_ints,
+    kernel,
+    parallel_kernel,
+    prange,
+    threads_for,
+)
 from ._input import mesh_arrays
 from ._search import vertex_faces
 from ._triangle import corner_cross, cross, face_edges
@@ -215,6 +222,141 @@ def extreme_kernel(H, K, sign):
     return out
 
 
+# --- the fast path: the per-face work in parallel, the sums in the teaching kernels' order ------
+#
+# Each teaching kernel above is one loop over faces that adds into per-vertex sums. The fast
+# path splits it in two: the trigonometry of every face (or face corner) in a parallel loop into
+# a table, then one serial loop that adds the table into the sums in the same face order, so the
+# values are those of the teaching kernels bit for bit.
+
+
+@parallel_kernel
+def gaussian_face_terms(V, F):
+    """Per face: the three corner angles' exterior terms and the area of :func:`gaussian_kernel`."""
+    m = F.shape[0]
+    T = np.empty((m, 4))
+    for f in prange(m):
+        v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, v0, v1, v2)
+        T[f, 0] = exterior_angle(e2x, e2y, e2z, e0x, e0y, e0z)
+        T[f, 1] = exterior_angle(e0x, e0y, e0z, e1x, e1y, e1z)
+        T[f, 2] = exterior_angle(e1x, e1y, e1z, e2x, e2y, e2z)
+        T[f, 3] = triangle_normal_area(V, v0, v1, v2)[3]
+    return T
+
+
+@parallel_kernel
+def gaussian_fast_face_terms(V, F):
+    """Per face: the three corner angles and the area of :func:`gaussian_fast_kernel`."""
+    m = F.shape[0]
+    T = np.empty((m, 4))
+    for f in prange(m):
+        v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, v0, v1, v2)
+        p = e0x * e0x + e0y * e0y + e0z * e0z
+        q = e1x * e1x + e1y * e1y + e1z * e1z
+        r = e2x * e2x + e2y * e2y + e2z * e2z
+        cos0 = (e2x * e0x + e2y * e0y + e2z * e0z) / math.sqrt(r * p)
+        cos1 = (e0x * e1x + e0y * e1y + e0z * e1z) / math.sqrt(p * q)
+        angle0 = math.acos(-min(1.0, max(-1.0, cos0)))
+        angle1 = math.acos(-min(1.0, max(-1.0, cos1)))
+        T[f, 0] = angle0
+        T[f, 1] = angle1
+        T[f, 2] = math.pi - angle0 - angle1
+        T[f, 3] = 0.25 * math.sqrt(abs(4.0 * p * q - (p + q - r) * (p + q - r)))
+    return T
+
+
+@kernel
+def gaussian_from_face_terms(F, T, n):
+    """The sums of :func:`gaussian_kernel` / :func:`gaussian_fast_kernel` from a face table."""
+    K, dA = _defect_and_area_start(n)
+    for f in range(F.shape[0]):
+        v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
+        A = T[f, 3]
+        dA[v0] += A
+        dA[v1] += A
+        dA[v2] += A
+        K[v0] -= T[f, 0]
+        K[v1] -= T[f, 1]
+        K[v2] -= T[f, 2]
+    for v in range(n):
+        K[v] = 3.0 * K[v] / dA[v] if dA[v] > 0.0 else 0.0
+    return K
+
+
+@parallel_kernel
+def mean_edge_terms(V, F, vf_indptr, vf_faces):
+    """Per face corner ``c``: the edge term ``h`` of :func:`mean_kernel` and whether it counts.
+
+    The edge is ``(F[f, c], F[f, (c + 1) % 3])``; it counts in face ``f`` when exactly one
+    other face has both end points and ``f`` is the lower of the two face ids.
+    """
+    m = F.shape[0]
+    h_table = np.empty((m, 3))
+    counts = np.empty((m, 3), np.bool_)
+    for f in prange(m):
+        for c in range(3):
+            vl = F[f, c]
+            vr = F[f, (c + 1) % 3]
+            vo = F[f, (c + 2) % 3]
+            other = -1
+            found = 0
+            for p in range(vf_indptr[vl], vf_indptr[vl + 1]):
+                g = vf_faces[p]
+                if g == f or (p > vf_indptr[vl] and vf_faces[p - 1] == g):
+                    continue
+                if F[g, 0] == vr or F[g, 1] == vr or F[g, 2] == vr:
+                    other = g
+                    found += 1
+            counts[f, c] = found == 1 and other >= f
+            h_table[f, c] = 0.0
+            if not counts[f, c]:
+                continue
+            nfx, nfy, nfz, Af = triangle_normal_area(V, vl, vr, vo)
+            ex, ey, ez, length = _unit(
+                V[vr, 0] - V[vl, 0], V[vr, 1] - V[vl, 1], V[vr, 2] - V[vl, 2]
+            )
+            nnx, nny, nnz, Ag = triangle_normal_area(V, F[other, 0], F[other, 1], F[other, 2])
+            Af += Ag
+            cs = nfx * nnx + nfy * nny + nfz * nnz
+            tx, ty, tz = cross(nfx, nfy, nfz, nnx, nny, nnz)
+            sn = tx * ex + ty * ey + tz * ez
+            h = length * math.atan2(sn, cs) if (sn != 0.0 or cs != 0.0) else 0.0
+            if Af != 0.0:
+                h = h / Af * 3.0
+            h_table[f, c] = h
+    return h_table, counts
+
+
+@kernel
+def mean_from_edge_terms(F, h_table, counts, n):
+    """The sums of :func:`mean_kernel` from its edge table, in its face order."""
+    H = empty_floats(n)
+    count = empty_ints(n)
+    H[:] = 0.0
+    count[:] = 0
+    for f in range(F.shape[0]):
+        for c in range(3):
+            if counts[f, c]:
+                vl = F[f, c]
+                vr = F[f, (c + 1) % 3]
+                H[vl] += h_table[f, c]
+                H[vr] += h_table[f, c]
+                count[vl] += 1
+                count[vr] += 1
+    for v in range(n):
+        H[v] = 0.5 * H[v] / count[v] if count[v] > 0 else 0.0
+    return H
+
+
+def mean_fast(V, F) -> np.ndarray:
+    """:func:`mean_kernel`'s values, its edge terms computed in parallel."""
+    vf_indptr, vf_faces = vertex_faces(F, V.shape[0])
+    h_table, counts = mean_edge_terms(V, F, vf_indptr, vf_faces)
+    return mean_from_edge_terms(F, h_table, counts, V.shape[0])
+
+
 def curvature(mesh, kind: str = "mean") -> np.ndarray:
     r"""VTK's per-point curvature of a triangle mesh, as ``pyvista.PolyData.curvature(kind)``.
 
@@ -246,9 +388,12 @@ def curvature(mesh, kind: str = "mean") -> np.ndarray:
     if name not in CURVATURE_KINDS:
         raise ValueError(f"kind must be one of {CURVATURE_KINDS}; got {kind!r}")
     V, F = mesh_arrays(mesh, "pyvista.PolyData", "points")
-    if name == "gaussian":
-        return gaussian_fast_kernel(V, F)
-    H = mean_kernel(V, F)
-    if name == "mean":
-        return H
-    return extreme_kernel(H, gaussian_kernel(V, F), 1.0 if name == "maximum" else -1.0)
+    n = V.shape[0]
+    with threads_for(n):
+        if name == "gaussian":
+            return gaussian_from_face_terms(F, gaussian_fast_face_terms(V, F), n)
+        H = mean_fast(V, F)
+        if name == "mean":
+            return H
+        K = gaussian_from_face_terms(F, gaussian_face_terms(V, F), n)
+    return extreme_kernel(H, K, 1.0 if name == "maximum" else -1.0)

@@ -278,3 +278,18 @@ def test_principal_matches_libigl(igl, name, radius, use_ring):
         flipped = np.abs(a + b).max(axis=1) < 1e-8
         assert (same | flipped).all()
         assert same.mean() > 0.98
+
+
+@pytest.mark.parametrize("name", ["torus_jittered", "saddle_open", "torus_2048", "messy"])
+def test_cotmatrix_fast_path_equals_the_teaching_kernel_bit_for_bit(name):
+    """Parallel weights, the same scatter order and a parallel column merge: the arrays of
+    cotmatrix_kernel exactly (also its inf/NaN entries of a repeated-index face)."""
+    from test_like_vtk import messy_meshes
+
+    V, F = messy_meshes()[name]
+    teaching = li.cotmatrix_kernel(V, F)
+    for got in (li.cotmatrix_fast(V, F), li.cotmatrix(V, F)):
+        if isinstance(got, scipy.sparse.csc_matrix):
+            got = (got.indptr, got.indices, got.data)
+        for a, b in zip(got, teaching, strict=True):
+            assert np.array_equal(a, b, equal_nan=True)

@@ -74,6 +74,38 @@ def test_against_numpy_formulas(name):
         np.testing.assert_allclose(got, expected[kind], rtol=1e-9, atol=1e-9)
 
 
+def messy_meshes():
+    """The shared meshes, plus a larger jittered torus and one with a repeated-index face, a
+    non-manifold edge (a third face on an edge) and an isolated vertex."""
+    meshes = dict(MESHES)
+    big = torus(64, 32, jitter=0.3, seed=5)
+    meshes["torus_2048"] = (big.vertices, big.faces)
+    V, F = MESHES["torus_jittered"]
+    V = np.vstack([V, V[:1] + 0.1, [[9.0, 9.0, 9.0]]])
+    extra = np.array([[F[0, 0], F[0, 1], len(V) - 2], [F[1, 0], F[1, 0], F[1, 2]]])
+    meshes["messy"] = (V, np.vstack([F, extra]))
+    return meshes
+
+
+@pytest.mark.parametrize("name", sorted(messy_meshes()))
+def test_fast_path_equals_the_teaching_kernels_bit_for_bit(name):
+    """The parallel face tables plus ordered sums give the teaching kernels' values exactly,
+    through curvature() (serial below the parallel threshold) and called directly (parallel)."""
+    V, F = messy_meshes()[name]
+    n = len(V)
+    H = lv.mean_kernel(V, F)
+    K_fast = lv.gaussian_fast_kernel(V, F)
+    K = lv.gaussian_kernel(V, F)
+    assert np.array_equal(lv.mean_fast(V, F), H)
+    assert np.array_equal(lv.gaussian_from_face_terms(F, lv.gaussian_face_terms(V, F), n), K)
+    T = lv.gaussian_fast_face_terms(V, F)
+    assert np.array_equal(lv.gaussian_from_face_terms(F, T, n), K_fast)
+    assert np.array_equal(lv.curvature((V, F), "mean"), H)
+    assert np.array_equal(lv.curvature((V, F), "gaussian"), K_fast)
+    assert np.array_equal(lv.curvature((V, F), "maximum"), lv.extreme_kernel(H, K, 1.0))
+    assert np.array_equal(lv.curvature((V, F), "minimum"), lv.extreme_kernel(H, K, -1.0))
+
+
 def test_sphere_values_and_kind_spelling():
     s = icosphere(3, radius=2.0)
     mesh = (s.vertices, s.faces)
