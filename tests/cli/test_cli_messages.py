@@ -180,6 +180,7 @@ def _bash_snippets() -> list[str]:
     return lines
 
 
+@pytest.mark.slow  # about 40 s as plain Python
 def test_the_documented_commands_run_from_an_empty_folder(tmp_path, monkeypatch, capsys):
     pytest.importorskip("matplotlib")
     monkeypatch.chdir(tmp_path)

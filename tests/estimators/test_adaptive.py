@@ -72,7 +72,13 @@ CLEAN = {
 }
 
 
-@pytest.mark.parametrize("name", list(CLEAN))
+#: Run also as plain Python (the others, 3-5 s each there, with the compiled kernels only).
+PLAIN = ("torus 1152", "ellipsoid 162", "jittered saddle")
+
+
+@pytest.mark.parametrize(
+    "name", [n if n in PLAIN else pytest.param(n, marks=pytest.mark.slow) for n in CLEAN]
+)
 def test_a_clean_mesh_keeps_the_fixed_fit(name):
     mesh = CLEAN[name]()
     c = meshcurv.compute_curvatures(mesh.vertices, mesh.faces)
@@ -366,6 +372,7 @@ def test_no_nan_on_the_jittered_100k_torus():
     assert np.isfinite(c.k1).all() and np.isfinite(c.k2).all()
 
 
+@pytest.mark.slow  # about 35 s as plain Python
 def test_the_residual_gate_from_both_sides(monkeypatch):
     """A mesh whose whole residual is below half the noise threshold is not sensed further."""
     mesh = torus(96, 48)

@@ -180,6 +180,7 @@ def _rms(mesh, k1, k2):
     return float(np.sqrt(np.mean((k1 - mesh.k1) ** 2 + (k2 - mesh.k2) ** 2) / 2) / scale)
 
 
+@pytest.mark.slow  # about 30 s as plain Python
 @pytest.mark.parametrize("estimator", ["lsq", "normal_cycle", "edge_tensor", "quadric"])
 def test_larger_neighbourhoods_trade_resolution_for_robustness(estimator):
     # measured (rings=1, rings=3, radius=2h): clean 0.005-0.01, 0.06-0.10, 0.02-0.11;
