@@ -129,6 +129,10 @@ def script_json(data) -> str:
     )
 
 
+#: Distance of the camera from the centre of the scene box, in box diagonals.
+EYE_DISTANCE = 1.25
+
+
 def render_html(
     vertices: Any,
     faces: Any,
@@ -208,7 +212,14 @@ def render_html(
     if not cull:
         notes.append(f"{topology} surface: both sides of a face look alike in this view")
     centre = 0.5 * (Vk.min(axis=0) + Vk.max(axis=0))
-    eye = camera("iso", up_axis)[2] * 1.9
+    # The scene box in proportion to the mesh, its longest side 1, and the eye at 1.25 times
+    # the box's diagonal: the whole mesh in the frame, filling most of it, whatever its shape
+    # (plotly's "data" mode sizes the box by the geometric mean of the sides, which puts the
+    # ends of a long mesh outside the frame and leaves a round one small).
+    extent = np.ptp(Vk, axis=0) if Vk.shape[0] else np.ones(3)
+    longest = float(extent.max())
+    aspect = np.maximum(extent / longest, 1e-3) if 0.0 < longest < np.inf else np.ones(3)
+    eye = camera("iso", up_axis)[2] * (EYE_DISTANCE * float(np.linalg.norm(aspect)))
     data = {
         "title": title or f"{V.shape[0]:,} vertices, {F.shape[0]:,} faces",
         "positions": _b64((Vk - centre).astype(np.float32)),
@@ -216,6 +227,7 @@ def render_html(
         "ids": _b64(keep.astype(np.uint32)),
         "up": {k: float(v) for k, v in zip("xyz", np.eye(3)["xyz".index(up_axis)], strict=True)},
         "eye": {k: float(v) for k, v in zip("xyz", eye, strict=True)},
+        "aspect": {k: float(v) for k, v in zip("xyz", aspect, strict=True)},
         "colours": {
             "undefined": _style.rgb_to_hex(_style.UNDEFINED_RGB),
             "excluded": _style.rgb_to_hex(_style.EXCLUDED_RGB),
@@ -372,7 +384,7 @@ _VIEWER_JS = r"""
                  title: { text: "" } };
   const layout = {
     margin: { l: 0, r: 0, t: 0, b: 0 },
-    scene: { aspectmode: "data", xaxis: axis, yaxis: axis, zaxis: axis,
+    scene: { aspectmode: "manual", aspectratio: D.aspect, xaxis: axis, yaxis: axis, zaxis: axis,
              camera: { up: D.up, eye: D.eye } },
     uirevision: "keep"
   };

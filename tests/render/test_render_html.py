@@ -162,6 +162,59 @@ def test_html_view_draws_the_mesh_in_a_headless_browser(tmp_path, torus):
     assert blue.sum() > 500 and red.sum() > 500  # K < 0 inside, K > 0 outside the torus
 
 
+def _screenshot(browser, page, tmp_path):
+    flags = [
+        "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync",
+        "--virtual-time-budget=4000", "--window-size=900,700",
+    ]  # fmt: skip
+    shot = tmp_path / "shot.png"
+    run = subprocess.run(
+        [browser, *flags, f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={shot}",
+         page.as_uri()],
+        capture_output=True, text=True, timeout=90,
+    )  # fmt: skip
+    assert shot.exists(), run.stderr[-2000:]
+    from matplotlib import image
+
+    return image.imread(str(shot))[..., :3]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("up, axes", [("y", (1.0, 3.0, 0.6)), ("z", (0.6, 1.0, 3.0))])
+def test_a_long_mesh_fits_the_frame_upright(tmp_path, up, axes):
+    """A mesh three times longer along its up axis is drawn whole, upright and large: its
+    pixels keep a margin from the plot's edges (plotly's "data" box put its ends outside)."""
+    browser = _browser()
+    if browser is None:
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail("CI: no chromium found; .ci/run installs it with apt-get install chromium")
+        pytest.skip("no chromium on this machine (apt-get install chromium)")
+    m = meshes.ellipsoid(3, axes)
+    c = compute_curvatures(m.vertices, m.faces)
+    page = render_html(m.vertices, m.faces, c, tmp_path / "view.html", up=up)
+    pixels = _screenshot(browser, page, tmp_path)
+    plot = pixels[:530]  # above the legend's colour ramp; the plot starts below the selector
+    coloured = np.ptp(plot, axis=-1) > 0.15
+    rows = np.flatnonzero(coloured.any(axis=1))
+    cols = np.flatnonzero(coloured.any(axis=0))
+    assert rows.size and rows[0] >= 40 and rows[-1] <= 520  # inside the plot, with a margin
+    height, width = rows[-1] - rows[0], cols[-1] - cols[0]
+    assert height >= 0.4 * 490  # large: at least 40% of the plot's height
+    assert height > 1.5 * width  # upright: the long (up) axis drawn vertically
+
+
+def test_the_scene_box_follows_the_mesh(tmp_path):
+    m = meshes.ellipsoid(2, (1.0, 3.0, 0.6))
+    c = compute_curvatures(m.vertices, m.faces)
+    data = _data(render_html(m.vertices, m.faces, c, tmp_path / "view.html", up="y"))
+    aspect = np.array([data["aspect"][k] for k in "xyz"])
+    assert np.allclose(aspect, np.array([1.0, 3.0, 0.6]) / 3.0, rtol=0.02)
+    eye = np.array([data["eye"][k] for k in "xyz"])
+    assert np.linalg.norm(eye) == pytest.approx(1.25 * np.linalg.norm(aspect))
+    assert [data["up"][k] for k in "xyz"] == [0.0, 1.0, 0.0]
+
+
 def test_html_defaults_are_pinned(tmp_path, torus):
     V, F, c = torus
     a = render_html(V, F, c, tmp_path / "a.html")
