@@ -44,7 +44,10 @@ BUG_HINT = "this is a bug in meshcurv: please report it with the command and its
 MESH_OUTPUTS = ".vtp .ply .vtu .vtk .npz .csv (.vtu and .vtk need meshio)"
 
 #: What reading each input format needs, as help text.
-INPUT_FORMATS = ".stl .obj .off .npz (nothing extra), .ply (plyfile), .vtk .vtu .msh ... (meshio)"
+INPUT_FORMATS = (
+    ".stl .obj .off .npz and ASCII or binary triangle .ply (nothing extra), other .ply "
+    "(plyfile), .vtk .vtu .msh ... (meshio)"
+)
 
 #: The library's advice in Python, and the same for the command line.
 _PYTHON_FIXES = (

@@ -191,7 +191,8 @@ def _index_list_name(element: PlyElement) -> str | None:
     return lists[0] if len(lists) == 1 else None
 
 
-def _check_faces_declared(header: PlyHeader, name: str) -> None:
+def check_faces_declared(header: PlyHeader, name: str) -> None:
+    """Refuse a header without vertex coordinates or without faces (a point cloud)."""
     faces, strips = header.element("face"), header.element("tristrips")
     if header.element("vertex") is None:
         raise ValueError(f"{name}: the PLY header declares no 'vertex' element")
@@ -281,7 +282,7 @@ def read_ply(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     path = Path(path)
     name = path.name
     header = read_header(path)
-    _check_faces_declared(header, name)
+    check_faces_declared(header, name)
     known = {}
     face = header.element("face")
     if header.format != "ascii" and face is not None and face.count:
@@ -394,9 +395,12 @@ def read_ascii_rows(path: Path, header: PlyHeader) -> tuple[np.ndarray, np.ndarr
             for r in range(element.count):
                 tokens = next(lines, None)
                 if tokens is None:
+                    what = {"vertex": "vertices", "face": "faces"}.get(
+                        element.name, f"{element.name} records"
+                    )
                     raise ValueError(
-                        f"{name}: the header announces {element.count} {element.name} records "
-                        f"but the file ends after {r} (file cut off?)"
+                        f"{name}: the header announces {element.count} {what} but the file "
+                        f"ends after {r} (file cut off?)"
                     )
                 values, more = _ascii_record(tokens, element, f"{name}: {element.name} {r}")
                 extra += more > 0
@@ -410,7 +414,11 @@ def read_ascii_rows(path: Path, header: PlyHeader) -> tuple[np.ndarray, np.ndarr
     face = header.element("face")
     index = _index_list_name(face) if face is not None else None
     sizes = np.array([len(f[index]) for f in columns.get("face", [])], dtype=np.int64)
-    flat = np.array([int(i) for f in columns.get("face", []) for i in f[index]], dtype=np.int64)
+    try:
+        flat = [float(i) for f in columns.get("face", []) for i in f[index]]
+    except ValueError as exc:
+        raise ValueError(f"could not read {name} as PLY: face indices ({exc})") from None
+    flat = _as_indices(np.array(flat, dtype=np.float64), name, "face")
     if sizes.size and sizes.min() < 3:
         k = int(np.argmax(sizes < 3))
         raise ValueError(f"{name}: face {k} has {sizes[k]} corners; a face needs at least 3")
@@ -447,7 +455,7 @@ def read_ply_meshio(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     path = Path(path)
     name = path.name
     header = read_header(path)
-    _check_faces_declared(header, name)
+    check_faces_declared(header, name)
     meshio = require_meshio(f"reading {name}")
     try:
         with silenced(io.StringIO()):

@@ -5,8 +5,14 @@ blocks): :func:`binary_ply_rows` maps the vertex and face records of a binary PL
 returns two array-like objects with ``shape``, ``dtype`` and slicing, so a block of rows costs
 the memory of that block only. The file must be binary (either byte order), every element
 before ``face`` must have fixed-size records, and every face must be a triangle (one list of
-three indices; other fixed-size properties are skipped). Anything else raises a ``ValueError``
-that says so; read such files whole with :func:`meshcurv.read_mesh`.
+three indices; other fixed-size properties are skipped). A valid file of another layout raises
+:class:`UnsupportedPlyLayout` (a ``ValueError``) that says so; read such files whole with
+:func:`meshcurv.read_mesh`.
+
+:func:`read_ply_native` reads a whole PLY file without plyfile: ASCII files (any polygons) and
+binary triangle meshes (what meshcurv, MeshLab and most scanners write), so a base install
+reads the files ``meshcurv sample`` and ``meshcurv compute`` write. Other layouts (binary
+polygons, triangle strips) raise :class:`UnsupportedPlyLayout`; plyfile reads those.
 """
 
 from __future__ import annotations
@@ -15,9 +21,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .ply import read_header
+from .ply import check_faces_declared, read_ascii_rows, read_header
 
-__all__ = ["PlyRows", "binary_ply_rows"]
+__all__ = ["PlyRows", "UnsupportedPlyLayout", "binary_ply_rows", "read_ply_native"]
+
+
+class UnsupportedPlyLayout(ValueError):
+    """A valid PLY file whose layout this module does not read (plyfile reads every layout)."""
+
 
 _CODES = {
     "char": "i1", "uchar": "u1", "int8": "i1", "uint8": "u1", "short": "i2", "ushort": "u2",
@@ -89,21 +100,33 @@ def binary_ply_rows(path: str | Path) -> tuple[PlyRows, PlyRows]:
     name = path.name
     header = read_header(path)
     if header.format == "ascii":
-        raise ValueError(f"{name} is an ASCII PLY file; only binary PLY files can be mapped")
+        raise UnsupportedPlyLayout(
+            f"{name} is an ASCII PLY file; only binary PLY files can be mapped"
+        )
     order = "<" if header.format == "binary_little_endian" else ">"
     offset = header.length
+    size = path.stat().st_size
     maps = {}
     for element in header.elements:
         lists = [p for p, kind in element.properties if kind.startswith("list")]
         if element.name == "face":
             if len(lists) != 1:
-                raise ValueError(f"{name}: the face element must have exactly one index list")
+                raise UnsupportedPlyLayout(
+                    f"{name}: the face element must have exactly one index list"
+                )
         elif lists:
-            raise ValueError(
+            raise UnsupportedPlyLayout(
                 f"{name}: element {element.name!r} has list properties before the faces, so "
                 "its records have no fixed size; read the file whole with meshcurv.read_mesh"
             )
         dtype = _record_dtype(element.properties, order, name, element.name)
+        have = max(size - offset, 0) // dtype.itemsize
+        if element.name in ("vertex", "face") and element.count > have:
+            what = "vertices" if element.name == "vertex" else "faces"
+            raise ValueError(
+                f"{name}: the header announces {element.count} {what} but the file ends "
+                f"after {have} (file cut off?)"
+            )
         if element.name in ("vertex", "face") and element.count:
             maps[element.name] = np.memmap(
                 path, dtype=dtype, mode="r", offset=offset, shape=(element.count,)
@@ -115,7 +138,7 @@ def binary_ply_rows(path: str | Path) -> tuple[PlyRows, PlyRows]:
     if vertex is None or not {"x", "y", "z"} <= {p for p, _ in vertex.properties}:
         raise ValueError(f"{name}: no vertex element with x, y, z")
     if "vertex" not in maps or "face" not in maps:
-        raise ValueError(f"{name}: no vertices or no faces to map")
+        raise UnsupportedPlyLayout(f"{name}: no vertices before the faces to map")
     face = header.element("face")
     index = next(p for p, kind in face.properties if kind.startswith("list"))
     counts = maps["face"][f"{index}__count"]
@@ -123,11 +146,40 @@ def binary_ply_rows(path: str | Path) -> tuple[PlyRows, PlyRows]:
         block = np.asarray(counts[start : start + CHECK_ROWS])
         bad = np.flatnonzero(block != 3)
         if bad.size:
-            raise ValueError(
-                f"{name}: face {start + int(bad[0])} has {int(block[bad[0]])} corners; only "
-                "triangle meshes can be mapped (read the file whole with meshcurv.read_mesh)"
+            k, corners = start + int(bad[0]), int(block[bad[0]])
+            if corners < 3:
+                raise ValueError(f"{name}: face {k} has {corners} corners; a face needs at least 3")
+            raise UnsupportedPlyLayout(
+                f"{name}: face {k} has {corners} corners; only triangle meshes can be mapped "
+                "(read the file whole with meshcurv.read_mesh)"
             )
     return (
         PlyRows(maps["vertex"], ("x", "y", "z"), np.float64, "vertices"),
         PlyRows(maps["face"], (index,), np.int64, "faces"),
     )
+
+
+def read_ply_native(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Read the vertices and triangles of an ASCII PLY file or a binary PLY triangle mesh.
+
+    The same mesh as :func:`meshcurv.io.ply.read_ply` (plyfile) gives, with the same checks of
+    the header and the counts, for the layouts it reads.
+
+    Raises
+    ------
+    UnsupportedPlyLayout
+        for triangle strips, and binary files with polygons, several lists in the face element
+        or lists before it (plyfile reads them).
+    ValueError
+        for a malformed file: the header, the counts, a face of fewer than 3 corners.
+    """
+    path = Path(path)
+    header = read_header(path)
+    check_faces_declared(header, path.name)
+    strips = header.element("tristrips")
+    if strips is not None and strips.count:
+        raise UnsupportedPlyLayout(f"{path.name} holds triangle strips")
+    if header.format == "ascii":
+        return read_ascii_rows(path, header)
+    vertices, faces = binary_ply_rows(path)
+    return vertices[:], faces[:]

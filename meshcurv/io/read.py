@@ -5,8 +5,9 @@ Which code reads which file (:data:`READERS`, first available entry wins):
 ==========  ===========================================================================
 ``.obj``    meshcurv's OBJ reader (:mod:`meshcurv.io.obj`)
 ``.off``    meshcurv's OFF reader (:mod:`meshcurv.io.off`)
-``.ply``    plyfile, after meshcurv's bounded header check (:mod:`meshcurv.io.ply`);
-            meshio (with the same check and a count check) when plyfile is not installed
+``.ply``    plyfile, after meshcurv's bounded header check (:mod:`meshcurv.io.ply`); without
+            plyfile, meshcurv's own reader for ASCII files and binary triangle meshes
+            (:func:`meshcurv.io.ply_rows.read_ply_native`), then meshio for the rest
 ``.stl``    meshcurv's STL reader (:mod:`meshcurv.io.stl`), binary and ASCII
 ``.npz``    NumPy
 others      meshio (VTK, VTU, Gmsh, Medit, ...)
@@ -115,6 +116,20 @@ def _read_ply_plyfile(path: Path):
     from .ply import read_ply
 
     return read_ply(path)
+
+
+def _read_ply_native(path: Path):
+    from .ply_rows import UnsupportedPlyLayout, read_ply_native
+
+    try:
+        return read_ply_native(path)
+    except UnsupportedPlyLayout as exc:
+        error = MissingDependencyError(
+            f"reading {path.name} needs plyfile: pip install 'meshcurv[io]' (without it, "
+            f"meshcurv reads ASCII PLY and binary triangle meshes; {exc})"
+        )
+        error.specific = True  # this message, not plyfile's shorter one, reaches the user
+        raise error from None
 
 
 def _read_ply_meshio(path: Path):
@@ -260,7 +275,11 @@ def _plyfile_version() -> str:
 READERS: dict[str, list[tuple[Callable[[], str], Callable]]] = {
     "obj": [(lambda: "meshcurv obj reader", _read_obj)],
     "off": [(lambda: "meshcurv off reader", _read_off)],
-    "ply": [(_plyfile_version, _read_ply_plyfile), (_meshio_version, _read_ply_meshio)],
+    "ply": [
+        (_plyfile_version, _read_ply_plyfile),
+        (lambda: "meshcurv ply reader", _read_ply_native),
+        (_meshio_version, _read_ply_meshio),
+    ],
     "npz": [(lambda: "numpy", _read_npz)],
 }
 
@@ -309,7 +328,8 @@ def _read_raw(path: Path, fmt: str) -> tuple[np.ndarray, np.ndarray, str]:
         try:
             V, F = reader(path)
         except MissingDependencyError as exc:
-            missing = missing or exc
+            if missing is None or getattr(exc, "specific", False):
+                missing = exc
             continue
         return V, F, name()
     raise missing  # every reader of the chain lacks its package

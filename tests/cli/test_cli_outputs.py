@@ -175,7 +175,8 @@ def test_every_verb_that_writes_lists_its_formats_and_overwrite(verb, capsys):
 def test_main_help_says_what_each_format_needs(capsys):
     assert main(["--help"]) == 0
     text = " ".join(capsys.readouterr().out.split())
-    assert ".stl .obj .off .npz (nothing extra), .ply (plyfile)" in text
+    assert ".stl .obj .off .npz and ASCII or binary triangle .ply (nothing extra)" in text
+    assert "other .ply (plyfile)" in text
     assert "(meshio)" in text
 
 

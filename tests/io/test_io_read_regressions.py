@@ -93,11 +93,11 @@ def test_binary_ply_cut_at_a_face_record_names_both_counts():
 
 
 def test_binary_ply_cut_anywhere_without_plyfile_is_still_an_error(tmp_path, monkeypatch):
-    """The meshio fallback (plyfile missing) checks the header's counts too."""
+    """The readers without plyfile (meshcurv's own, then meshio) check the header's counts too."""
     monkeypatch.setitem(sys.modules, "plyfile", None)
     whole = (CORPUS / "ply_binary_full_grid.ply").read_bytes()
     V, F, info = read_mesh_info(CORPUS / "ply_binary_full_grid.ply")
-    assert info.reader.startswith("meshio") and F.shape == (1600, 3)
+    assert info.reader == "meshcurv ply reader" and F.shape == (1600, 3)
     for cut in (len(whole) - 13 * 635, len(whole) - 1, 200):
         path = tmp_path / f"cut{cut}.ply"
         path.write_bytes(whole[:cut])
@@ -332,8 +332,10 @@ def test_own_readers_need_no_optional_package(tmp_path, monkeypatch):
     for name in ("obj_vt_vn_counts_differ.obj", "off_comments.off", "npz_whole.npz"):  # no package
         V, F = read_mesh(CORPUS / name)
         assert V.shape == (8, 3)
-    with pytest.raises(MissingDependencyError, match=r"meshcurv\[io\]"):
-        read_mesh(CORPUS / "ply_ascii_triangles.ply")
+    assert read_mesh(CORPUS / "ply_ascii_triangles.ply")[0].shape == (8, 3)
+    assert read_mesh(CORPUS / "ply_binary_property_order.ply")[0].shape == (8, 3)
+    with pytest.raises(MissingDependencyError, match=r"needs plyfile.*meshcurv\[io\]"):
+        read_mesh(CORPUS / "ply_tristrips_binary.ply")
     for name in ("stl_ascii.stl", "stl_binary.stl"):
         assert read_mesh(CORPUS / name)[0].shape == (5, 3)
     vtk = tmp_path / "m.vtk"
