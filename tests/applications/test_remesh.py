@@ -166,6 +166,23 @@ def test_cad_part_creases_are_kept():
         assert d.max() <= 1e-9 * diagonal
 
 
+def test_crease_lines_of_a_coarse_torus_are_kept():
+    """A torus of 8 segments around its tube has 45-degree creases along 8 circles: remeshed
+    (also as plain Python: small), crease vertices slide along those lines and stay on them."""
+    t = torus(24, 8)
+    V, F = t.vertices, t.faces
+    diagonal = np.linalg.norm(np.ptp(V, axis=0))
+    E = crease_edges(V, F)
+    assert len(E) == 24 * 8  # every edge along the tube's rings is a crease
+    r = remesh(V, F, vertices_target=300, iterations=2)
+    assert is_closed_oriented_manifold(r.vertices, r.faces)
+    assert euler_characteristic(r.vertices, r.faces) == 0
+    on_line = np.flatnonzero(r.vertex_type >= 1)
+    assert on_line.size > 0
+    d = point_segment_distance(r.vertices[on_line], V[E[:, 0]], V[E[:, 1]])
+    assert d.max() <= 1e-9 * diagonal
+
+
 @pytest.mark.slow
 def test_scan_with_boundary():
     V, F = load("bunny")
