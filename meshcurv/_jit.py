@@ -439,6 +439,17 @@ def threads_for(n_vertices: int):
             _calling_thread.serial = previous
 
 
+def parallel_blocks() -> int:
+    """Blocks for a kernel that splits its work by hand: Numba's threads, 1 when serial.
+
+    1 where the calling thread runs the serial compilations (:func:`threads_for` on a small
+    mesh, a forked child) or the kernels are plain Python.
+    """
+    if _JIT_DISABLED or _process["serial"] or getattr(_calling_thread, "serial", False):
+        return 1
+    return max(1, numba.get_num_threads())  # pragma: no cover - compiled kernels only
+
+
 @contextlib.contextmanager
 def limit_threads(n: int | None):
     """Run the block on at most ``n`` of Numba's threads (the calling thread only).

@@ -45,7 +45,15 @@ import numpy as np
 import scipy.sparse
 
 from .. import build_adjacency
-from .._jit import empty_floats, empty_ints, kernel, parallel_kernel, prange, threads_for
+from .._jit import (
+    empty_floats,
+    empty_ints,
+    kernel,
+    parallel_blocks,
+    parallel_kernel,
+    prange,
+    threads_for,
+)
 from ._input import checked_arrays
 from ._triangle import corner_cross, corner_edges, cross, distance, face_edges
 
@@ -98,6 +106,43 @@ def angle_defect_kernel(V, F):
     return K
 
 
+@parallel_kernel
+def corner_angles(V, F):
+    """``(m, 3)``: the corner angles of every face, as :func:`angle_defect_kernel` computes them."""
+    m = F.shape[0]
+    A = np.empty((m, 3))
+    for f in prange(m):
+        p, q, r = F[f, 0], F[f, 1], F[f, 2]
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, p, q, r)
+        cx, cy, cz = cross(e0x, e0y, e0z, e2x, e2y, e2z)
+        twice_area = math.sqrt(cx * cx + cy * cy + cz * cz)
+        angle_p = math.atan2(twice_area, -(e0x * e2x + e0y * e2y + e0z * e2z))
+        angle_q = math.atan2(twice_area, -(e0x * e1x + e0y * e1y + e0z * e1z))
+        A[f, 0] = angle_p
+        A[f, 1] = angle_q
+        A[f, 2] = math.pi - angle_p - angle_q
+    return A
+
+
+@parallel_kernel
+def angle_defect_from_angles(F, A, n, n_blocks):
+    """:func:`angle_defect_kernel`'s sums from the angle table, in its face order.
+
+    ``n_blocks`` blocks of vertices in parallel; each block reads every face and subtracts
+    only from its own vertices, so every vertex's sum is formed in face order, bit for bit.
+    """
+    K = np.full(n, _TWO_PI)
+    block = (n + n_blocks - 1) // n_blocks
+    for b in prange(n_blocks):
+        lo, hi = b * block, min(n, (b + 1) * block)
+        for f in range(F.shape[0]):
+            for c in range(3):
+                v = F[f, c]
+                if lo <= v < hi:
+                    K[v] -= A[f, c]
+    return K
+
+
 def gaussian_curvature(V, F) -> np.ndarray:
     r"""Discrete Gaussian curvature as libigl computes it: the angle defect, not divided by area.
 
@@ -128,7 +173,8 @@ def gaussian_curvature(V, F) -> np.ndarray:
     1.0
     """
     V, F = checked_arrays(V, F)
-    return angle_defect_kernel(V, F)
+    with threads_for(V.shape[0]):
+        return angle_defect_from_angles(F, corner_angles(V, F), V.shape[0], parallel_blocks())
 
 
 # --- sparse matrices ------------------------------------------------------------------------------
@@ -261,9 +307,13 @@ def cot_weights(V, F):
     return W
 
 
-@kernel
-def cot_columns(F, W, n):
-    """The unsorted columns of :func:`cotmatrix_kernel` from the weights, in its order."""
+@parallel_kernel
+def cot_columns(F, W, n, n_blocks):
+    """The unsorted columns of :func:`cotmatrix_kernel` from the weights, in its order.
+
+    ``n_blocks`` blocks of columns in parallel; each block reads every face and writes only
+    its own columns, so every column holds its entries in the teaching kernel's order.
+    """
     m = F.shape[0]
     indptr = np.zeros(n + 1, np.int64)
     for f in range(m):
@@ -276,23 +326,29 @@ def cot_columns(F, W, n):
     indices = empty_ints(indptr[n])
     data = empty_floats(indptr[n])
     diagonal = np.zeros(n)
-    for f in range(m):
-        for c in range(3):
-            i = F[f, (c + 1) % 3]
-            j = F[f, (c + 2) % 3]
-            w = W[f, c]
-            indices[fill[j]] = i
-            data[fill[j]] = w
-            fill[j] += 1
-            indices[fill[i]] = j
-            data[fill[i]] = w
-            fill[i] += 1
-            diagonal[i] -= w
-            diagonal[j] -= w
-    for j in range(n):
-        if has_diagonal[j]:
-            indices[fill[j]] = j
-            data[fill[j]] = diagonal[j]
+    block = (n + n_blocks - 1) // n_blocks
+    for b in prange(n_blocks):
+        lo, hi = b * block, min(n, (b + 1) * block)
+        for f in range(m):
+            for c in range(3):
+                i = F[f, (c + 1) % 3]
+                j = F[f, (c + 2) % 3]
+                w = W[f, c]
+                if lo <= j < hi:
+                    indices[fill[j]] = i
+                    data[fill[j]] = w
+                    fill[j] += 1
+                if lo <= i < hi:
+                    indices[fill[i]] = j
+                    data[fill[i]] = w
+                    fill[i] += 1
+                    diagonal[i] -= w
+                if lo <= j < hi:
+                    diagonal[j] -= w
+        for j in range(lo, hi):
+            if has_diagonal[j]:
+                indices[fill[j]] = j
+                data[fill[j]] = diagonal[j]
     return indptr, indices, data
 
 
@@ -341,7 +397,7 @@ def merge_columns_parallel(indptr, indices, data):
 
 def cotmatrix_fast(V, F):
     """:func:`cotmatrix_kernel`'s arrays, the weights and the column sort in parallel."""
-    indptr, indices, data = cot_columns(F, cot_weights(V, F), V.shape[0])
+    indptr, indices, data = cot_columns(F, cot_weights(V, F), V.shape[0], parallel_blocks())
     return merge_columns_parallel(indptr, indices, data)
 
 

@@ -41,6 +41,7 @@ from .._jit import (
     empty_floats,
     empty_ints,
     kernel,
+    parallel_blocks,
     parallel_kernel,
     prange,
     threads_for,
@@ -267,21 +268,29 @@ def gaussian_fast_face_terms(V, F):
     return T
 
 
-@kernel
-def gaussian_from_face_terms(F, T, n):
-    """The sums of :func:`gaussian_kernel` / :func:`gaussian_fast_kernel` from a face table."""
+@parallel_kernel
+def gaussian_from_face_terms(F, T, n, n_blocks):
+    """The sums of :func:`gaussian_kernel` / :func:`gaussian_fast_kernel` from a face table.
+
+    ``n_blocks`` blocks of vertices in parallel; each block reads every face and adds only into
+    its own vertices, so each vertex's sums are formed in face order, as the teaching kernels
+    form them.
+    """
     K, dA = _defect_and_area_start(n)
-    for f in range(F.shape[0]):
-        v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
-        A = T[f, 3]
-        dA[v0] += A
-        dA[v1] += A
-        dA[v2] += A
-        K[v0] -= T[f, 0]
-        K[v1] -= T[f, 1]
-        K[v2] -= T[f, 2]
-    for v in range(n):
-        K[v] = 3.0 * K[v] / dA[v] if dA[v] > 0.0 else 0.0
+    block = (n + n_blocks - 1) // n_blocks
+    for b in prange(n_blocks):
+        lo, hi = b * block, min(n, (b + 1) * block)
+        for f in range(F.shape[0]):
+            for c in range(3):
+                v = F[f, c]
+                if lo <= v < hi:
+                    dA[v] += T[f, 3]
+            for c in range(3):
+                v = F[f, c]
+                if lo <= v < hi:
+                    K[v] -= T[f, c]
+        for v in range(lo, hi):
+            K[v] = 3.0 * K[v] / dA[v] if dA[v] > 0.0 else 0.0
     return K
 
 
@@ -329,24 +338,32 @@ def mean_edge_terms(V, F, vf_indptr, vf_faces):
     return h_table, counts
 
 
-@kernel
-def mean_from_edge_terms(F, h_table, counts, n):
-    """The sums of :func:`mean_kernel` from its edge table, in its face order."""
+@parallel_kernel
+def mean_from_edge_terms(F, h_table, counts, n, n_blocks):
+    """The sums of :func:`mean_kernel` from its edge table, in its face order.
+
+    ``n_blocks`` blocks of vertices in parallel, as in :func:`gaussian_from_face_terms`.
+    """
     H = empty_floats(n)
     count = empty_ints(n)
     H[:] = 0.0
     count[:] = 0
-    for f in range(F.shape[0]):
-        for c in range(3):
-            if counts[f, c]:
-                vl = F[f, c]
-                vr = F[f, (c + 1) % 3]
-                H[vl] += h_table[f, c]
-                H[vr] += h_table[f, c]
-                count[vl] += 1
-                count[vr] += 1
-    for v in range(n):
-        H[v] = 0.5 * H[v] / count[v] if count[v] > 0 else 0.0
+    block = (n + n_blocks - 1) // n_blocks
+    for b in prange(n_blocks):
+        lo, hi = b * block, min(n, (b + 1) * block)
+        for f in range(F.shape[0]):
+            for c in range(3):
+                if counts[f, c]:
+                    vl = F[f, c]
+                    vr = F[f, (c + 1) % 3]
+                    if lo <= vl < hi:
+                        H[vl] += h_table[f, c]
+                        count[vl] += 1
+                    if lo <= vr < hi:
+                        H[vr] += h_table[f, c]
+                        count[vr] += 1
+        for v in range(lo, hi):
+            H[v] = 0.5 * H[v] / count[v] if count[v] > 0 else 0.0
     return H
 
 
@@ -354,7 +371,7 @@ def mean_fast(V, F) -> np.ndarray:
     """:func:`mean_kernel`'s values, its edge terms computed in parallel."""
     vf_indptr, vf_faces = vertex_faces(F, V.shape[0])
     h_table, counts = mean_edge_terms(V, F, vf_indptr, vf_faces)
-    return mean_from_edge_terms(F, h_table, counts, V.shape[0])
+    return mean_from_edge_terms(F, h_table, counts, V.shape[0], parallel_blocks())
 
 
 def curvature(mesh, kind: str = "mean") -> np.ndarray:
@@ -391,9 +408,9 @@ def curvature(mesh, kind: str = "mean") -> np.ndarray:
     n = V.shape[0]
     with threads_for(n):
         if name == "gaussian":
-            return gaussian_from_face_terms(F, gaussian_fast_face_terms(V, F), n)
+            return gaussian_from_face_terms(F, gaussian_fast_face_terms(V, F), n, parallel_blocks())
         H = mean_fast(V, F)
         if name == "mean":
             return H
-        K = gaussian_from_face_terms(F, gaussian_face_terms(V, F), n)
+        K = gaussian_from_face_terms(F, gaussian_face_terms(V, F), n, parallel_blocks())
     return extreme_kernel(H, K, 1.0 if name == "maximum" else -1.0)

@@ -288,8 +288,23 @@ def test_cotmatrix_fast_path_equals_the_teaching_kernel_bit_for_bit(name):
 
     V, F = messy_meshes()[name]
     teaching = li.cotmatrix_kernel(V, F)
-    for got in (li.cotmatrix_fast(V, F), li.cotmatrix(V, F)):
+    W = li.cot_weights(V, F)
+    blocked = [li.merge_columns_parallel(*li.cot_columns(F, W, len(V), b)) for b in (1, 3, 7)]
+    for got in (li.cotmatrix_fast(V, F), li.cotmatrix(V, F), *blocked):
         if isinstance(got, scipy.sparse.csc_matrix):
             got = (got.indptr, got.indices, got.data)
         for a, b in zip(got, teaching, strict=True):
             assert np.array_equal(a, b, equal_nan=True)
+
+
+@pytest.mark.parametrize("name", ["torus_jittered", "saddle_open", "torus_2048", "messy"])
+def test_gaussian_curvature_fast_path_equals_the_teaching_kernel_bit_for_bit(name):
+    from test_like_vtk import messy_meshes
+
+    V, F = messy_meshes()[name]
+    teaching = li.angle_defect_kernel(V, F)
+    A = li.corner_angles(V, F)
+    for blocks in (1, 2, 3, 7):
+        got = li.angle_defect_from_angles(F, A, len(V), blocks)
+        assert np.array_equal(got, teaching, equal_nan=True)
+    assert np.array_equal(li.gaussian_curvature(V, F), teaching, equal_nan=True)

@@ -9,6 +9,7 @@ import pytest
 from meshes_for_like import like_meshes, relative
 
 from meshcurv.like import vtk as lv
+from meshcurv.like._search import vertex_faces
 from meshcurv.reference.meshes import icosphere, torus
 
 MESHES = like_meshes()
@@ -97,9 +98,14 @@ def test_fast_path_equals_the_teaching_kernels_bit_for_bit(name):
     K_fast = lv.gaussian_fast_kernel(V, F)
     K = lv.gaussian_kernel(V, F)
     assert np.array_equal(lv.mean_fast(V, F), H)
-    assert np.array_equal(lv.gaussian_from_face_terms(F, lv.gaussian_face_terms(V, F), n), K)
-    T = lv.gaussian_fast_face_terms(V, F)
-    assert np.array_equal(lv.gaussian_from_face_terms(F, T, n), K_fast)
+    vf_indptr, vf_faces = vertex_faces(F, n)
+    h_table, counts = lv.mean_edge_terms(V, F, vf_indptr, vf_faces)
+    T = lv.gaussian_face_terms(V, F)
+    T_fast = lv.gaussian_fast_face_terms(V, F)
+    for blocks in (1, 2, 3, 7):  # blocks of vertices, each adding in face order
+        assert np.array_equal(lv.mean_from_edge_terms(F, h_table, counts, n, blocks), H)
+        assert np.array_equal(lv.gaussian_from_face_terms(F, T, n, blocks), K)
+        assert np.array_equal(lv.gaussian_from_face_terms(F, T_fast, n, blocks), K_fast)
     assert np.array_equal(lv.curvature((V, F), "mean"), H)
     assert np.array_equal(lv.curvature((V, F), "gaussian"), K_fast)
     assert np.array_equal(lv.curvature((V, F), "maximum"), lv.extreme_kernel(H, K, 1.0))
