@@ -18,6 +18,7 @@ others      meshio (VTK, VTU, Gmsh, Medit, ...)
 
 from __future__ import annotations
 
+import functools
 import io
 import os
 import stat
@@ -260,7 +261,9 @@ def _read_meshio(path: Path, fmt: str | None = None):
     return V, cells_to_triangles(mesh.cells, str(path))
 
 
+@functools.lru_cache(maxsize=1)
 def _plyfile_version() -> str:
+    """``"plyfile X.Y"``, looked up once per process (the metadata search costs ~10 ms)."""
     from importlib.metadata import PackageNotFoundError, version
 
     try:

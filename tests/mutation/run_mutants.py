@@ -7,6 +7,7 @@ Run from the repository root (one mutant at a time; kernel mutants recompile the
     python tests/mutation/run_mutants.py --only ID [ID ...]
     python tests/mutation/run_mutants.py --set fresh    # only the second list (FRESH)
     python tests/mutation/run_mutants.py --set third    # only the third list (THIRD)
+    python tests/mutation/run_mutants.py --set fourth   # only the fourth list (FOURTH)
 
 A mutant is *caught* when its tests fail (or time out), *survived* when they pass, and an
 *error* when its original text does not occur exactly once in its file (the code moved: update
@@ -28,7 +29,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from mutants import FRESH, MUTANTS, THIRD  # noqa: E402
+from mutants import FOURTH, FRESH, MUTANTS, THIRD  # noqa: E402
 
 TIMEOUT = 240.0  # seconds per mutant; a timeout counts as caught
 PYTEST_ARGS = ["-x", "-q", "-p", "no:cacheprovider", "--no-header"]
@@ -91,14 +92,15 @@ def main(argv=None) -> int:
     parser.add_argument("--list", action="store_true", help="list the mutants and exit")
     parser.add_argument("--timeout", type=float, default=TIMEOUT, help="seconds per mutant")
     parser.add_argument(
-        "--set", choices=("first", "fresh", "third", "all"), default="all",
-        help="the first list (MUTANTS), the second (FRESH) or third (THIRD) one written after "
-        "it, or all three",
+        "--set", choices=("first", "fresh", "third", "fourth", "all"), default="all",
+        help="the first list (MUTANTS), the second (FRESH), third (THIRD) or fourth (FOURTH) "
+        "one written after it, or all of them",
     )  # fmt: skip
     args = parser.parse_args(argv)
-    pool = {"first": MUTANTS, "fresh": FRESH, "third": THIRD, "all": MUTANTS + FRESH + THIRD}[
-        args.set
-    ]
+    pool = {
+        "first": MUTANTS, "fresh": FRESH, "third": THIRD, "fourth": FOURTH,
+        "all": MUTANTS + FRESH + THIRD + FOURTH,
+    }[args.set]  # fmt: skip
     ids = [m["id"] for m in pool]
     if len(set(ids)) != len(ids):
         print("duplicate mutant ids", file=sys.stderr)
