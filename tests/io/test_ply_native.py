@@ -119,3 +119,19 @@ def test_binary_faces_of_fewer_than_three_corners_are_an_error(tmp_path):
     path.write_bytes(header.encode() + t.vertices.astype("<f8").tobytes() + faces.tobytes())
     with pytest.raises(UnsupportedPlyLayout, match="face 1 has 4 corners"):
         read_ply_native(path)
+
+
+@pytest.mark.parametrize("value, ok", [("2.0", True), ("2.5", False), ("nan", False)])
+def test_ascii_float_indices_must_be_whole_numbers(tmp_path, value, ok):
+    """An ASCII face list of float type: whole numbers are indices, anything else an error."""
+    path = tmp_path / "float_faces.ply"
+    path.write_text(
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar float vertex_indices\n"
+        f"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 {value}\n"
+    )
+    if ok:
+        assert read_ply_native(path)[1].tolist() == [[0, 1, 2]]
+    else:
+        with pytest.raises(ValueError, match="not a vertex index"):
+            read_ply_native(path)
