@@ -33,6 +33,8 @@ from mutants import FOURTH, FRESH, MUTANTS, THIRD  # noqa: E402
 
 TIMEOUT = 240.0  # seconds per mutant; a timeout counts as caught
 PYTEST_ARGS = ["-x", "-q", "-p", "no:cacheprovider", "--no-header"]
+#: Seconds for the whole-suite run of ``--suite``.
+SUITE_TIMEOUT = 1800
 
 
 def _defines_kernels(rel: str) -> bool:
@@ -43,8 +45,11 @@ def _defines_kernels(rel: str) -> bool:
     return rel.removeprefix("meshcurv/") in kernel_sources()
 
 
-def run_one(mutant, timeout: float = TIMEOUT) -> tuple[str, float, str]:
-    """Apply ``mutant``, run its tests in a subprocess, restore the file: status, seconds, tail."""
+def run_one(mutant, timeout: float = TIMEOUT, suite: bool = False) -> tuple[str, float, str]:
+    """Apply ``mutant``, run its tests in a subprocess, restore the file: status, seconds, tail.
+
+    ``suite``: run the whole ``-m "not slow"`` suite instead of the mutant's own test files.
+    """
     path = ROOT / mutant["file"]
     original = path.read_bytes()
     text = original.decode()
@@ -61,6 +66,8 @@ def run_one(mutant, timeout: float = TIMEOUT) -> tuple[str, float, str]:
         # a mutated kernel source gets a fresh cache folder; keep it out of the user's cache
         scratch = tempfile.mkdtemp(prefix="meshcurv-mutant-")
         env["NUMBA_CACHE_DIR"] = scratch
+    if suite:
+        tests = ["tests", "-m", "not slow"]
     cmd = [sys.executable, "-m", "pytest", *PYTEST_ARGS, *tests]
     start = time.monotonic()
     try:
@@ -92,6 +99,11 @@ def main(argv=None) -> int:
     parser.add_argument("--list", action="store_true", help="list the mutants and exit")
     parser.add_argument("--timeout", type=float, default=TIMEOUT, help="seconds per mutant")
     parser.add_argument(
+        "--suite", action="store_true",
+        help="a mutant that survives its own tests runs the whole -m 'not slow' suite next "
+        "(caught there: 'caught*'; 30 min at most)",
+    )  # fmt: skip
+    parser.add_argument(
         "--set", choices=("first", "fresh", "third", "fourth", "all"), default="all",
         help="the first list (MUTANTS), the second (FRESH), third (THIRD) or fourth (FOURTH) "
         "one written after it, or all of them",
@@ -118,14 +130,21 @@ def main(argv=None) -> int:
     results = {}
     for m in chosen:
         status, seconds, tail = run_one(m, args.timeout)
+        if status == "survived" and args.suite:
+            status, more, tail = run_one(m, SUITE_TIMEOUT, suite=True)
+            seconds += more
+            status = "caught*" if status == "caught" else status
         results[m["id"]] = status
         print(f"{status:8} {m['id']:28} {seconds:6.1f} s  {m['description']}  [{tail}]", flush=True)
-    caught = sum(s == "caught" for s in results.values())
+    caught = sum(s.startswith("caught") for s in results.values())
+    by_suite = [i for i, s in results.items() if s == "caught*"]
     survived = [i for i, s in results.items() if s == "survived"]
     errors = [i for i, s in results.items() if s == "error"]
     total = len(results)
     score = 100.0 * caught / total if total else 0.0
     print(f"\nscore: {caught}/{total} caught ({score:.1f}%)")
+    if by_suite:
+        print("caught by the whole suite, not by their own tests: " + " ".join(by_suite))
     if survived:
         print("survived: " + " ".join(survived))
     if errors:
