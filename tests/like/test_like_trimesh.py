@@ -163,3 +163,22 @@ def test_matches_trimesh(trimesh, name):
             np.testing.assert_array_equal(ours, 0.0)
             continue
         assert relative(ours, theirs) < 1e-12
+
+
+@pytest.mark.parametrize("corner", [0, 1, 2])
+@pytest.mark.parametrize("far", [1e7, 1e9])
+def test_a_face_with_a_needle_corner_gives_no_angles(corner, far):
+    """A face whose angle at any one corner is below TOL_MERGE (1e-8) adds no angle to any of
+    its vertices; at 1e7 the angle (1e-7) is above it and the face counts."""
+    V = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, far, 0.0]])
+    F = np.roll(np.array([[0, 1, 2]]), corner, axis=1)  # the needle corner at position corner
+    D = lt.vertex_defects(V, F)
+    if far > 1 / lt.TOL_MERGE:
+        assert np.array_equal(D, np.full(3, 2 * np.pi))
+    else:
+        assert D[2] > 2 * np.pi - 1e-6 and D[0] < 2 * np.pi - 1.5 and D[1] < 2 * np.pi - 1.5
+    try:
+        import trimesh
+    except ImportError:
+        return
+    assert np.allclose(trimesh.Trimesh(V, F, process=False).vertex_defects, D, rtol=0, atol=1e-12)
