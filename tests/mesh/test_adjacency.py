@@ -124,3 +124,19 @@ def test_edge_flags_kernel_agrees_with_the_adjacency():
     np.testing.assert_array_equal(fresh.fan_count, adj.fan_count)
     np.testing.assert_array_equal(fresh.on_inconsistent_edge, adj.on_inconsistent_edge)
     assert fresh.n_inconsistent_edges == adj.n_inconsistent_edges
+
+
+def test_morton_codes_interleave_x_y_z():
+    """Bit i of x, y, z goes to bits 3i, 3i + 1, 3i + 2: the corners of the unit cube get the
+    codes 0..7 in binary zyx order, and every point of a grid its own code."""
+    from meshcurv.mesh.reorder import MORTON_BITS, morton_codes
+
+    top = 2**MORTON_BITS - 1
+    corners = np.array([[x, y, z] for z in (0, 1) for y in (0, 1) for x in (0, 1)], float)
+    box = (np.zeros(3), np.full(3, float(top)))
+    assert morton_codes(corners, *box).tolist() == list(range(8))
+    g = np.arange(8.0)
+    grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+    codes = morton_codes(grid, *box)
+    assert np.unique(codes).size == grid.shape[0]
+    assert int(morton_codes(np.array([[float(top)] * 3]), *box)[0]) == 2 ** (3 * MORTON_BITS) - 1
