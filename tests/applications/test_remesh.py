@@ -267,3 +267,25 @@ def test_meshcurv_remesh_is_the_application_module():
     from meshcurv.remesh import sizing_field as f
 
     assert f is module.sizing_field
+
+
+def test_closest_point_on_a_triangle_against_a_dense_sample():
+    """closest_on_triangle: the barycentric point it returns is where it says, at the distance
+    it says, and no point of a dense barycentric sample of the triangle is closer."""
+    from meshcurv.applications.remesh_surface import closest_on_triangle
+
+    rng = np.random.default_rng(4)
+    A, B, C = np.array([0.0, 0.0, 0.0]), np.array([2.0, 0.0, 0.0]), np.array([0.5, 1.5, 0.3])
+    k = 120
+    i, j = np.meshgrid(np.arange(k + 1), np.arange(k + 1), indexing="ij")
+    keep = i + j <= k
+    s, t = i[keep] / k, j[keep] / k
+    sample = A + s[:, None] * (B - A) + t[:, None] * (C - A)
+    points = np.vstack([rng.normal(0.7, 1.5, (200, 3)),  # all around: each edge and corner
+                        A + [[-1.0, -1.0, 0.0]], (B + C) / 2 + [[1.0, 1.0, 0.0]]])  # fmt: skip
+    for x in points:
+        u, v, w, d2 = closest_on_triangle(x[0], x[1], x[2], A, B, C)
+        assert min(u, v, w) >= -1e-12 and abs(u + v + w - 1.0) < 1e-12
+        foot = u * A + v * B + w * C
+        assert np.sum((foot - x) ** 2) == pytest.approx(d2, rel=1e-9, abs=1e-12)
+        assert d2 <= np.min(np.sum((sample - x) ** 2, axis=1)) + 1e-12
