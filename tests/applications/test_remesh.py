@@ -79,6 +79,28 @@ def test_limit_gradation_kernel_lowers_neighbours_only():
     np.testing.assert_allclose(out, [0.1, 0.6, 1.1])
 
 
+def test_limit_gradation_is_the_lipschitz_envelope_at_any_edge_length():
+    """The largest field below the sizes with slope g along edges: min_j (s_j + g d(i, j)), d the
+    shortest path along edges (Dijkstra), on a jittered mesh whose edges are far from length
+    1 (where a length and its square would agree)."""
+    import scipy.sparse
+    import scipy.sparse.csgraph
+
+    t = torus(16, 8, major_radius=0.6, minor_radius=0.2, jitter=0.3, seed=2)
+    V = t.vertices
+    adj = meshcurv.build_adjacency(t.faces, len(V))
+    rows = np.repeat(np.arange(len(V)), np.diff(adj.vv_indptr))
+    d = np.linalg.norm(V[rows] - V[adj.vv_indices], axis=1)
+    assert d.max() < 0.5
+    sizes = np.random.default_rng(1).uniform(0.05, 1.0, len(V))
+    graph = scipy.sparse.csr_matrix((d, adj.vv_indices, adj.vv_indptr), shape=(len(V),) * 2)
+    D = scipy.sparse.csgraph.dijkstra(graph, directed=False)
+    for g in (0.3, 2.0):
+        expected = np.min(sizes[:, None] + g * D, axis=0)
+        got = limit_gradation(V, adj.vv_indptr, adj.vv_indices, sizes, g)
+        np.testing.assert_allclose(got, expected, rtol=1e-12)
+
+
 @pytest.mark.slow
 def test_target_count_is_met_within_15_percent():
     e = ellipsoid(4, (4.0, 1.0, 1.0))
