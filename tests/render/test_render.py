@@ -434,3 +434,15 @@ def test_cli_auto_up_falls_back_to_y_for_obj_files(tmp_path, torus, monkeypatch)
         assert main(["render", str(path), "-o", str(tmp_path / "x.png")]) == 0
     assert [k["up_fallback"] for k in seen] == ["y", "z"]
     assert all(k["up"] == "auto" for k in seen)
+
+
+@pytest.mark.parametrize("cut, up", [(-0.9, "z"), (-0.95, "z"), (-0.99, "y")])
+def test_a_flat_base_of_one_percent_of_the_area_decides_the_up_axis(cut, up):
+    """A sphere flattened below z = cut: a base of 4% and 2% of the area turns z up; one of
+    0.5% is below the 1% threshold, and the fallback (y) is kept."""
+    from meshcurv.render.view import choose_up
+
+    s = meshes.icosphere(4)
+    V = s.vertices.copy()
+    V[V[:, 2] < cut, 2] = cut
+    assert choose_up(V, s.faces, fallback="y")[0] == up
