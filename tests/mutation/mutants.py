@@ -928,6 +928,7 @@ FOURTH = [
         "return self.flat_tolerance / length",
         "return self.flat_tolerance * length",
         "the flat curvature scaled with the edge length instead of its inverse",
+        "tests/stages/test_geometry_tiny.py",
         "tests/render/test_style_rules.py",
         "tests/estimators/test_scale_equivariance.py",
     ),
