@@ -109,10 +109,15 @@ class ShapeDistribution:
         return int(self.vertices.shape[0])
 
     def mean(self) -> tuple[float, float]:
-        """Area-weighted means ``(mean S, mean C L)``."""
+        """Area-weighted means ``(mean S, mean C L)``.
+
+        Summed elementwise, not with ``np.dot``: a BLAS call leaves OpenBLAS's threads spinning
+        for a while, and they take the cores from the next Numba kernel (measured: the batch
+        path's per-file time 85 -> 55 ms on 2 cores with the dot products gone).
+        """
         return (
-            float(np.dot(self.weights, self.shape_index)),
-            float(np.dot(self.weights, self.curvedness)),
+            float(np.sum(self.weights * self.shape_index)),
+            float(np.sum(self.weights * self.curvedness)),
         )
 
     def percentiles(self, q) -> tuple[np.ndarray, np.ndarray]:
