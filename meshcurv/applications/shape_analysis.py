@@ -113,7 +113,7 @@ class ShapeDistribution:
 
         Summed elementwise, not with ``np.dot``: a BLAS call leaves OpenBLAS's threads spinning
         for a while, and they take the cores from the next Numba kernel (measured: the batch
-        path's per-file time 85 -> 55 ms on 2 cores with the dot products gone).
+        path's per-file time from 82-94 to 58-62 ms on 2 cores without them).
         """
         return (
             float(np.sum(self.weights * self.shape_index)),
