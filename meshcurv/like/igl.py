@@ -84,45 +84,43 @@ _TWO_PI = 2.0 * math.pi
 
 
 @kernel
-def face_corner_angles(V, F, f):
-    r"""The three corner angles of face ``f``, in the order of its corners.
-
-    With the edges :math:`e_0 = q - p, e_1 = r - q, e_2 = p - r`, the angle at ``p`` is
-    :math:`\operatorname{atan2}(|e_0 \times e_2|, -e_0 \cdot e_2)`, likewise at ``q``, and the
-    angle at ``r`` is :math:`\pi` minus those two (one cross product, two ``atan2``).
-    """
-    p, q, r = F[f, 0], F[f, 1], F[f, 2]
-    e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, p, q, r)
-    cx, cy, cz = cross(e0x, e0y, e0z, e2x, e2y, e2z)
-    twice_area = math.sqrt(cx * cx + cy * cy + cz * cz)
-    angle_p = math.atan2(twice_area, -(e0x * e2x + e0y * e2y + e0z * e2z))
-    angle_q = math.atan2(twice_area, -(e0x * e1x + e0y * e1y + e0z * e1z))
-    return angle_p, angle_q, math.pi - angle_p - angle_q
-
-
-@kernel
 def angle_defect_kernel(V, F):
     r"""Libigl's Gaussian curvature, :math:`K_v = 2\pi - \sum_{f \ni v} \theta_f(v)` at each vertex.
 
-    Serial: each face subtracts its three corner angles (:func:`face_corner_angles`) from its
-    three vertices.
+    Serial: each face subtracts its three corner angles from its three vertices. With the edges
+    :math:`e_0 = q - p, e_1 = r - q, e_2 = p - r`, the angle at ``p`` is
+    :math:`\operatorname{atan2}(|e_0 \times e_2|, -e_0 \cdot e_2)`, likewise at ``q``, and the
+    angle at ``r`` is :math:`\pi` minus those two (one cross product, two ``atan2`` per face).
     """
     K = np.full(V.shape[0], _TWO_PI)
     for f in range(F.shape[0]):
-        angle_p, angle_q, angle_r = face_corner_angles(V, F, f)
-        K[F[f, 0]] -= angle_p
-        K[F[f, 1]] -= angle_q
-        K[F[f, 2]] -= angle_r
+        p, q, r = F[f, 0], F[f, 1], F[f, 2]
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, p, q, r)
+        cx, cy, cz = cross(e0x, e0y, e0z, e2x, e2y, e2z)
+        twice_area = math.sqrt(cx * cx + cy * cy + cz * cz)
+        angle_p = math.atan2(twice_area, -(e0x * e2x + e0y * e2y + e0z * e2z))
+        angle_q = math.atan2(twice_area, -(e0x * e1x + e0y * e1y + e0z * e1z))
+        K[p] -= angle_p
+        K[q] -= angle_q
+        K[r] -= math.pi - angle_p - angle_q
     return K
 
 
 @parallel_kernel
 def corner_angles(V, F):
-    """``(m, 3)``: :func:`face_corner_angles` of every face, in parallel."""
+    """``(m, 3)``: the corner angles of every face, as :func:`angle_defect_kernel` computes them."""
     m = F.shape[0]
     A = np.empty((m, 3))
     for f in prange(m):
-        A[f, 0], A[f, 1], A[f, 2] = face_corner_angles(V, F, f)
+        p, q, r = F[f, 0], F[f, 1], F[f, 2]
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, p, q, r)
+        cx, cy, cz = cross(e0x, e0y, e0z, e2x, e2y, e2z)
+        twice_area = math.sqrt(cx * cx + cy * cy + cz * cz)
+        angle_p = math.atan2(twice_area, -(e0x * e2x + e0y * e2y + e0z * e2z))
+        angle_q = math.atan2(twice_area, -(e0x * e1x + e0y * e1y + e0z * e1z))
+        A[f, 0] = angle_p
+        A[f, 1] = angle_q
+        A[f, 2] = math.pi - angle_p - angle_q
     return A
 
 
@@ -239,21 +237,6 @@ def triplets_to_csc(rows, cols, vals, n):
 
 
 @kernel
-def half_cot(V, F, f, c):
-    r"""Half the cotangent of corner ``c`` of face ``f``.
-
-    :math:`\tfrac12 \cot\theta = \tfrac12 (a \cdot b) / |a \times b|`, ``a, b`` the edges from
-    the corner to the next two corners (inf or NaN on a face of zero area, as in libigl).
-    """
-    k = F[f, c]
-    i = F[f, (c + 1) % 3]
-    j = F[f, (c + 2) % 3]
-    ax, ay, az, bx, by, bz = corner_edges(V, k, i, j)
-    cx, cy, cz = cross(ax, ay, az, bx, by, bz)
-    return 0.5 * (ax * bx + ay * by + az * bz) / math.sqrt(cx * cx + cy * cy + cz * cz)
-
-
-@kernel
 def cotmatrix_kernel(V, F):
     r"""Libigl's cotangent matrix as CSC arrays ``(indptr, indices, data)``.
 
@@ -277,9 +260,12 @@ def cotmatrix_kernel(V, F):
     diagonal = np.zeros(n)
     for f in range(m):
         for c in range(3):
+            k = F[f, c]
             i = F[f, (c + 1) % 3]
             j = F[f, (c + 2) % 3]
-            w = half_cot(V, F, f, c)
+            ax, ay, az, bx, by, bz = corner_edges(V, k, i, j)
+            cx, cy, cz = cross(ax, ay, az, bx, by, bz)
+            w = 0.5 * (ax * bx + ay * by + az * bz) / math.sqrt(cx * cx + cy * cy + cz * cz)
             indices[fill[j]] = i
             data[fill[j]] = w
             fill[j] += 1
@@ -312,7 +298,12 @@ def cot_weights(V, F):
     W = np.empty((m, 3))
     for f in prange(m):
         for c in range(3):
-            W[f, c] = half_cot(V, F, f, c)
+            k = F[f, c]
+            i = F[f, (c + 1) % 3]
+            j = F[f, (c + 2) % 3]
+            ax, ay, az, bx, by, bz = corner_edges(V, k, i, j)
+            cx, cy, cz = cross(ax, ay, az, bx, by, bz)
+            W[f, c] = 0.5 * (ax * bx + ay * by + az * bz) / math.sqrt(cx * cx + cy * cy + cz * cz)
     return W
 
 

@@ -103,133 +103,72 @@ def _defect_and_area_start(n):
 
 
 @kernel
-def face_angle_terms(V, F, f):
-    r"""The terms face ``f`` gives :func:`gaussian_kernel`: its three corner angles and its area.
-
-    With the edges :math:`e_0 = v_1 - v_0, e_1 = v_2 - v_1, e_2 = v_0 - v_2` around the face, the
-    corner angle at :math:`v_0` is :math:`\pi - \angle(e_2, e_0)` (:func:`exterior_angle`), and
-    likewise at :math:`v_1, v_2`; the area by :func:`triangle_normal_area`.
-    """
-    v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
-    e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, v0, v1, v2)
-    return (
-        exterior_angle(e2x, e2y, e2z, e0x, e0y, e0z),
-        exterior_angle(e0x, e0y, e0z, e1x, e1y, e1z),
-        exterior_angle(e1x, e1y, e1z, e2x, e2y, e2z),
-        triangle_normal_area(V, v0, v1, v2)[3],
-    )
-
-
-@kernel
 def gaussian_kernel(V, F):
     r"""VTK's Gaussian curvature :math:`3 (2\pi - \sum\theta) / \sum A` (0 where the area sum is 0).
 
-    Each face subtracts its corner angles (:func:`face_angle_terms`) from its vertices and adds
-    its area to theirs. These are the operations of VTK 9's ``vtkCurvatures``, in its order, so
-    the values agree to the last bit.
+    With the edges :math:`e_0 = v_1 - v_0, e_1 = v_2 - v_1, e_2 = v_0 - v_2` around the face, the
+    corner angle at :math:`v_0` is :math:`\pi - \angle(e_2, e_0)` (:func:`exterior_angle`), and
+    likewise at :math:`v_1, v_2`; areas by :func:`triangle_normal_area`. These are the operations
+    of VTK 9's ``vtkCurvatures``, in its order, so the values agree to the last bit.
     """
     K, dA = _defect_and_area_start(V.shape[0])
     for f in range(F.shape[0]):
-        a0, a1, a2, A = face_angle_terms(V, F, f)
         v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, v0, v1, v2)
+        A = triangle_normal_area(V, v0, v1, v2)[3]
         dA[v0] += A
         dA[v1] += A
         dA[v2] += A
-        K[v0] -= a0
-        K[v1] -= a1
-        K[v2] -= a2
+        K[v0] -= exterior_angle(e2x, e2y, e2z, e0x, e0y, e0z)
+        K[v1] -= exterior_angle(e0x, e0y, e0z, e1x, e1y, e1z)
+        K[v2] -= exterior_angle(e1x, e1y, e1z, e2x, e2y, e2z)
     for v in range(K.shape[0]):
         K[v] = 3.0 * K[v] / dA[v] if dA[v] > 0.0 else 0.0
     return K
-
-
-@kernel
-def face_angle_terms_fast(V, F, f):
-    r"""The terms of face ``f`` with two ``acos`` instead of three ``atan2``.
-
-    :math:`\theta_0 = \arccos(-e_2 \cdot e_0 / |e_2||e_0|)`, likewise :math:`\theta_1`,
-    :math:`\theta_2 = \pi - \theta_0 - \theta_1`, and the area from the squared edge lengths
-    :math:`p, q, r`: :math:`\tfrac14\sqrt{|4pq - (p + q - r)^2|}`.
-    """
-    v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
-    e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, v0, v1, v2)
-    p = e0x * e0x + e0y * e0y + e0z * e0z
-    q = e1x * e1x + e1y * e1y + e1z * e1z
-    r = e2x * e2x + e2y * e2y + e2z * e2z
-    cos0 = (e2x * e0x + e2y * e0y + e2z * e0z) / math.sqrt(r * p)
-    cos1 = (e0x * e1x + e0y * e1y + e0z * e1z) / math.sqrt(p * q)
-    angle0 = math.acos(-min(1.0, max(-1.0, cos0)))
-    angle1 = math.acos(-min(1.0, max(-1.0, cos1)))
-    area = 0.25 * math.sqrt(abs(4.0 * p * q - (p + q - r) * (p + q - r)))
-    return angle0, angle1, math.pi - angle0 - angle1, area
 
 
 @kernel
 def gaussian_fast_kernel(V, F):
-    r"""The same Gaussian curvature from :func:`face_angle_terms_fast`.
+    r"""The same Gaussian curvature with two ``acos`` per face instead of three ``atan2``.
 
-    Agrees with :func:`gaussian_kernel` to rounding (1e-12 relative at a million vertices) in
-    about half the time; ``curvature(mesh, "gaussian")`` uses it. The extremes use
-    :func:`gaussian_kernel`: :math:`\sqrt{H^2 - K}` turns a last-bit difference of ``K`` into
-    one of 1e-8 where :math:`H^2 \approx K`.
+    :math:`\theta_0 = \arccos(-e_2 \cdot e_0 / |e_2||e_0|)`, likewise :math:`\theta_1`,
+    :math:`\theta_2 = \pi - \theta_0 - \theta_1`, and the area from the squared edge lengths
+    :math:`p, q, r`: :math:`\tfrac14\sqrt{|4pq - (p + q - r)^2|}`. Agrees with
+    :func:`gaussian_kernel` to rounding (1e-12 relative at a million vertices) in about half
+    the time; ``curvature(mesh, "gaussian")`` uses it. The extremes use :func:`gaussian_kernel`:
+    :math:`\sqrt{H^2 - K}` turns a last-bit difference of ``K`` into one of 1e-8 where
+    :math:`H^2 \approx K`.
     """
     K, dA = _defect_and_area_start(V.shape[0])
     for f in range(F.shape[0]):
-        a0, a1, a2, A = face_angle_terms_fast(V, F, f)
         v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, v0, v1, v2)
+        p = e0x * e0x + e0y * e0y + e0z * e0z
+        q = e1x * e1x + e1y * e1y + e1z * e1z
+        r = e2x * e2x + e2y * e2y + e2z * e2z
+        cos0 = (e2x * e0x + e2y * e0y + e2z * e0z) / math.sqrt(r * p)
+        cos1 = (e0x * e1x + e0y * e1y + e0z * e1z) / math.sqrt(p * q)
+        angle0 = math.acos(-min(1.0, max(-1.0, cos0)))
+        angle1 = math.acos(-min(1.0, max(-1.0, cos1)))
+        A = 0.25 * math.sqrt(abs(4.0 * p * q - (p + q - r) * (p + q - r)))
         dA[v0] += A
         dA[v1] += A
         dA[v2] += A
-        K[v0] -= a0
-        K[v1] -= a1
-        K[v2] -= a2
+        K[v0] -= angle0
+        K[v1] -= angle1
+        K[v2] -= math.pi - angle0 - angle1
     for v in range(K.shape[0]):
         K[v] = 3.0 * K[v] / dA[v] if dA[v] > 0.0 else 0.0
     return K
-
-
-@kernel
-def edge_term(V, F, vf_indptr, vf_faces, f, c):
-    """``(counts, h)`` of the edge ``(F[f, c], F[f, c + 1])`` of face ``f``, as VTK computes it.
-
-    The edge counts when exactly one other face ``g`` has both end points, and it is counted
-    from the lower of the two face ids; ``f``'s normal and area from its corners in the order
-    ``(v_l, v_r, v_o)``, ``g``'s in its own order, as VTK does (``h`` is 0 when it does not
-    count).
-    """
-    vl = F[f, c]
-    vr = F[f, (c + 1) % 3]
-    vo = F[f, (c + 2) % 3]
-    other = -1
-    found = 0
-    for p in range(vf_indptr[vl], vf_indptr[vl + 1]):
-        g = vf_faces[p]
-        if g == f or (p > vf_indptr[vl] and vf_faces[p - 1] == g):
-            continue
-        if F[g, 0] == vr or F[g, 1] == vr or F[g, 2] == vr:
-            other = g
-            found += 1
-    if found != 1 or other < f:
-        return False, 0.0
-    nfx, nfy, nfz, Af = triangle_normal_area(V, vl, vr, vo)
-    ex, ey, ez, length = _unit(V[vr, 0] - V[vl, 0], V[vr, 1] - V[vl, 1], V[vr, 2] - V[vl, 2])
-    nnx, nny, nnz, Ag = triangle_normal_area(V, F[other, 0], F[other, 1], F[other, 2])
-    Af += Ag
-    cs = nfx * nnx + nfy * nny + nfz * nnz
-    tx, ty, tz = cross(nfx, nfy, nfz, nnx, nny, nnz)
-    sn = tx * ex + ty * ey + tz * ez
-    h = length * math.atan2(sn, cs) if (sn != 0.0 or cs != 0.0) else 0.0
-    if Af != 0.0:
-        h = h / Af * 3.0
-    return True, h
 
 
 @kernel
 def mean_kernel(V, F):
     """VTK's mean curvature (module docstring): edge terms over manifold edges, then averaged.
 
-    Every edge term (:func:`edge_term`) is added to both end points of its edge, and each
-    vertex's sum halved and divided by its count of such edges.
+    An edge ``(v_l, v_r)`` of face ``f`` counts when exactly one other face ``g`` has both end
+    points, and is computed once, from the face with the lower index; ``f``'s normal and area
+    from its corners in the order ``(v_l, v_r, v_o)``, ``g``'s in its own order, as VTK does.
     """
     n = V.shape[0]
     vf_indptr, vf_faces = vertex_faces(F, n)
@@ -239,11 +178,32 @@ def mean_kernel(V, F):
     count[:] = 0
     for f in range(F.shape[0]):
         for c in range(3):
-            counts, h = edge_term(V, F, vf_indptr, vf_faces, f, c)
-            if not counts:
-                continue
             vl = F[f, c]
             vr = F[f, (c + 1) % 3]
+            vo = F[f, (c + 2) % 3]
+            other = -1
+            found = 0
+            for p in range(vf_indptr[vl], vf_indptr[vl + 1]):
+                g = vf_faces[p]
+                if g == f or (p > vf_indptr[vl] and vf_faces[p - 1] == g):
+                    continue
+                if F[g, 0] == vr or F[g, 1] == vr or F[g, 2] == vr:
+                    other = g
+                    found += 1
+            if found != 1 or other < f:
+                continue
+            nfx, nfy, nfz, Af = triangle_normal_area(V, vl, vr, vo)
+            ex, ey, ez, length = _unit(
+                V[vr, 0] - V[vl, 0], V[vr, 1] - V[vl, 1], V[vr, 2] - V[vl, 2]
+            )
+            nnx, nny, nnz, Ag = triangle_normal_area(V, F[other, 0], F[other, 1], F[other, 2])
+            Af += Ag
+            cs = nfx * nnx + nfy * nny + nfz * nnz
+            tx, ty, tz = cross(nfx, nfy, nfz, nnx, nny, nnz)
+            sn = tx * ex + ty * ey + tz * ez
+            h = length * math.atan2(sn, cs) if (sn != 0.0 or cs != 0.0) else 0.0
+            if Af != 0.0:
+                h = h / Af * 3.0
             H[vl] += h
             H[vr] += h
             count[vl] += 1
@@ -272,18 +232,39 @@ def extreme_kernel(H, K, sign):
 
 
 @parallel_kernel
-def gaussian_face_terms(V, F, fast):
-    """``(m, 4)``: the terms of every face, in parallel.
-
-    :func:`face_angle_terms`, or with ``fast`` :func:`face_angle_terms_fast`.
-    """
+def gaussian_face_terms(V, F):
+    """Per face: the three corner angles' exterior terms and the area of :func:`gaussian_kernel`."""
     m = F.shape[0]
     T = np.empty((m, 4))
     for f in prange(m):
-        if fast:
-            T[f, 0], T[f, 1], T[f, 2], T[f, 3] = face_angle_terms_fast(V, F, f)
-        else:
-            T[f, 0], T[f, 1], T[f, 2], T[f, 3] = face_angle_terms(V, F, f)
+        v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, v0, v1, v2)
+        T[f, 0] = exterior_angle(e2x, e2y, e2z, e0x, e0y, e0z)
+        T[f, 1] = exterior_angle(e0x, e0y, e0z, e1x, e1y, e1z)
+        T[f, 2] = exterior_angle(e1x, e1y, e1z, e2x, e2y, e2z)
+        T[f, 3] = triangle_normal_area(V, v0, v1, v2)[3]
+    return T
+
+
+@parallel_kernel
+def gaussian_fast_face_terms(V, F):
+    """Per face: the three corner angles and the area of :func:`gaussian_fast_kernel`."""
+    m = F.shape[0]
+    T = np.empty((m, 4))
+    for f in prange(m):
+        v0, v1, v2 = F[f, 0], F[f, 1], F[f, 2]
+        e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z = face_edges(V, v0, v1, v2)
+        p = e0x * e0x + e0y * e0y + e0z * e0z
+        q = e1x * e1x + e1y * e1y + e1z * e1z
+        r = e2x * e2x + e2y * e2y + e2z * e2z
+        cos0 = (e2x * e0x + e2y * e0y + e2z * e0z) / math.sqrt(r * p)
+        cos1 = (e0x * e1x + e0y * e1y + e0z * e1z) / math.sqrt(p * q)
+        angle0 = math.acos(-min(1.0, max(-1.0, cos0)))
+        angle1 = math.acos(-min(1.0, max(-1.0, cos1)))
+        T[f, 0] = angle0
+        T[f, 1] = angle1
+        T[f, 2] = math.pi - angle0 - angle1
+        T[f, 3] = 0.25 * math.sqrt(abs(4.0 * p * q - (p + q - r) * (p + q - r)))
     return T
 
 
@@ -315,13 +296,45 @@ def gaussian_from_face_terms(F, T, n, n_blocks):
 
 @parallel_kernel
 def mean_edge_terms(V, F, vf_indptr, vf_faces):
-    """``(m, 3)`` edge terms and whether each counts (:func:`edge_term`), in parallel."""
+    """Per face corner ``c``: the edge term ``h`` of :func:`mean_kernel` and whether it counts.
+
+    The edge is ``(F[f, c], F[f, (c + 1) % 3])``; it counts in face ``f`` when exactly one
+    other face has both end points and ``f`` is the lower of the two face ids.
+    """
     m = F.shape[0]
     h_table = np.empty((m, 3))
     counts = np.empty((m, 3), np.bool_)
     for f in prange(m):
         for c in range(3):
-            counts[f, c], h_table[f, c] = edge_term(V, F, vf_indptr, vf_faces, f, c)
+            vl = F[f, c]
+            vr = F[f, (c + 1) % 3]
+            vo = F[f, (c + 2) % 3]
+            other = -1
+            found = 0
+            for p in range(vf_indptr[vl], vf_indptr[vl + 1]):
+                g = vf_faces[p]
+                if g == f or (p > vf_indptr[vl] and vf_faces[p - 1] == g):
+                    continue
+                if F[g, 0] == vr or F[g, 1] == vr or F[g, 2] == vr:
+                    other = g
+                    found += 1
+            counts[f, c] = found == 1 and other >= f
+            h_table[f, c] = 0.0
+            if not counts[f, c]:
+                continue
+            nfx, nfy, nfz, Af = triangle_normal_area(V, vl, vr, vo)
+            ex, ey, ez, length = _unit(
+                V[vr, 0] - V[vl, 0], V[vr, 1] - V[vl, 1], V[vr, 2] - V[vl, 2]
+            )
+            nnx, nny, nnz, Ag = triangle_normal_area(V, F[other, 0], F[other, 1], F[other, 2])
+            Af += Ag
+            cs = nfx * nnx + nfy * nny + nfz * nnz
+            tx, ty, tz = cross(nfx, nfy, nfz, nnx, nny, nnz)
+            sn = tx * ex + ty * ey + tz * ez
+            h = length * math.atan2(sn, cs) if (sn != 0.0 or cs != 0.0) else 0.0
+            if Af != 0.0:
+                h = h / Af * 3.0
+            h_table[f, c] = h
     return h_table, counts
 
 
@@ -395,11 +408,9 @@ def curvature(mesh, kind: str = "mean") -> np.ndarray:
     n = V.shape[0]
     with threads_for(n):
         if name == "gaussian":
-            return gaussian_from_face_terms(
-                F, gaussian_face_terms(V, F, True), n, parallel_blocks()
-            )
+            return gaussian_from_face_terms(F, gaussian_fast_face_terms(V, F), n, parallel_blocks())
         H = mean_fast(V, F)
         if name == "mean":
             return H
-        K = gaussian_from_face_terms(F, gaussian_face_terms(V, F, False), n, parallel_blocks())
+        K = gaussian_from_face_terms(F, gaussian_face_terms(V, F), n, parallel_blocks())
     return extreme_kernel(H, K, 1.0 if name == "maximum" else -1.0)

@@ -100,8 +100,8 @@ def test_fast_path_equals_the_teaching_kernels_bit_for_bit(name):
     assert np.array_equal(lv.mean_fast(V, F), H)
     vf_indptr, vf_faces = vertex_faces(F, n)
     h_table, counts = lv.mean_edge_terms(V, F, vf_indptr, vf_faces)
-    T = lv.gaussian_face_terms(V, F, False)
-    T_fast = lv.gaussian_face_terms(V, F, True)
+    T = lv.gaussian_face_terms(V, F)
+    T_fast = lv.gaussian_fast_face_terms(V, F)
     for blocks in (1, 2, 3, 7):  # blocks of vertices, each adding in face order
         assert np.array_equal(lv.mean_from_edge_terms(F, h_table, counts, n, blocks), H)
         assert np.array_equal(lv.gaussian_from_face_terms(F, T, n, blocks), K)

@@ -751,17 +751,17 @@ THIRD = [
     _m(
         "igl-cot-half",
         "meshcurv/like/igl.py",
-        "return 0.5 * (ax * bx + ay * by + az * bz) / math.sqrt(cx * cx + cy * cy + cz * cz)",
-        "return (ax * bx + ay * by + az * bz) / math.sqrt(cx * cx + cy * cy + cz * cz)",
-        "the weights cot instead of cot / 2",
+        "W[f, c] = 0.5 * (ax * bx + ay * by + az * bz) / math.sqrt(cx * cx + cy * cy + cz * cz)",
+        "W[f, c] = (ax * bx + ay * by + az * bz) / math.sqrt(cx * cx + cy * cy + cz * cz)",
+        "the fast path's weights cot instead of cot / 2",
         "tests/like/test_like_igl.py",
     ),
     _m(
         "igl-angle-defect-corner",
         "meshcurv/like/igl.py",
-        "return angle_p, angle_q, math.pi - angle_p - angle_q",
-        "return angle_p, angle_p, math.pi - angle_p - angle_q",
-        "corner q gets the angle at p",
+        "        A[f, 1] = angle_q\n",
+        "        A[f, 1] = angle_p\n",
+        "the fast path gives corner q the angle at p",
         "tests/like/test_like_igl.py",
     ),
     _m(
