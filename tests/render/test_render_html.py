@@ -126,13 +126,33 @@ def _browser() -> str | None:
 
 @pytest.mark.slow
 def test_html_view_draws_the_mesh_in_a_headless_browser(tmp_path, torus):
+    V, F, c = torus
+    page = render_html(V, F, c, tmp_path / "view.html", field="gaussian")
+    pixels, dom = _screenshot(_browser_or_skip(), page, tmp_path)
+    # the selector lists every field, and plotly built its WebGL scene
+    options = re.findall(r'<option value="\d+"[^>]*>([^<]+?) —', dom)
+    assert sorted(options) == sorted(st.drawable_fields(c))
+    assert "gl-container" in dom and "<canvas" in dom
+    assert "Gaussian curvature K" in dom  # the legend was written by the page's script
+    plot = pixels[60:550]  # the plot area, below the selector
+    coloured = np.ptp(plot, axis=-1) > 0.15  # blue/red of the diverging map, not grey/white
+    assert coloured.mean() > 0.03, "the mesh was not drawn"
+    blue = (plot[..., 2] > plot[..., 0] + 0.15) & coloured
+    red = (plot[..., 0] > plot[..., 2] + 0.15) & coloured
+    assert blue.sum() > 500 and red.sum() > 500  # K < 0 inside, K > 0 outside the torus
+
+
+def _browser_or_skip() -> str:
     browser = _browser()
     if browser is None:
         if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
             pytest.fail("CI: no chromium found; .ci/run installs it with apt-get install chromium")
         pytest.skip("no chromium on this machine (apt-get install chromium)")
-    V, F, c = torus
-    page = render_html(V, F, c, tmp_path / "view.html", field="gaussian")
+    return browser
+
+
+def _screenshot(browser, page, tmp_path):
+    """``(pixels, dom)``: the page at 900 x 700 in a headless browser, RGB in [0, 1]."""
     flags = [
         "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
         "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -145,39 +165,9 @@ def test_html_view_draws_the_mesh_in_a_headless_browser(tmp_path, torus):
         capture_output=True, text=True, timeout=90,
     )  # fmt: skip
     assert shot.exists(), run.stderr[-2000:]
-    dom = run.stdout
-    # the selector lists every field, and plotly built its WebGL scene
-    options = re.findall(r'<option value="\d+"[^>]*>([^<]+?) —', dom)
-    assert sorted(options) == sorted(st.drawable_fields(c))
-    assert "gl-container" in dom and "<canvas" in dom
-    assert "Gaussian curvature K" in dom  # the legend was written by the page's script
     from matplotlib import image
 
-    pixels = image.imread(str(shot))[..., :3]
-    plot = pixels[60:550]  # the plot area, below the selector
-    coloured = np.ptp(plot, axis=-1) > 0.15  # blue/red of the diverging map, not grey/white
-    assert coloured.mean() > 0.03, "the mesh was not drawn"
-    blue = (plot[..., 2] > plot[..., 0] + 0.15) & coloured
-    red = (plot[..., 0] > plot[..., 2] + 0.15) & coloured
-    assert blue.sum() > 500 and red.sum() > 500  # K < 0 inside, K > 0 outside the torus
-
-
-def _screenshot(browser, page, tmp_path):
-    flags = [
-        "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--virtual-time-budget=4000", "--window-size=900,700",
-    ]  # fmt: skip
-    shot = tmp_path / "shot.png"
-    run = subprocess.run(
-        [browser, *flags, f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={shot}",
-         page.as_uri()],
-        capture_output=True, text=True, timeout=90,
-    )  # fmt: skip
-    assert shot.exists(), run.stderr[-2000:]
-    from matplotlib import image
-
-    return image.imread(str(shot))[..., :3]
+    return image.imread(str(shot))[..., :3], run.stdout
 
 
 @pytest.mark.slow
@@ -185,15 +175,10 @@ def _screenshot(browser, page, tmp_path):
 def test_a_long_mesh_fits_the_frame_upright(tmp_path, up, axes):
     """A mesh three times longer along its up axis is drawn whole, upright and large: its
     pixels keep a margin from the plot's edges (plotly's "data" box put its ends outside)."""
-    browser = _browser()
-    if browser is None:
-        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
-            pytest.fail("CI: no chromium found; .ci/run installs it with apt-get install chromium")
-        pytest.skip("no chromium on this machine (apt-get install chromium)")
     m = meshes.ellipsoid(3, axes)
     c = compute_curvatures(m.vertices, m.faces)
     page = render_html(m.vertices, m.faces, c, tmp_path / "view.html", up=up)
-    pixels = _screenshot(browser, page, tmp_path)
+    pixels, _ = _screenshot(_browser_or_skip(), page, tmp_path)
     plot = pixels[:530]  # above the legend's colour ramp; the plot starts below the selector
     coloured = np.ptp(plot, axis=-1) > 0.15
     rows = np.flatnonzero(coloured.any(axis=1))
